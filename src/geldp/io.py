@@ -1,0 +1,132 @@
+"""HDF5 result files.
+
+Layout (all arrays float64):
+
+* ``t`` (nt), ``h`` (nt): time t/tau and gel height h/H = int_0^1 J dZ.
+* ``series/<name>`` (nt): integrated amounts (``bound_copper`` = phi^(b)_total,
+  ``copper_total``, ``acid_total``, ...), the parabolicity margin.
+* ``profiles/Z`` (N) gel cell centres, ``profiles/zeta`` (M) supernatant cell
+  centres on [0, 1] (physical height z = h + L zeta), ``profiles/<field>`` (nt, N)
+  for J and the nominal gel fractions, ``profiles/supernatant_<species>`` (nt, M)
+  true fractions, ``profiles/strain_rate`` d(eps)/dt = dJ/dt, ``profiles/
+  diffusiophoretic_force`` F_DP = -d(nu_DP Phi^(0))/dZ, ``profiles/elastic_force``
+  (1/2) d(J - 1/J)/dZ.
+* ``times`` and ``data``: the raw py-pde FieldCollection trajectory written by
+  ``pde.FileStorage`` (readable with ``pde.FileStorage(path)``).
+* attributes: ``case``, ``params`` (JSON, every option), ``estimated`` (JSON),
+  ``solver_stats`` (JSON: steps, RHS evaluations, wall time, ...), ``code_version``,
+  ``py_pde_version``, ``created``.
+
+Files are written to a temporary name in the target folder and renamed at the end,
+so an interrupted or failed run never leaves a partial file under the final name.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import datetime
+import json
+import os
+import tempfile
+from pathlib import Path
+from typing import Any
+
+import h5py
+import numpy as np
+
+from . import __version__
+
+
+def _json_default(obj):
+    if isinstance(obj, np.generic):
+        return obj.item()
+    return str(obj)
+
+
+@contextlib.contextmanager
+def atomic_path(path: str | os.PathLike):
+    """Yield a temporary path next to ``path``; rename it to ``path`` on success."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".part", dir=path.parent)
+    os.close(fd)
+    os.unlink(tmp)
+    try:
+        yield Path(tmp)
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+
+
+def profiles(result) -> dict[str, np.ndarray]:
+    """Named profile arrays (nt, n) of a :class:`~geldp.simulation.Result`."""
+    model = result.model
+    N = model.N
+    out: dict[str, np.ndarray] = {"Z": model.Z, "zeta": model.zeta}
+    gels = np.array([model.split(y)[0] for y in result.states])  # (nt, N, nvg)
+    for i, name in enumerate(model.gel_fields):
+        out[name] = gels[:, :, i]
+    sup = np.array([model.supernatant_fractions(y) for y in result.states])
+    out["supernatant_copper"] = sup[:, :, 0]
+    if model.model2:
+        out["supernatant_acid"] = sup[:, :, 1]
+    rates, forces = [], []
+    for y in result.states:
+        dy, detail = model.rhs(0.0, y, detail=True)
+        rates.append(dy[: N * model.nvg].reshape(N, model.nvg)[:, 0])
+        nu_copper = detail["nu"] * model.split(y)[0][:, 1]
+        forces.append(-np.gradient(nu_copper, model.Z))
+    out["strain_rate"] = np.array(rates)
+    out["diffusiophoretic_force"] = np.array(forces)
+    J = out["J"]
+    out["elastic_force"] = np.gradient(0.5 * (J - 1.0 / J), model.Z, axis=1)
+    return out
+
+
+def write_attrs(f: h5py.File, result, case: str, extra: dict[str, Any] | None = None) -> None:
+    import pde
+
+    f.attrs["case"] = case
+    f.attrs["params"] = json.dumps(result.params.as_dict(), default=_json_default)
+    f.attrs["estimated"] = json.dumps(result.params.estimated)
+    f.attrs["solver_stats"] = json.dumps(result.stats, default=_json_default)
+    f.attrs["code_version"] = __version__
+    f.attrs["py_pde_version"] = pde.__version__
+    f.attrs["created"] = datetime.datetime.now(datetime.timezone.utc).isoformat()
+    for key, value in (extra or {}).items():
+        f.attrs[key] = value
+
+
+def write_result(path_or_file, result, case: str, extra: dict[str, Any] | None = None) -> None:
+    """Add the named datasets and attributes to an HDF5 file (path or open h5py file)."""
+    if isinstance(path_or_file, h5py.File):
+        f = path_or_file
+    else:
+        f = h5py.File(path_or_file, "a")
+    try:
+        f.create_dataset("t", data=result.t)
+        f.create_dataset("h", data=result.h)
+        g = f.create_group("series")
+        for key, value in result.series.items():
+            g.create_dataset(key, data=value)
+        g = f.create_group("profiles")
+        for key, value in profiles(result).items():
+            g.create_dataset(key, data=value, compression="gzip", compression_opts=4)
+        write_attrs(f, result, case, extra)
+    finally:
+        if f is not path_or_file:
+            f.close()
+
+
+def read_result(path: str | os.PathLike) -> dict[str, Any]:
+    """Read a result file into plain numpy arrays and dicts."""
+    with h5py.File(path, "r") as f:
+        out: dict[str, Any] = {"t": f["t"][()], "h": f["h"][()]}
+        out["series"] = {k: v[()] for k, v in f["series"].items()}
+        out["profiles"] = {k: v[()] for k, v in f["profiles"].items()}
+        out["params"] = json.loads(f.attrs["params"])
+        out["solver_stats"] = json.loads(f.attrs["solver_stats"])
+        out["case"] = str(f.attrs["case"])
+        out["code_version"] = str(f.attrs["code_version"])
+    return out

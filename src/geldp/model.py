@@ -1,0 +1,449 @@
+"""Model I and Model II as one py-pde PDE class.
+
+Discretisation (method of lines, finite volumes):
+
+* Gel, material frame Z in [0, 1]: ``n_gel`` uniform cells.  Per cell the state is
+  the 1D volume change J = 1 + du/dZ and the nominal fractions of free copper
+  Phi^(0), free acid Phi^(0)_+, bound copper Phi^(b), bound acid Phi^(b)_+ (Model I:
+  J and the agent only).  Evolving J instead of u makes the displacement equation
+  (Eq. gel_displacement_model2) a conservation law, J_t = d/dZ [u_t], and gives the
+  height exactly as h = int_0^1 J dZ.  The pore pressure is
+  p = (J - 1/J)/2 + J (chi Phi_b+ + gamma Phi_b) - nu_DP Phi^(0) + c_mix f(Phi_s/J),
+  f(x) = log(1 - x) + x, and u_t = U + (k_f/J) dp/dZ.
+* Supernatant, lab frame (Eulerian): ``n_supernatant`` cells on z in [1, 1 + alpha]
+  (units of H), geometrically graded from the interface.  With
+  ``supernatant_domain=moving`` the first cell spans [h(t), z_1]: only it deforms as
+  the gel top moves, so the true supernatant [h(t), 1 + alpha] is followed exactly;
+  with ``fixed`` the domain is the paper's approximation [1, 1 + alpha].  The state
+  holds the amount per cell m_k = phi_k dz_k, so total mass is a linear invariant.
+* Interface Z = 1: the stress balance fixes J there (Eq. ch2_dless_bc), the true
+  fractions are continuous and one flux value leaves the gel and enters the
+  supernatant (flux continuity), so mass is conserved to round-off.
+
+Both domains live on one py-pde ``CartesianGrid`` in a computational coordinate
+s in [0, 1 + M/N]: the first N cells are the gel (s = Z), the last M cells the
+supernatant.  Fields that exist only in the gel (J, bound species) hold J = 1 and 0
+in the supernatant cells; free copper/acid hold nominal fractions in the gel and
+true fractions in the supernatant.  The time integrators work on a compact,
+cell-interleaved vector (see :meth:`pack`), whose Jacobian is banded.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pde
+from pde.pdes.base import PDEBase
+
+from .parameters import Parameters
+
+GEL_FIELDS_II = ("J", "free_copper", "free_acid", "bound_copper", "bound_acid")
+GEL_FIELDS_I = ("J", "free_copper")
+
+
+def _log_cosh(x: np.ndarray) -> np.ndarray:
+    ax = np.abs(x)
+    return ax + np.log1p(np.exp(-2.0 * ax)) - math.log(2.0)
+
+
+def graded_faces(n: int, first: float) -> np.ndarray:
+    """Faces of ``n`` cells on [0, 1], geometric growth from a first width ``first``."""
+    if first * n >= 1.0:
+        return np.linspace(0.0, 1.0, n + 1)
+    lo, hi = 1.0, 2.0
+    while first * (hi**n - 1.0) / (hi - 1.0) < 1.0:
+        hi *= 2.0
+    for _ in range(200):  # bisection for the growth ratio q
+        q = 0.5 * (lo + hi)
+        if first * (q**n - 1.0) / (q - 1.0) < 1.0:
+            lo = q
+        else:
+            hi = q
+    q = 0.5 * (lo + hi)
+    faces = first * (q ** np.arange(n + 1) - 1.0) / (q - 1.0)
+    faces /= faces[-1]
+    return faces
+
+
+class GelDiffusiophoresisPDE(PDEBase):
+    """The hyperelastic gel-diffusiophoresis model of Katke & Kaplan in 1D."""
+
+    explicit_time_dependence = False
+    complex_valued = False
+
+    def __init__(self, params: Parameters):
+        super().__init__()
+        self.params = p = params
+        self.model2 = p.model == "II"
+        self.scenario = p.scenario if self.model2 else 0
+        self.gel_fields = GEL_FIELDS_II if self.model2 else GEL_FIELDS_I
+        self.nvg = len(self.gel_fields)
+        self.nvs = 2 if self.model2 else 1  # mobile species in the supernatant
+        N, M = p.n_gel, p.n_supernatant
+        self.N, self.M = N, M
+        self.grid = pde.CartesianGrid([[0.0, 1.0 + M / N]], N + M)
+
+        # gel geometry
+        self.dZ = 1.0 / N
+        self.Z = (np.arange(N) + 0.5) * self.dZ
+        # supernatant geometry: fixed faces z_k = 1 + alpha zeta_k (units of H)
+        self.zeta_faces = graded_faces(M, p.supernatant_first_cell / p.alpha)
+        self.z_faces = 1.0 + p.alpha * self.zeta_faces
+        self.dz_fixed = np.diff(self.z_faces)
+        self.zc_fixed = 0.5 * (self.z_faces[1:] + self.z_faces[:-1])
+        self.z_gap = np.diff(self.zc_fixed)  # centre-to-centre distances (cells >= 1)
+
+        # options turned into numbers once
+        self.moving = p.supernatant_domain == "moving"
+        self.flux_factor = p.alpha if p.interface_flux_scaling == "literal" else 1.0
+        if self.flux_factor != 1.0:
+            self.moving = False  # the literal reading lives on the fixed domain [1, 2]
+        self.xi_gel = [p.copper_diffusivity_gel] + ([p.xi_acid] if self.model2 else [])
+        self.D_sup = [p.copper_diffusivity_supernatant] + (
+            [p.supernatant_acid_diffusivity] if self.model2 else []
+        )
+        self.mobility = p.mobility
+        self.local_nu = p.nu_dp_mode == "local_permeability"
+        self.cmix = p.mixing_prefactor
+        self.has_flow = self.scenario == 3
+        # extra quadrature state: net acid that entered through the boundaries
+        self.n_extra = 1 if self.has_flow else 0
+        self.n_gel_state = N * self.nvg
+        # compact layout: gel cells (interleaved) | h | supernatant cells | extra
+        self.i_height = self.n_gel_state
+        self.size = N * self.nvg + 1 + M * self.nvs + self.n_extra
+        self.diagnostics = {}
+
+    # ------------------------------------------------------------------ constitutive
+    def permeability(self, solid_true: np.ndarray) -> np.ndarray:
+        """Unitless k_f/k_f0 (Eq. ch2_permeability)."""
+        p = self.params
+        if p.permeability_model == "constant":
+            return np.ones_like(solid_true)
+        return p.perm_b * np.tanh(p.perm_a * (1.0 - solid_true) / solid_true)
+
+    def nu(self, kperm: np.ndarray) -> np.ndarray | float:
+        """nu_DP (Eq. ch_2_eta_DP): constant, or scaled by k_f0/k_f(phi_s)."""
+        if self.local_nu:
+            return self.mobility / kperm
+        return self.mobility
+
+    def _mixing(self, x):
+        return self.cmix * (np.log1p(-x) + x)
+
+    def pressure(self, J, free_copper, bound_copper, bound_acid, nu):
+        """Unitless pore pressure p (= the braces of Eq. gel_displacement_model2)."""
+        p = self.params
+        solid = p.polymer_fraction + bound_copper + bound_acid
+        g = p.chi * bound_acid + p.gamma * bound_copper
+        return 0.5 * (J - 1.0 / J) + J * g - nu * free_copper + self._mixing(solid / J)
+
+    def top_J(self, g_top):
+        """J at Z = 1 from (J - 1/J)/2 + J g = sigma_top (stress balance, Eq. ch2_dless_bc)."""
+        s = self.params.top_stress
+        a = 1.0 + 2.0 * g_top
+        return (s + np.sqrt(s * s + a)) / a
+
+    # ------------------------------------------------------------------ state layout
+    def split(self, y: np.ndarray):
+        N, M = self.N, self.M
+        gel = y[: self.n_gel_state].reshape(N, self.nvg)
+        start = self.i_height + 1
+        sup = y[start : start + M * self.nvs].reshape(M, self.nvs)
+        extra = y[start + M * self.nvs :]
+        return gel, sup, extra
+
+    def pack(self, data: np.ndarray, extra: np.ndarray | None = None) -> np.ndarray:
+        """FieldCollection data (n_fields, N + M) -> compact interleaved vector."""
+        N = self.N
+        gel = data[:, :N].T.ravel()
+        h = data[0, :N].sum() * self.dZ
+        sup = (self.cell_widths(h) * data[1 : 1 + self.nvs, N:]).T.ravel()
+        if extra is None:
+            extra = np.zeros(self.n_extra)
+        return np.concatenate([gel, [h], sup, extra])
+
+    def unpack(self, y: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+        N = self.N
+        gel, sup, _ = self.split(y)
+        if out is None:
+            out = np.zeros((self.nvg, N + self.M))
+            out[0, N:] = 1.0
+        out[:, :N] = gel.T
+        out[1 : 1 + self.nvs, N:] = sup.T / self.cell_widths(y[self.i_height])
+        return out
+
+    def bottom_face(self, h: float) -> float:
+        """Lower end of the supernatant: h(t) (moving) or 1 (fixed)."""
+        return h if self.moving else 1.0
+
+    def cell_widths(self, h: float) -> np.ndarray:
+        """Physical supernatant cell widths (units of H); only the first one moves."""
+        widths = self.dz_fixed.copy()
+        widths[0] = self.z_faces[1] - self.bottom_face(h)
+        return widths
+
+    def cell_centres(self, h: float) -> np.ndarray:
+        centres = self.zc_fixed.copy()
+        centres[0] = 0.5 * (self.z_faces[1] + self.bottom_face(h))
+        return centres
+
+    def bandwidth(self) -> int:
+        """Half bandwidth of the Jacobian in the compact ordering (local couplings)."""
+        return 2 * self.nvg - 1
+
+    # ------------------------------------------------------------------ initial state
+    def initial_vector(self) -> np.ndarray:
+        p = self.params
+        N, M = self.N, self.M
+        gel = np.zeros((N, self.nvg))
+        sup = np.zeros((M, self.nvs))
+        if self.model2:
+            gel[:, 0] = p.initial_height  # u = -(1 - h0) Z  (Eq. ch2_initial_cond)
+            gel[:, 3] = p.initial_bound_copper
+            if self.scenario in (1, 2):
+                # Eq. ch2_initial_cond2, exact cell averages in the paper's z in [1, 2]
+                faces = self.z_faces.copy()
+                faces[0] = self.bottom_face(p.initial_height)
+                zf = 1.0 + (faces - 1.0) / p.alpha  # the paper's z in [1, 2]
+                G, z0 = p.acid_front_steepness, p.acid_front_position
+                prim = 0.5 * (zf + _log_cosh(G * (zf - z0)) / G)
+                sup[:, 1] = p.acid_fraction * np.diff(prim) / np.diff(zf)
+        else:
+            gel[:, 0] = 1.0
+            phi_in, phi_out = p.agent_inlet_fraction, p.agent_outlet_fraction
+            slope = (phi_out - phi_in) / (1.0 + p.alpha)  # Eq. IC_model1
+            gel[:, 1] = phi_in + slope * self.Z
+            sup[:, 0] = phi_in + slope * self.cell_centres(1.0)
+        h = gel[:, 0].sum() * self.dZ
+        sup *= self.cell_widths(h)[:, None]
+        return np.concatenate([gel.ravel(), [h], sup.ravel(), np.zeros(self.n_extra)])
+
+    def get_initial_state(self) -> pde.FieldCollection:
+        data = self.unpack(self.initial_vector())
+        fields = [pde.ScalarField(self.grid, data[i], label=name) for i, name in enumerate(self.gel_fields)]
+        return pde.FieldCollection(fields, labels=list(self.gel_fields))
+
+    # ------------------------------------------------------------------ right-hand side
+    def rhs(self, t: float, y: np.ndarray, detail: bool = False):
+        """d y / d t for the compact state vector ``y``."""
+        p = self.params
+        N, dZ = self.N, self.dZ
+        gel, mass, _ = self.split(y)
+        J = gel[:, 0]
+        copper = gel[:, 1]
+        # h is carried as a state (h' = u_t(1)); sum(J) dZ - h is a linear invariant,
+        # and keeping h local keeps every coupling inside the Jacobian band
+        h = y[self.i_height]
+        widths = self.cell_widths(h)
+        sup = mass / widths[:, None]  # true fractions in the supernatant
+        if self.model2:
+            acid, bcu, bac = gel[:, 2], gel[:, 3], gel[:, 4]
+            solid = p.polymer_fraction + bcu + bac
+            g = p.chi * bac + p.gamma * bcu
+            bcu_t = 1.5 * bcu[-1] - 0.5 * bcu[-2]  # linear extrapolation to Z = 1
+            bac_t = 1.5 * bac[-1] - 0.5 * bac[-2]
+            g_t = max(p.chi * bac_t + p.gamma * bcu_t, -0.45)
+            solid_t = p.polymer_fraction + bcu_t + bac_t
+        else:
+            solid = np.full(N, p.polymer_fraction)
+            g = 0.0
+            g_t = 0.0
+            solid_t = p.polymer_fraction
+        phis = solid / J
+        kperm = self.permeability(phis)
+        nu = self.nu(kperm)
+        press = 0.5 * (J - 1.0 / J) + J * g - nu * copper + self._mixing(phis)
+
+        J_t = float(self.top_J(g_t))
+        phis_t = solid_t / J_t
+        k_t = float(self.permeability(np.array([phis_t]))[0])
+        nu_t = self.mobility / k_t if self.local_nu else self.mobility
+        U = p.pressure_drop * min(kperm.min(), k_t) if self.has_flow else 0.0  # Eq. flow
+
+        # supernatant length and interface coefficients
+        lam = self.flux_factor
+        mov = 1.0 if self.moving else 0.0
+        Jhalf = 0.5 * (J[-1] + J_t)
+        Khalf = 0.5 * (kperm[-1] / J[-1] + k_t / J_t)
+        beta_t = 1.0 / (1.0 - phis_t)
+
+        mobile_gel = [copper] + ([acid] if self.model2 else [])
+        phi_last = [m[-1] / J[-1] for m in mobile_gel]
+        gI = [2.0 * xi / (Jhalf * dZ) for xi in self.xi_gel]
+        sD = [2.0 * D / widths[0] for D in self.D_sup]
+
+        def interface_fraction(s, v):
+            # flux matching (linear in phi_I), v = U - h_t
+            num = lam * gI[s] * phi_last[s] + sD[s] * sup[0, s]
+            den = lam * gI[s] + sD[s] + lam * v * (1.0 - beta_t)
+            return num / den
+
+        def top_velocity(phi_cu):
+            press_t = p.top_stress - nu_t * J_t * phi_cu + float(self._mixing(phis_t))
+            return Khalf * (press_t - press[-1]) / (0.5 * dZ)
+
+        phi_I0 = interface_fraction(0, 0.0)
+        w_top = top_velocity(phi_I0)
+        v = -w_top  # U - h_t
+        phi_I = [interface_fraction(s, v) for s in range(self.nvs)]
+        w_top = top_velocity(phi_I[0])
+        h_t = U + w_top
+
+        # gel: Darcy velocity w = (k/J) dp/dZ on faces, u_t = U + w
+        w = np.empty(N + 1)
+        Kf = 0.5 * (kperm[1:] / J[1:] + kperm[:-1] / J[:-1])
+        w[1:-1] = Kf * np.diff(press) / dZ
+        w[0] = -U  # u = 0 at Z = 0
+        w[-1] = w_top
+        dy_gel = np.empty_like(gel)
+        dy_gel[:, 0] = np.diff(w) / dZ
+
+        Jf = 0.5 * (J[1:] + J[:-1])
+        adv = 1.0 / (1.0 - phis)  # Phi/Phi_f = phi/(1 - phi_s)
+        fluxes_top = []
+        for s, (mob, xi) in enumerate(zip(mobile_gel, self.xi_gel)):
+            phi = mob / J
+            Q = np.empty(N + 1)
+            beta_f = 0.5 * (phi[1:] * adv[1:] + phi[:-1] * adv[:-1])
+            Q[1:-1] = -beta_f * w[1:-1] - xi / Jf * np.diff(phi) / dZ
+            # bottom boundary
+            if not self.model2:
+                Q[0] = -xi / J[0] * (phi[0] - p.agent_inlet_fraction) * 2.0 / dZ
+            elif s == 1 and self.has_flow:
+                feed = p.acid_fraction
+                if p.inlet_condition == "flux":
+                    Q[0] = feed * U
+                else:
+                    Q[0] = feed * adv[0] * U - xi / J[0] * (phi[0] - feed) * 2.0 / dZ
+            else:
+                Q[0] = 0.0
+            # top: gel-side flux at the interface
+            Q[-1] = phi_I[s] * v * beta_t - gI[s] * (phi_I[s] - phi_last[s])
+            fluxes_top.append(Q[-1])
+            dy_gel[:, 1 + s] = -np.diff(Q) / dZ
+            if s == 1:
+                acid_inflow = Q[0]
+
+        if self.model2:
+            r = p.reaction_rate
+            free_sites = p.carboxylate_fraction - 2.0 * bcu - bac
+            R_cu = r / J * (acid * bcu - copper * free_sites)  # Eq. ch2_free_copper_gel
+            R_plus = r / J * acid * (p.carboxylate_fraction - bac)  # Eq. ch2_free_acid_gel
+            dy_gel[:, 1] += R_cu
+            dy_gel[:, 2] -= R_plus
+            dy_gel[:, 3] = -R_cu
+            dy_gel[:, 4] = R_plus
+
+        # supernatant: finite volumes on the amounts m_k; the interface flux is taken
+        # relative to the moving face z = h, the other faces are fixed
+        dy_sup = np.empty_like(sup)
+        gaps = self.z_gap.copy()
+        gaps[0] = self.zc_fixed[1] - 0.5 * (self.z_faces[1] + self.bottom_face(h))
+        top_out = []
+        for s, D in enumerate(self.D_sup):
+            c = sup[:, s]
+            F = np.empty(self.M + 1)
+            cf = 0.5 * (c[1:] + c[:-1])
+            F[1:-1] = cf * lam * U - D * np.diff(c) / gaps
+            F[0] = lam * (fluxes_top[s] + (1.0 - mov) * phi_I[s] * h_t)
+            if not self.model2:
+                F[-1] = -D * (p.agent_outlet_fraction - c[-1]) / (0.5 * self.dz_fixed[-1])
+            elif self.has_flow and p.outlet_condition == "outflow":
+                F[-1] = lam * U * c[-1]
+            else:
+                F[-1] = 0.0
+            top_out.append(F[-1])
+            dy_sup[:, s] = -np.diff(F)
+
+        parts = [dy_gel.ravel(), [h_t], dy_sup.ravel()]
+        if self.n_extra:
+            parts.append(np.array([acid_inflow - top_out[1]]))
+        dy = np.concatenate(parts)
+        if detail:
+            return dy, {
+                "U": U, "h_t": h_t, "J_top": J_t, "pressure": press, "w": w,
+                "interface_fraction": phi_I, "permeability": kperm, "nu": nu,
+            }
+        return dy
+
+    # ------------------------------------------------------------------ py-pde interface
+    def evolution_rate(self, state: pde.FieldCollection, t: float = 0.0) -> pde.FieldCollection:
+        y = self.pack(state.data)
+        dy = self.rhs(t, y)
+        rate = state.copy()
+        rate.data[:] = self.unpack(dy, out=np.zeros_like(state.data))
+        return rate
+
+    # ------------------------------------------------------------------ diagnostics
+    def height(self, y: np.ndarray) -> float:
+        return float(self.split(y)[0][:, 0].sum() * self.dZ)
+
+    def supernatant_fractions(self, y: np.ndarray) -> np.ndarray:
+        """True volume fractions in the supernatant cells, shape (M, n_species)."""
+        return self.split(y)[1] / self.cell_widths(y[self.i_height])[:, None]
+
+    def totals(self, y: np.ndarray) -> dict[str, float]:
+        """Integrated amounts (units of H times volume fraction)."""
+        gel, mass, extra = self.split(y)
+        out = {"height": float(gel[:, 0].sum() * self.dZ)}
+        out["free_copper_gel"] = float(gel[:, 1].sum() * self.dZ)
+        out["copper_supernatant"] = float(mass[:, 0].sum())
+        if self.model2:
+            out["bound_copper"] = float(gel[:, 3].sum() * self.dZ)
+            out["bound_acid"] = float(gel[:, 4].sum() * self.dZ)
+            out["free_acid_gel"] = float(gel[:, 2].sum() * self.dZ)
+            out["acid_supernatant"] = float(mass[:, 1].sum())
+            out["copper_total"] = out["free_copper_gel"] + out["bound_copper"] + out["copper_supernatant"]
+            out["acid_total"] = out["free_acid_gel"] + out["bound_acid"] + out["acid_supernatant"]
+            out["acid_net_inflow"] = float(extra[0]) if self.n_extra else 0.0
+        else:
+            out["copper_total"] = out["free_copper_gel"] + out["copper_supernatant"]
+        return out
+
+    def well_posedness(self, y: np.ndarray) -> dict[str, float]:
+        """Local checks: J > 0, Phi_f > 0, and parabolicity of the (J, Phi^(0)) block.
+
+        The principal part of the J and free-copper equations has determinant
+        proportional to dp/dJ at fixed *true* copper fraction, p_J - nu phi^(0); a
+        negative value (or a negative trace) means backward diffusion: the model is
+        ill-posed there and grid-scale modes grow.
+        """
+        p = self.params
+        gel, _, _ = self.split(y)
+        J, copper = gel[:, 0], gel[:, 1]
+        if self.model2:
+            bcu, bac = gel[:, 3], gel[:, 4]
+        else:
+            bcu = bac = np.zeros_like(J)
+        solid = p.polymer_fraction + bcu + bac
+        fluid = J - solid
+        out = {"min_J": float(J.min()), "min_fluid": float(fluid.min())}
+        if out["min_J"] <= 0 or out["min_fluid"] <= 0:
+            out.update(margin=float("nan"), margin_Z=float("nan"))
+            return out
+        dJ = 1e-6 * J
+        phi = copper / J
+
+        def press(Jv):
+            k = self.permeability(solid / Jv)
+            return self.pressure(Jv, phi * Jv, bcu, bac, self.nu(k))
+
+        # dp/dJ with the true copper fraction held fixed
+        dpdJ = (press(J + dJ) - press(J - dJ)) / (2 * dJ)
+        i = int(np.argmin(dpdJ))
+        out.update(margin=float(dpdJ[i]), margin_Z=float(self.Z[i]))
+        return out
+
+    def oscillation(self, y: np.ndarray) -> float:
+        """Amplitude of the grid-scale (-1)^i component of J relative to its range."""
+        J = self.split(y)[0][:, 0]
+        if len(J) < 5:
+            return 0.0
+        d2 = J[2:] - 2 * J[1:-1] + J[:-2]
+        alternating = np.sign(d2[1:]) * np.sign(d2[:-1]) < 0
+        amplitude = np.abs(d2).max() / 4.0
+        if alternating.mean() < 0.8 or amplitude < 1e-5:
+            return 0.0  # smooth, or below anything that would show in h(t)
+        return float(amplitude / max(J.max() - J.min(), 1e-12))

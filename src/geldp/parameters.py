@@ -1,0 +1,304 @@
+"""Parameters of the hyperelastic gel-diffusiophoresis model (Katke & Kaplan).
+
+Every quantity the equations use is an *option*: a key with a default, a meaning,
+and an allowed range.  The paper's Table ("Simulation parameters") gives the
+defaults; the points where the paper is ambiguous (``../shared/paper/NOTES.md``,
+section 2) are options too, each with the note number in its description.
+
+Units: lengths in the gel height H, time in tau = mu_f H^2/(k_f0 pbar), stresses in
+pbar = 2 mu, diffusivities in D = H^2/tau.  A few options are in SI units (suffix
+``_m``, ``_m2``, ``_J``, ``_m3``, ``_Pa``); they are only used to *estimate* the
+unitless coefficients from the appendix "Determination of simulation parameters".
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+
+class ParameterError(ValueError):
+    """A bad option: unknown key, wrong type, or value outside its range."""
+
+
+@dataclass(frozen=True)
+class Option:
+    key: str
+    default: Any
+    kind: type
+    meaning: str
+    low: float | None = None  # inclusive lower bound (numbers)
+    high: float | None = None  # inclusive upper bound (numbers)
+    choices: tuple | None = None
+    low_open: bool = False  # True: value must be > low
+    group: str = "model"
+
+    def parse(self, value: Any) -> Any:
+        """Convert ``value`` (possibly a string from the command line) and check it."""
+        if value is None:
+            if self.default is None:
+                return None
+            raise ParameterError(f"{self.key}: a value is required")
+        if isinstance(value, str) and value.strip().lower() in ("auto", "none"):
+            if self.default is None:
+                return None
+            raise ParameterError(f"{self.key}: 'auto' is not allowed (default {self.default!r})")
+        kind = self.kind
+        try:
+            if kind is bool:
+                if isinstance(value, str):
+                    low = value.strip().lower()
+                    if low in ("1", "true", "yes", "on"):
+                        value = True
+                    elif low in ("0", "false", "no", "off"):
+                        value = False
+                    else:
+                        raise ValueError(value)
+                else:
+                    value = bool(value)
+            elif kind is int:
+                if isinstance(value, float) and not value.is_integer():
+                    raise ValueError(value)
+                value = int(float(value)) if isinstance(value, str) else int(value)
+            elif kind is float:
+                value = float(value)
+                if not math.isfinite(value):
+                    raise ValueError(value)
+            else:
+                value = str(value)
+        except (TypeError, ValueError):
+            raise ParameterError(
+                f"{self.key}: cannot read {value!r} as {kind.__name__}"
+            ) from None
+        if self.choices is not None and value not in self.choices:
+            raise ParameterError(
+                f"{self.key}={value!r} is not one of {', '.join(map(str, self.choices))}"
+            )
+        if kind in (int, float):
+            if self.low is not None and (value < self.low or (self.low_open and value == self.low)):
+                rel = ">" if self.low_open else ">="
+                raise ParameterError(f"{self.key}={value} is outside its range (must be {rel} {self.low})")
+            if self.high is not None and value > self.high:
+                raise ParameterError(f"{self.key}={value} is outside its range (must be <= {self.high})")
+        return value
+
+    def describe_range(self) -> str:
+        if self.choices is not None:
+            return "one of " + ", ".join(map(str, self.choices))
+        if self.kind is bool:
+            return "true/false"
+        if self.low is None and self.high is None:
+            return "any"
+        lo = "" if self.low is None else (f"> {self.low}" if self.low_open else f">= {self.low}")
+        hi = "" if self.high is None else f"<= {self.high}"
+        return " and ".join(x for x in (lo, hi) if x)
+
+
+def _opt(*args, **kwargs) -> Option:
+    return Option(*args, **kwargs)
+
+
+_OPTION_LIST = [
+    # --- which model -----------------------------------------------------------------
+    _opt("model", "II", str, "Model I (external agent gradient) or Model II (acid-triggered copper release)", choices=("I", "II"), group="case"),
+    _opt("scenario", 1, int, "Model II scenario: 1 acid from the supernatant, 2 same with varied exclusion radius, 3 acid flow through the gel", choices=(1, 2, 3), group="case"),
+    # --- real-unit inputs to the parameter estimation (appendix) ----------------------
+    _opt("gel_height_m", 1e-5, float, "gel height H [m] (Table); sets b = H^2/k_f0", low=0.0, low_open=True, group="estimation"),
+    _opt("bare_permeability_m2", 4e-19, float, "k_f0 [m^2] used to estimate a, b. NOTES 1: the Table says 1e-19, the appendix uses 4e-19 (which gives the printed a, b)", low=0.0, low_open=True, group="estimation"),
+    _opt("thermal_energy_J", 4e-21, float, "k_B T [J] (Table)", low=0.0, low_open=True, group="estimation"),
+    _opt("molecular_volume_m3", 1e-29, float, "v_c [m^3] (Table)", low=0.0, low_open=True, group="estimation"),
+    _opt("pressure_scale_Pa", 1e5, float, "pbar = 2 mu [Pa] (Table)", low=0.0, low_open=True, group="estimation"),
+    _opt("mixing_prefactor", None, float, "unitless k_B T/(v_c pbar) in front of the mixing-entropy stress. NOTES 2: no unitless value is given; 'auto' computes it from the Table's real units (= 4000)", low=0.0, group="estimation"),
+    # --- gel ------------------------------------------------------------------------
+    _opt("polymer_fraction", 0.04, float, "nominal polymer volume fraction Phi_p0 (Table)", low=0.0, high=0.5, low_open=True),
+    _opt("carboxylate_fraction", 0.036, float, "nominal COO- fraction Phi* (Table)", low=0.0, high=0.5),
+    _opt("initial_height", 0.9057, float, "measured copper-laden height h0 = J(t=0) (Eq. ch2_initial_cond)", low=0.1, high=1.0, low_open=False),
+    _opt("initial_bound_copper", 0.018, float, "initial bound copper Phi_b(0) = Phi*/2, uniform (Eq. ch2_initial_cond)", low=0.0, high=0.5),
+    _opt("final_bound_acid", 0.036, float, "bound acid of the fully acid-complexed gel, used to estimate chi (appendix)", low=0.0, high=0.5, low_open=True, group="estimation"),
+    _opt("gamma", None, float, "copper stress modulus gamma; 'auto' estimates it from h0 and Phi_b(0) (appendix, P1)", low=0.0),
+    _opt("chi", None, float, "acid stress modulus chi; 'auto' estimates it from h0 and the final bound acid (appendix, P2)", low=0.0),
+    _opt("permeability_model", "tanh", str, "k_f(phi_s): 'tanh' is Eq. ch2_permeability; 'constant' keeps k_f = k_f0 (verification only)", choices=("tanh", "constant")),
+    _opt("perm_a", None, float, "permeability coefficient a; 'auto' estimates it (appendix, P3)", low=0.0, low_open=True),
+    _opt("perm_b", None, float, "permeability coefficient b; 'auto' estimates it (appendix, P3)", low=0.0, low_open=True),
+    _opt("nu_dp", 900.0, float, "diffusiophoretic mobility nu_DP at R_e = R and k_f = k_f0 (Table)", low=0.0),
+    _opt("nu_dp_mode", "constant", str, "NOTES 6: 'constant' holds nu_DP fixed; 'local_permeability' uses eta_DP = R_e^2/(2 k_f(phi_s)), i.e. nu_DP/k_f'(phi_s) (may be ill-posed)", choices=("constant", "local_permeability")),
+    _opt("exclusion_radius_ratio", 1.0, float, "R_e/R (Scenario 2); nu_DP scales as (R_e/R)^2", low=0.0, low_open=True, high=100.0),
+    _opt("scale_copper_diffusivity", True, bool, "NOTES 5: divide the copper diffusivities by R_e/R (Stokes-Einstein, as the text argues for Scenario 2)"),
+    _opt("reaction_rate", 5e4, float, "unitless reaction rate r = r~ tau (Table)", low=0.0),
+    _opt("xi_copper", 60.0, float, "Cu2+ diffusivity in the gel, D_Cu/D (Table)", low=0.0, low_open=True),
+    _opt("xi_acid", 3000.0, float, "H+ diffusivity in the gel, D_+/D (Table)", low=0.0, low_open=True),
+    _opt("supernatant_copper_diffusivity", 100.0, float, "D^(a)_Cu/D = xi^(a)_Cu alpha^2 (Table: 1e-9 m^2/s; gives xi^(a)_Cu = 1.69e-4 at alpha = 770)", low=0.0, low_open=True),
+    _opt("supernatant_acid_diffusivity", 3000.0, float, "D^(a)_+/D = xi^(a)_+ alpha^2. NOTES 8: 3e-8 m^2/s gives 3000 (xi^(a)_+ = 5.06e-3); the Table's 5.2e-3 is 3083", low=0.0, low_open=True),
+    _opt("alpha", 770.0, float, "supernatant height ratio alpha = H^(a)/H (Table)", low=1.0, high=1e5),
+    _opt("acid_fraction", 0.006, float, "acid volume fraction: phi^(a)_{+,i} in the supernatant (Scenarios 1, 2) or the feed phi^(f)_+ (Scenario 3); 1 M = 0.006", low=0.0, high=0.2),
+    _opt("acid_front_steepness", 125.0, float, "Gamma of the initial tanh acid profile (Table)", low=0.0, low_open=True),
+    _opt("acid_front_position", 1.05, float, "z_0 of the initial tanh acid profile, in the paper's z in [1, 2] (Table)", low=1.0, high=2.0),
+    _opt("pressure_drop", 0.1, float, "Scenario 3 pressure drop |Delta p| (unitless); U = k_f,min |Delta p| (Eq. flow)", low=0.0),
+    _opt("inlet_condition", "flux", str, "NOTES 4: Scenario 3 acid inlet at Z = 0: 'flux' Q_+ = phi_f U (the text) or 'fixed_fraction' phi_+ = phi_f", choices=("flux", "fixed_fraction")),
+    _opt("outlet_condition", "no_flux", str, "NOTES 4: Scenario 3 top of the supernatant: 'no_flux' (the text: zero solute flux) or 'outflow' (solute leaves with the solvent)", choices=("no_flux", "outflow")),
+    _opt("top_stress", 0.0, float, "applied nominal stress step at Z = 1 (0 in the paper; used for the poroelastic verification)", low=-0.45, high=10.0),
+    # --- Model I -------------------------------------------------------------------
+    _opt("agent_inlet_fraction", 0.018, float, "Model I: phi_in at Z = 0 (Fig. model1)", low=0.0, high=0.5),
+    _opt("agent_outlet_fraction", 0.0, float, "Model I: phi_out at z = 1 + alpha (Fig. model1)", low=0.0, high=0.5),
+    _opt("xi_agent", 100.0, float, "Model I: agent diffusivity in the gel D_Cu/D (Table caption: D_Cu = D^(a)_Cu = 1e-9 m^2/s)", low=0.0, low_open=True),
+    _opt("supernatant_agent_diffusivity", 100.0, float, "Model I: D^(a)/D in the supernatant (xi^(a) = this/alpha^2, NOTES 8)", low=0.0, low_open=True),
+    # --- interface ------------------------------------------------------------------
+    _opt("interface_flux_scaling", "physical", str, "NOTES 3: 'physical' conserves mass across Z = 1 (factor alpha on the supernatant flux and advection); 'literal' uses Eq. ch2_dless_bc as printed", choices=("physical", "literal")),
+    _opt("supernatant_domain", "moving", str, "NOTES 9: 'moving' follows the true supernatant [h(t), 1 + alpha] (exact conservation); 'fixed' uses the paper's approximation [1, 2]", choices=("moving", "fixed")),
+    # --- numerics -------------------------------------------------------------------
+    _opt("n_gel", 32, int, "finite-volume cells in the gel", low=4, high=4096, group="numerics"),
+    _opt("n_supernatant", 48, int, "finite-volume cells in the supernatant (geometrically graded)", low=4, high=8192, group="numerics"),
+    _opt("supernatant_first_cell", 1.0, float, "width of the supernatant cell at the interface, in units of H", low=0.0, low_open=True, group="numerics"),
+    _opt("rtol", 1e-5, float, "relative tolerance of the time integrator", low=1e-13, high=1e-2, group="numerics"),
+    _opt("atol", 1e-9, float, "absolute tolerance of the time integrator", low=1e-16, high=1e-3, group="numerics"),
+    _opt("t_end", 2.0, float, "end time t/tau", low=0.0, low_open=True, high=1e6, group="numerics"),
+    _opt("n_output", 201, int, "number of stored output times", low=2, high=100000, group="numerics"),
+    _opt("output_spacing", "mixed", str, "output times: 'linear', or 'mixed' (linear plus logarithmic at early times, for semilog insets)", choices=("linear", "mixed"), group="numerics"),
+    _opt("solver", "cvode", str, "time integrator: 'cvode' (SUNDIALS BDF, banded Newton), 'scipy_bdf' (scipy BDF, sparse Jacobian), 'scipy_bdf_dense' (plain scipy BDF), 'explicit' (py-pde Euler)", choices=("cvode", "scipy_bdf", "scipy_bdf_dense", "explicit"), group="numerics"),
+    _opt("max_steps", 200000, int, "maximum number of integrator steps in total", low=10, group="numerics"),
+    _opt("explicit_dt", 1e-8, float, "time step of the 'explicit' solver", low=0.0, low_open=True, group="numerics"),
+]
+
+OPTIONS: dict[str, Option] = {o.key: o for o in _OPTION_LIST}
+
+
+def estimate_gamma(initial_height: float, bound_copper: float) -> float:
+    """Eq. ap_initial_stress_balance_dl: (J - 1/J)/2 = -gamma Phi_b J at J = h0."""
+    J = initial_height
+    return -0.5 * (J - 1.0 / J) / (bound_copper * J)
+
+
+def estimate_chi(initial_height: float, bound_acid: float) -> float:
+    """Same stress balance for the fully acid-complexed gel (h(inf) = h0)."""
+    J = initial_height
+    return -0.5 * (J - 1.0 / J) / (bound_acid * J)
+
+
+def estimate_permeability_coefficients(
+    gel_height_m: float, bare_permeability_m2: float, polymer_fraction: float
+) -> tuple[float, float]:
+    """a, b of Eq. ch2_permeability.
+
+    k_f -> H^2 as phi_s -> 0 gives b = H^2/k_f0; k_f = k_f0 at phi_s = Phi_p0 gives
+    b tanh(a (1 - Phi_p0)/Phi_p0) = 1.
+    """
+    b = gel_height_m**2 / bare_permeability_m2
+    a = math.atanh(1.0 / b) * polymer_fraction / (1.0 - polymer_fraction)
+    return a, b
+
+
+class Parameters:
+    """A resolved, validated parameter set (every option has a value).
+
+    Attribute access (``params.nu_dp``) and ``params["nu_dp"]`` both work.  Options
+    with default ``None`` ('auto') are estimated; ``estimated`` lists those.
+    """
+
+    def __init__(self, overrides: dict[str, Any] | None = None):
+        overrides = dict(overrides or {})
+        unknown = [k for k in overrides if k not in OPTIONS]
+        if unknown:
+            raise ParameterError(
+                f"unknown option {unknown[0]!r} (see 'geldp options' for the list)"
+            )
+        values: dict[str, Any] = {}
+        for key, opt in OPTIONS.items():
+            values[key] = opt.parse(overrides[key]) if key in overrides else opt.default
+        self.estimated: list[str] = []
+        if values["gamma"] is None:
+            values["gamma"] = estimate_gamma(values["initial_height"], values["initial_bound_copper"])
+            self.estimated.append("gamma")
+        if values["chi"] is None:
+            values["chi"] = estimate_chi(values["initial_height"], values["final_bound_acid"])
+            self.estimated.append("chi")
+        if values["perm_a"] is None or values["perm_b"] is None:
+            a, b = estimate_permeability_coefficients(
+                values["gel_height_m"], values["bare_permeability_m2"], values["polymer_fraction"]
+            )
+            if values["perm_a"] is None:
+                values["perm_a"] = a
+                self.estimated.append("perm_a")
+            if values["perm_b"] is None:
+                values["perm_b"] = b
+                self.estimated.append("perm_b")
+        if values["mixing_prefactor"] is None:
+            values["mixing_prefactor"] = values["thermal_energy_J"] / (
+                values["molecular_volume_m3"] * values["pressure_scale_Pa"]
+            )
+            self.estimated.append("mixing_prefactor")
+        self._values = values
+        self._check_consistency()
+
+    def _check_consistency(self) -> None:
+        v = self._values
+        if v["polymer_fraction"] + v["initial_bound_copper"] >= v["initial_height"]:
+            raise ParameterError(
+                "initial_height: the solid fraction (polymer + bound copper) must stay below J = h0"
+            )
+        if v["perm_b"] <= 1.0:
+            raise ParameterError("perm_b must exceed 1 so that k_f(Phi_p0) = k_f0 has a solution")
+        if v["model"] == "I" and v["scenario"] != 1:
+            raise ParameterError("scenario applies to Model II only (leave it at 1 for Model I)")
+
+    # mapping interface ---------------------------------------------------------------
+    def __getattr__(self, key: str) -> Any:
+        try:
+            return self.__dict__["_values"][key]
+        except KeyError:
+            raise AttributeError(key) from None
+
+    def __getitem__(self, key: str) -> Any:
+        return self._values[key]
+
+    def as_dict(self) -> dict[str, Any]:
+        return dict(self._values)
+
+    def replace(self, **changes: Any) -> Parameters:
+        """A new parameter set with ``changes`` applied on top of the given overrides."""
+        base = {k: v for k, v in self._values.items() if k not in self.estimated}
+        base.update(changes)
+        return Parameters(base)
+
+    # derived, model-ready quantities ---------------------------------------------------
+    @property
+    def radius(self) -> float:
+        return self._values["exclusion_radius_ratio"]
+
+    @property
+    def mobility(self) -> float:
+        """nu_DP at the reference permeability, scaled by (R_e/R)^2 (Eq. ch_2_eta_DP)."""
+        return self._values["nu_dp"] * self.radius**2
+
+    @property
+    def copper_diffusivity_gel(self) -> float:
+        v = self._values
+        if v["model"] == "I":
+            return v["xi_agent"]
+        scale = self.radius if v["scale_copper_diffusivity"] else 1.0
+        return v["xi_copper"] / scale
+
+    @property
+    def copper_diffusivity_supernatant(self) -> float:
+        v = self._values
+        if v["model"] == "I":
+            return v["supernatant_agent_diffusivity"]
+        scale = self.radius if v["scale_copper_diffusivity"] else 1.0
+        return v["supernatant_copper_diffusivity"] / scale
+
+    def __repr__(self) -> str:
+        return f"Parameters(model={self.model!r}, scenario={self.scenario!r}, ...)"
+
+
+def parse_assignments(items: list[str] | None) -> dict[str, str]:
+    """Parse ``KEY=VALUE`` strings (the CLI's ``--set``)."""
+    out: dict[str, str] = {}
+    for item in items or []:
+        if "=" not in item:
+            raise ParameterError(f"--set expects KEY=VALUE, got {item!r}")
+        key, value = item.split("=", 1)
+        key = key.strip()
+        if key not in OPTIONS:
+            raise ParameterError(f"unknown option {key!r} (see 'geldp options' for the list)")
+        out[key] = value.strip()
+    return out

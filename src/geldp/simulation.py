@@ -1,0 +1,104 @@
+"""Run one case: build the PDE, drive it with py-pde's Controller, collect results."""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+import pde
+from pde.trackers.interrupts import FixedInterrupts
+
+from .model import GelDiffusiophoresisPDE
+from .parameters import Parameters
+from .solver import CVODESolver, ScipyBDFSolver, SimulationError
+
+
+def output_times(params: Parameters) -> np.ndarray:
+    t_end, n = params.t_end, params.n_output
+    times = np.linspace(0.0, t_end, n)
+    if params.output_spacing == "mixed":
+        times = np.union1d(times, np.geomspace(t_end * 1e-4, t_end * 0.05, 41))
+    return times
+
+
+@dataclass
+class Result:
+    params: Parameters
+    model: GelDiffusiophoresisPDE
+    t: np.ndarray
+    states: np.ndarray  # compact state vectors, one row per output time
+    series: dict[str, np.ndarray]
+    stats: dict
+    solver_info: dict = field(default_factory=dict)
+
+    @property
+    def h(self) -> np.ndarray:
+        return self.series["height"]
+
+
+def make_solver(model: GelDiffusiophoresisPDE, params: Parameters):
+    kw = dict(rtol=params.rtol, atol=params.atol, max_steps=params.max_steps)
+    if params.solver == "cvode":
+        return CVODESolver(model, **kw)
+    if params.solver == "scipy_bdf":
+        return ScipyBDFSolver(model, sparse=True, **kw)
+    if params.solver == "scipy_bdf_dense":
+        return ScipyBDFSolver(model, sparse=False, **kw)
+    from pde.solvers import ExplicitSolver
+
+    return ExplicitSolver(model, scheme="euler", adaptive=False, backend="numpy")
+
+
+def simulate(
+    params: Parameters,
+    *,
+    storage: pde.storage.StorageBase | None = None,
+    progress: bool = False,
+) -> Result:
+    """Solve one case. Raises :class:`SimulationError` on failure or ill-posedness."""
+    model = GelDiffusiophoresisPDE(params)
+    state = model.get_initial_state()
+    times = output_times(params)
+    solver = make_solver(model, params)
+    compact = isinstance(solver, (CVODESolver, ScipyBDFSolver))
+
+    rows: list[np.ndarray] = []
+    rec_t: list[float] = []
+
+    def record(state, t):
+        y = solver.y if compact else model.pack(state.data)
+        rows.append(np.array(y, copy=True))
+        rec_t.append(float(t))
+
+    trackers: list = [pde.CallbackTracker(record, interrupts=FixedInterrupts(times))]
+    if storage is not None:
+        trackers.append(pde.StorageTracker(storage, interrupts=FixedInterrupts(times)))
+    if progress:
+        trackers.append(pde.ProgressTracker(interrupts=FixedInterrupts(times)))
+
+    controller = pde.Controller(solver, t_range=(0.0, float(times[-1])), tracker=trackers)
+    start = time.perf_counter()
+    if compact:
+        controller.run(state, dt=None if params.solver != "explicit" else params.explicit_dt)
+    else:
+        controller.run(state, dt=params.explicit_dt)
+    wall = time.perf_counter() - start
+    if not controller.info.get("successful", False):
+        raise SimulationError(f"simulation stopped: {controller.info.get('stop_reason')}")
+
+    t = np.array(rec_t)
+    states = np.array(rows)
+    keys = model.totals(states[0]).keys()
+    series = {k: np.array([model.totals(y)[k] for y in states]) for k in keys}
+    margins = [model.well_posedness(y)["margin"] for y in states]
+    series["parabolicity_margin"] = np.array(margins)
+    if compact:
+        stats = dict(solver.stats)
+    else:
+        stats = {"steps": int(solver.info.get("steps", 0)), "rhs_evaluations": int(solver.info.get("steps", 0)),
+                 "jacobian_evaluations": 0, "wall_time_s": wall}
+    stats["controller_wall_time_s"] = wall
+    stats["method"] = solver.info.get("method", params.solver)
+    return Result(params=params, model=model, t=t, states=states, series=series, stats=stats,
+                  solver_info={k: v for k, v in solver.info.items() if isinstance(v, (int, float, str, bool))})

@@ -1,0 +1,219 @@
+"""Time integration: py-pde solver classes around stiff BDF integrators.
+
+The model is stiff (reaction rate 5e4, acid diffusivity 3000, nu_DP ~ 900):
+py-pde's explicit and Picard-implicit steppers need time steps of ~1e-8 tau.  We
+therefore plug Newton-based variable-order BDF integrators into py-pde's solver
+framework (``pde.solvers.base.SolverBase``): the py-pde ``Controller`` drives the
+run, calls the trackers (storage, progress bar, our diagnostics) at the output
+times, and our stepper advances a persistent integrator between them.
+
+* :class:`CVODESolver` -- SUNDIALS CVODE (scikit-sundae), BDF orders 1-5, banded
+  direct linear solver with a finite-difference banded Jacobian (the compact state
+  is cell-interleaved, so every local coupling lies in a band of half width
+  2 n_vars - 1).  Default: fastest by measurement (``benchmarks/solvers.py``).
+* :class:`ScipyBDFSolver` -- ``scipy.integrate.BDF`` with the same banded sparsity
+  pattern, or a dense finite-difference Jacobian (``sparse=False``, "plain" BDF).
+
+Global couplings that lie outside the band (the interface velocity h_t in the
+moving supernatant mesh, and the Scenario 3 flow U = k_f,min dp) are left out of
+the Newton matrix; they are weak, and the Newton iteration converges regardless.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+from pde.solvers.base import SolverBase
+
+
+class SimulationError(RuntimeError):
+    """The run could not produce a trustworthy result (reason and time in the text)."""
+
+    def __init__(self, message: str, t: float | None = None, cause: str = "solver"):
+        super().__init__(message)
+        self.t = t
+        self.cause = cause
+
+
+class WellPosednessMonitor:
+    """Checks the state at every output time; raises :class:`SimulationError`."""
+
+    def __init__(self, model, oscillation_limit: float = 0.05):
+        self.model = model
+        self.oscillation_limit = oscillation_limit
+        self.previous_oscillation = 0.0
+        self.min_margin = np.inf
+        self.min_margin_time = np.nan
+
+    def check(self, t: float, y: np.ndarray) -> None:
+        m = self.model
+        if not np.all(np.isfinite(y)):
+            raise SimulationError(f"non-finite values in the state at t = {t:.6g}", t, "nan")
+        info = m.well_posedness(y)
+        if info["min_J"] <= 0:
+            raise SimulationError(f"loss of well-posedness at t = {t:.6g}: J <= 0 (min J = {info['min_J']:.3g})", t, "J<=0")
+        if info["min_fluid"] <= 0:
+            raise SimulationError(f"loss of well-posedness at t = {t:.6g}: Phi_f <= 0 (min = {info['min_fluid']:.3g})", t, "Phi_f<=0")
+        if info["margin"] < self.min_margin:
+            self.min_margin, self.min_margin_time = info["margin"], t
+        if info["margin"] <= 0:
+            raise SimulationError(
+                f"loss of parabolicity at t = {t:.6g}: dp/dJ at fixed true copper fraction = "
+                f"{info['margin']:.3g} <= 0 at Z = {info['margin_Z']:.3f} (backward diffusion; "
+                "the model is ill-posed there, e.g. nu_dp_mode or mixing_prefactor)",
+                t,
+                "parabolicity",
+            )
+        osc = m.oscillation(y)
+        if osc > self.oscillation_limit and osc > 1.5 * self.previous_oscillation > 0:
+            raise SimulationError(
+                f"grid-scale oscillations growing at t = {t:.6g} (relative amplitude {osc:.3g})", t, "oscillation"
+            )
+        self.previous_oscillation = max(osc, 1e-30)
+
+
+class _CompactSolver(SolverBase):
+    """Common part: keep the compact state and statistics, fill the py-pde state."""
+
+    def __init__(self, pde, *, rtol=1e-5, atol=1e-9, max_steps=200000, monitor=True, backend="numpy"):
+        super().__init__(pde, backend=backend)
+        self.rtol, self.atol, self.max_steps = rtol, atol, max_steps
+        self.monitor = WellPosednessMonitor(pde) if monitor else None
+        self.y = None  # compact state at the last output time
+        self.stats = {"steps": 0, "rhs_evaluations": 0, "jacobian_evaluations": 0, "wall_time_s": 0.0,
+                      "min_step": np.inf, "max_step": 0.0}
+        self.info["stats"] = self.stats
+
+    def _rhs_counted(self, t, y):
+        self.stats["rhs_evaluations"] += 1
+        return self.pde.rhs(t, y)
+
+    def _finish_interval(self, state, t, y):
+        self.y = y
+        if self.monitor is not None:
+            self.monitor.check(t, y)
+        self.pde.unpack(y, out=state.data)
+        self.info["steps"] = self.stats["steps"]
+        return t
+
+    def _initial_vector(self, state):
+        y0 = self.pde.pack(state.data)
+        if self.y is not None and len(self.y) == len(y0):
+            y0[len(y0) - self.pde.n_extra :] = self.y[len(y0) - self.pde.n_extra :]
+        return y0
+
+
+class CVODESolver(_CompactSolver):
+    """SUNDIALS CVODE BDF with a banded Newton matrix, as a py-pde solver."""
+
+    name = "geldp_cvode"
+
+    def make_stepper(self, state, dt=None):
+        from sksundae.cvode import CVODE
+
+        model = self.pde
+        bw = model.bandwidth()
+        self._select_backend(state)
+
+        def rhsfn(t, y, yp):
+            self.stats["rhs_evaluations"] += 1
+            yp[:] = model.rhs(t, y)
+
+        y0 = self._initial_vector(state)
+        self.y = y0
+        solver = CVODE(
+            rhsfn, method="BDF", rtol=self.rtol, atol=self.atol, linsolver="band",
+            lband=bw, uband=bw, max_num_steps=self.max_steps, max_step=0.0,
+        )
+        self.info.update(dt_adaptive=True, method="CVODE BDF (band Newton)", bandwidth=bw)
+        initialised = {}
+
+        def stepper(state, t_start, t_end):
+            start = time.perf_counter()
+            if not initialised:
+                solver.init_step(t_start, y0)
+                initialised["t"] = t_start
+                self._t_last = t_start
+            t = self._t_last
+            # one internal step at a time: counts steps and sees the step size
+            while t < t_end:
+                res = solver.step(t_end, method="onestep")
+                if not res.success:
+                    self._fail(res.message, res.t, res.y if res.y is not None else self.y)
+                h = res.t - t
+                t = res.t
+                self.stats["steps"] += 1
+                if h > 0:
+                    self.stats["min_step"] = min(self.stats["min_step"], h)
+                    self.stats["max_step"] = max(self.stats["max_step"], h)
+                if self.stats["steps"] > self.max_steps:
+                    self._fail(f"more than max_steps = {self.max_steps} steps", t, res.y)
+            self._t_last = t
+            res = solver.step(t_end)  # interpolate back to the output time
+            if not res.success:
+                self._fail(res.message, t_end, self.y)
+            self.stats["jacobian_evaluations"] = int(res.njev)
+            self.stats["wall_time_s"] += time.perf_counter() - start
+            return self._finish_interval(state, t_end, np.array(res.y))
+
+        return stepper
+
+    def _fail(self, message, t, y):
+        cause = ""
+        if y is not None and self.monitor is not None:
+            try:
+                self.monitor.check(float(t), np.asarray(y))
+            except SimulationError as err:
+                raise SimulationError(f"{err} (integrator: {message})", err.t, err.cause) from None
+            cause = " (state still well-posed: tighten tolerances or refine the grid)"
+        raise SimulationError(f"time integrator failed at t = {float(t):.6g}: {message}{cause}", float(t), "step-size")
+
+
+class ScipyBDFSolver(_CompactSolver):
+    """scipy's BDF (Newton, variable order) with a banded or a dense Jacobian."""
+
+    name = "geldp_scipy_bdf"
+
+    def __init__(self, pde, *, sparse=True, **kwargs):
+        super().__init__(pde, **kwargs)
+        self.sparse = sparse
+
+    def make_stepper(self, state, dt=None):
+        from scipy import sparse as sp
+        from scipy.integrate import BDF
+
+        model = self.pde
+        self._select_backend(state)
+        y0 = self._initial_vector(state)
+        self.y = y0
+        n = len(y0)
+        pattern = None
+        if self.sparse:
+            bw = model.bandwidth()
+            pattern = sp.diags([np.ones(n - abs(k)) for k in range(-bw, bw + 1)], list(range(-bw, bw + 1)), format="csc")
+        self.info.update(dt_adaptive=True, method="scipy BDF " + ("(banded sparse Jacobian)" if self.sparse else "(dense Jacobian)"))
+        holder = {}
+
+        def stepper(state, t_start, t_end):
+            start = time.perf_counter()
+            if "bdf" not in holder:
+                holder["bdf"] = BDF(self._rhs_counted, t_start, y0, t_bound=np.inf, rtol=self.rtol,
+                                    atol=self.atol, jac_sparsity=pattern)
+            bdf = holder["bdf"]
+            while bdf.t < t_end:
+                t_old = bdf.t
+                msg = bdf.step()
+                if bdf.status == "failed":
+                    raise SimulationError(f"time integrator failed at t = {bdf.t:.6g}: {msg}", bdf.t, "step-size")
+                self.stats["steps"] += 1
+                self.stats["min_step"] = min(self.stats["min_step"], bdf.t - t_old)
+                self.stats["max_step"] = max(self.stats["max_step"], bdf.t - t_old)
+                if self.stats["steps"] > self.max_steps:
+                    raise SimulationError(f"more than max_steps = {self.max_steps} steps", bdf.t, "step-size")
+            y = bdf.dense_output()(t_end)
+            self.stats["jacobian_evaluations"] = bdf.njev
+            self.stats["wall_time_s"] += time.perf_counter() - start
+            return self._finish_interval(state, t_end, y)
+
+        return stepper
