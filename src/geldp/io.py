@@ -5,8 +5,8 @@ Layout (all arrays float64):
 * ``t`` (nt), ``h`` (nt): time t/tau and gel height h/H = int_0^1 J dZ.
 * ``series/<name>`` (nt): integrated amounts (``bound_copper`` = phi^(b)_total,
   ``copper_total``, ``acid_total``, ...), the parabolicity margin.
-* ``profiles/Z`` (N) gel cell centres, ``profiles/zeta`` (M) supernatant cell
-  centres on [0, 1] (physical height z = h + L zeta), ``profiles/<field>`` (nt, N)
+* ``profiles/Z`` (N) gel cell centres, ``profiles/z_supernatant`` (nt, M) lab-frame
+  heights of the supernatant cell centres (units of H), ``profiles/<field>`` (nt, N)
   for J and the nominal gel fractions, ``profiles/supernatant_<species>`` (nt, M)
   true fractions, ``profiles/strain_rate`` d(eps)/dt = dJ/dt, ``profiles/
   diffusiophoretic_force`` F_DP = -d(nu_DP Phi^(0))/dZ, ``profiles/elastic_force``
@@ -63,7 +63,9 @@ def profiles(result) -> dict[str, np.ndarray]:
     """Named profile arrays (nt, n) of a :class:`~geldp.simulation.Result`."""
     model = result.model
     N = model.N
-    out: dict[str, np.ndarray] = {"Z": model.Z, "zeta": model.zeta}
+    out: dict[str, np.ndarray] = {"Z": model.Z}
+    # physical heights of the supernatant cell centres (units of H; cell 0 moves with h)
+    out["z_supernatant"] = np.array([model.cell_centres(y[model.i_height]) for y in result.states])
     gels = np.array([model.split(y)[0] for y in result.states])  # (nt, N, nvg)
     for i, name in enumerate(model.gel_fields):
         out[name] = gels[:, :, i]

@@ -73,9 +73,9 @@ def simulate(
 
     trackers: list = [pde.CallbackTracker(record, interrupts=FixedInterrupts(times))]
     if storage is not None:
-        trackers.append(pde.StorageTracker(storage, interrupts=FixedInterrupts(times)))
+        trackers.append(storage.tracker(interrupts=FixedInterrupts(times)))
     if progress:
-        trackers.append(pde.ProgressTracker(interrupts=FixedInterrupts(times)))
+        trackers.append(pde.ProgressTracker(interrupts=float(times[-1]) / 100.0))
 
     controller = pde.Controller(solver, t_range=(0.0, float(times[-1])), tracker=trackers)
     start = time.perf_counter()
