@@ -62,7 +62,6 @@ def atomic_path(path: str | os.PathLike):
 def profiles(result) -> dict[str, np.ndarray]:
     """Named profile arrays (nt, n) of a :class:`~geldp.simulation.Result`."""
     model = result.model
-    N = model.N
     out: dict[str, np.ndarray] = {"Z": model.Z}
     # physical heights of the supernatant cell centres (units of H; cell 0 moves with h)
     out["z_supernatant"] = np.array([model.cell_centres(y[model.i_height]) for y in result.states])
@@ -76,7 +75,7 @@ def profiles(result) -> dict[str, np.ndarray]:
     rates, forces = [], []
     for y in result.states:
         dy, detail = model.rhs(0.0, y, detail=True)
-        rates.append(dy[: N * model.nvg].reshape(N, model.nvg)[:, 0])
+        rates.append(model.split(dy)[0][:, 0])
         nu_copper = detail["nu"] * model.split(y)[0][:, 1]
         forces.append(-np.gradient(nu_copper, model.Z))
     out["strain_rate"] = np.array(rates)

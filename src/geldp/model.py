@@ -107,12 +107,16 @@ class GelDiffusiophoresisPDE(PDEBase):
         self.local_nu = p.nu_dp_mode == "local_permeability"
         self.cmix = p.mixing_prefactor
         self.has_flow = self.scenario == 3
-        # extra quadrature state: net acid that entered through the boundaries
-        self.n_extra = 1 if self.has_flow else 0
+        # quadrature states for the acid that enters at Z = 0 and leaves at the top
+        # (Scenario 3); each sits next to the cells its flux depends on (banded Jacobian)
+        self.n_in = 1 if self.has_flow else 0
+        self.n_out = 1 if (self.has_flow and p.outlet_condition == "outflow") else 0
         self.n_gel_state = N * self.nvg
-        # compact layout: gel cells (interleaved) | h | supernatant cells | extra
-        self.i_height = self.n_gel_state
-        self.size = N * self.nvg + 1 + M * self.nvs + self.n_extra
+        # compact layout: inflow | gel cells (interleaved) | h | supernatant cells | outflow
+        self.i_gel = self.n_in
+        self.i_height = self.i_gel + self.n_gel_state
+        self.i_sup = self.i_height + 1
+        self.size = self.i_sup + M * self.nvs + self.n_out
         self.diagnostics = {}
 
     # ------------------------------------------------------------------ constitutive
@@ -148,21 +152,23 @@ class GelDiffusiophoresisPDE(PDEBase):
     # ------------------------------------------------------------------ state layout
     def split(self, y: np.ndarray):
         N, M = self.N, self.M
-        gel = y[: self.n_gel_state].reshape(N, self.nvg)
-        start = self.i_height + 1
-        sup = y[start : start + M * self.nvs].reshape(M, self.nvs)
-        extra = y[start + M * self.nvs :]
-        return gel, sup, extra
+        gel = y[self.i_gel : self.i_gel + self.n_gel_state].reshape(N, self.nvg)
+        sup = y[self.i_sup : self.i_sup + M * self.nvs].reshape(M, self.nvs)
+        inflow = y[0] if self.n_in else 0.0
+        outflow = y[-1] if self.n_out else 0.0
+        return gel, sup, (inflow, outflow)
 
-    def pack(self, data: np.ndarray, extra: np.ndarray | None = None) -> np.ndarray:
+    def extra_indices(self) -> list[int]:
+        """Positions of the quadrature states (not part of the py-pde fields)."""
+        return ([0] if self.n_in else []) + ([self.size - 1] if self.n_out else [])
+
+    def pack(self, data: np.ndarray) -> np.ndarray:
         """FieldCollection data (n_fields, N + M) -> compact interleaved vector."""
         N = self.N
         gel = data[:, :N].T.ravel()
         h = data[0, :N].sum() * self.dZ
         sup = (self.cell_widths(h) * data[1 : 1 + self.nvs, N:]).T.ravel()
-        if extra is None:
-            extra = np.zeros(self.n_extra)
-        return np.concatenate([gel, [h], sup, extra])
+        return np.concatenate([np.zeros(self.n_in), gel, [h], sup, np.zeros(self.n_out)])
 
     def unpack(self, y: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
         N = self.N
@@ -218,7 +224,7 @@ class GelDiffusiophoresisPDE(PDEBase):
             sup[:, 0] = phi_in + slope * self.cell_centres(1.0)
         h = gel[:, 0].sum() * self.dZ
         sup *= self.cell_widths(h)[:, None]
-        return np.concatenate([gel.ravel(), [h], sup.ravel(), np.zeros(self.n_extra)])
+        return np.concatenate([np.zeros(self.n_in), gel.ravel(), [h], sup.ravel(), np.zeros(self.n_out)])
 
     def get_initial_state(self) -> pde.FieldCollection:
         data = self.unpack(self.initial_vector())
@@ -226,8 +232,18 @@ class GelDiffusiophoresisPDE(PDEBase):
         return pde.FieldCollection(fields, labels=list(self.gel_fields))
 
     # ------------------------------------------------------------------ right-hand side
-    def rhs(self, t: float, y: np.ndarray, detail: bool = False):
-        """d y / d t for the compact state vector ``y``."""
+    def flow_speed(self, y: np.ndarray) -> float:
+        """Scenario 3 flow U = k_f,min |dp| (Eq. flow); 0 otherwise."""
+        if not self.has_flow:
+            return 0.0
+        return float(self.rhs(0.0, y, detail=True)[1]["U"])
+
+    def rhs(self, t: float, y: np.ndarray, detail: bool = False, flow: float | None = None):
+        """d y / d t for the compact state vector ``y``.
+
+        ``flow`` freezes the Scenario 3 speed U (used for Jacobians: every balance
+        law holds for any U, so a Jacobian at frozen U keeps them exact).
+        """
         p = self.params
         N, dZ = self.N, self.dZ
         gel, mass, _ = self.split(y)
@@ -260,7 +276,10 @@ class GelDiffusiophoresisPDE(PDEBase):
         phis_t = solid_t / J_t
         k_t = float(self.permeability(np.array([phis_t]))[0])
         nu_t = self.mobility / k_t if self.local_nu else self.mobility
-        U = p.pressure_drop * min(kperm.min(), k_t) if self.has_flow else 0.0  # Eq. flow
+        if flow is not None:
+            U = flow
+        else:
+            U = p.pressure_drop * min(kperm.min(), k_t) if self.has_flow else 0.0  # Eq. flow
 
         # supernatant length and interface coefficients
         lam = self.flux_factor
@@ -358,8 +377,10 @@ class GelDiffusiophoresisPDE(PDEBase):
             dy_sup[:, s] = -np.diff(F)
 
         parts = [dy_gel.ravel(), [h_t], dy_sup.ravel()]
-        if self.n_extra:
-            parts.append(np.array([acid_inflow - top_out[1]]))
+        if self.n_in:
+            parts.insert(0, [acid_inflow])
+        if self.n_out:
+            parts.append([top_out[1]])
         dy = np.concatenate(parts)
         if detail:
             return dy, {
@@ -397,7 +418,7 @@ class GelDiffusiophoresisPDE(PDEBase):
             out["acid_supernatant"] = float(mass[:, 1].sum())
             out["copper_total"] = out["free_copper_gel"] + out["bound_copper"] + out["copper_supernatant"]
             out["acid_total"] = out["free_acid_gel"] + out["bound_acid"] + out["acid_supernatant"]
-            out["acid_net_inflow"] = float(extra[0]) if self.n_extra else 0.0
+            out["acid_net_inflow"] = float(extra[0] - extra[1])
         else:
             out["copper_total"] = out["free_copper_gel"] + out["copper_supernatant"]
         return out

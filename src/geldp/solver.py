@@ -100,8 +100,43 @@ class _CompactSolver(SolverBase):
     def _initial_vector(self, state):
         y0 = self.pde.pack(state.data)
         if self.y is not None and len(self.y) == len(y0):
-            y0[len(y0) - self.pde.n_extra :] = self.y[len(y0) - self.pde.n_extra :]
+            idx = self.pde.extra_indices()
+            y0[idx] = self.y[idx]
         return y0
+
+
+class BandedJacobian:
+    """Finite-difference banded Jacobian, 2 bw + 1 RHS evaluations (column groups).
+
+    Unlike CVODE's built-in difference quotient it evaluates the right-hand side
+    with the Scenario 3 flow U frozen, so the out-of-band dependence through
+    k_f,min never leaks into band entries and the Newton matrix satisfies the
+    mass balances exactly (c^T J = 0), which keeps total copper and acid conserved
+    to round-off.
+    """
+
+    def __init__(self, model, n, bw, atol, stats):
+        self.model, self.n, self.bw, self.stats = model, n, bw, stats
+        self.floor = max(float(atol), 1e-12) * 1e3
+        width = 2 * bw + 1
+        self.groups = []
+        for g in range(min(width, n)):
+            cols = np.arange(g, n, width)
+            rows = [np.arange(max(0, j - bw), min(n, j + bw + 1)) for j in cols]
+            self.groups.append((cols, np.concatenate(rows), np.concatenate([np.full(len(r), j) for r, j in zip(rows, cols)])))
+
+    def __call__(self, t, y, yp, JJ):
+        self.stats["jacobian_evaluations"] += 1
+        y = np.asarray(y)
+        flow = self.model.flow_speed(y) if self.model.has_flow else None
+        f0 = self.model.rhs(t, y, flow=flow)
+        delta = 1.5e-8 * np.maximum(np.abs(y), self.floor)
+        for cols, rows, cols_rep in self.groups:
+            yd = y.copy()
+            yd[cols] += delta[cols]
+            df = self.model.rhs(t, yd, flow=flow) - f0
+            JJ[rows, cols_rep] = df[rows] / delta[cols_rep]
+        self.stats["rhs_evaluations"] += len(self.groups) + 1
 
 
 class CVODESolver(_CompactSolver):
@@ -122,9 +157,10 @@ class CVODESolver(_CompactSolver):
 
         y0 = self._initial_vector(state)
         self.y = y0
+        jacfn = BandedJacobian(model, len(y0), bw, self.atol, self.stats)
         solver = CVODE(
             rhsfn, method="BDF", rtol=self.rtol, atol=self.atol, linsolver="band",
-            lband=bw, uband=bw, max_num_steps=self.max_steps, max_step=0.0,
+            lband=bw, uband=bw, max_num_steps=self.max_steps, max_step=0.0, jacfn=jacfn,
         )
         self.info.update(dt_adaptive=True, method="CVODE BDF (band Newton)", bandwidth=bw)
         initialised = {}
@@ -153,7 +189,6 @@ class CVODESolver(_CompactSolver):
             res = solver.step(t_end)  # interpolate back to the output time
             if not res.success:
                 self._fail(res.message, t_end, self.y)
-            self.stats["jacobian_evaluations"] = int(res.njev)
             self.stats["wall_time_s"] += time.perf_counter() - start
             return self._finish_interval(state, t_end, np.array(res.y))
 
