@@ -26,7 +26,7 @@ class Case:
 def _build() -> dict[str, Case]:
     cases: list[Case] = []
     # Model I: alpha over about two decades (paper: incl. 20 and 770; the others are ours)
-    for alpha in (8, 20, 80, 200, 770):
+    for alpha in (10, 20, 80, 200, 770):
         cases.append(Case(
             f"model1_alpha{alpha}",
             f"Model I, external agent gradient phi_in = 0.018 -> phi_out = 0, alpha = {alpha} (Fig. model1, ap_Phi_model1)",

@@ -10,12 +10,12 @@ Discretisation (method of lines, finite volumes):
   height exactly as h = int_0^1 J dZ.  The pore pressure is
   p = (J - 1/J)/2 + J (chi Phi_b+ + gamma Phi_b) - nu_DP Phi^(0) + c_mix f(Phi_s/J),
   f(x) = log(1 - x) + x, and u_t = U + (k_f/J) dp/dZ.
-* Supernatant, lab frame (Eulerian): ``n_supernatant`` cells on z in [1, 1 + alpha]
-  (units of H), geometrically graded from the interface.  With
-  ``supernatant_domain=moving`` the first cell spans [h(t), z_1]: only it deforms as
-  the gel top moves, so the true supernatant [h(t), 1 + alpha] is followed exactly;
-  with ``fixed`` the domain is the paper's approximation [1, 1 + alpha].  The state
-  holds the amount per cell m_k = phi_k dz_k, so total mass is a linear invariant.
+* Supernatant, lab frame: ``n_supernatant`` cells, geometrically graded from the
+  interface, on zeta in [0, 1] with z = b(t) + L(t) zeta.  ``supernatant_domain=
+  moving``: b = h(t), L = 1 + alpha - h, i.e. the true supernatant [h, 1 + alpha]
+  (arbitrary Lagrangian-Eulerian form with mesh velocity h_t (1 - zeta)); ``fixed``:
+  b = 1, L = alpha, the paper's approximation [1, 2].  The state holds the amount
+  per cell m_k = phi_k L dzeta_k, so total mass is a linear invariant.
 * Interface Z = 1: the stress balance fixes J there (Eq. ch2_dless_bc), the true
   fractions are continuous and one flux value leaves the gel and enters the
   supernatant (flux continuity), so mass is conserved to round-off.
@@ -87,12 +87,11 @@ class GelDiffusiophoresisPDE(PDEBase):
         # gel geometry
         self.dZ = 1.0 / N
         self.Z = (np.arange(N) + 0.5) * self.dZ
-        # supernatant geometry: fixed faces z_k = 1 + alpha zeta_k (units of H)
+        # supernatant geometry on zeta in [0, 1]
         self.zeta_faces = graded_faces(M, p.supernatant_first_cell / p.alpha)
-        self.z_faces = 1.0 + p.alpha * self.zeta_faces
-        self.dz_fixed = np.diff(self.z_faces)
-        self.zc_fixed = 0.5 * (self.z_faces[1:] + self.z_faces[:-1])
-        self.z_gap = np.diff(self.zc_fixed)  # centre-to-centre distances (cells >= 1)
+        self.dzeta = np.diff(self.zeta_faces)
+        self.zeta = 0.5 * (self.zeta_faces[1:] + self.zeta_faces[:-1])
+        self.zeta_gap = np.diff(self.zeta)  # centre-to-centre distances
 
         # options turned into numbers once
         self.moving = p.supernatant_domain == "moving"
@@ -184,16 +183,17 @@ class GelDiffusiophoresisPDE(PDEBase):
         """Lower end of the supernatant: h(t) (moving) or 1 (fixed)."""
         return h if self.moving else 1.0
 
+    def length(self, h: float) -> float:
+        """Supernatant length L (units of H): 1 + alpha - h (moving) or alpha (fixed)."""
+        return (1.0 + self.params.alpha - h) if self.moving else self.params.alpha
+
     def cell_widths(self, h: float) -> np.ndarray:
-        """Physical supernatant cell widths (units of H); only the first one moves."""
-        widths = self.dz_fixed.copy()
-        widths[0] = self.z_faces[1] - self.bottom_face(h)
-        return widths
+        """Physical supernatant cell widths (units of H)."""
+        return self.length(h) * self.dzeta
 
     def cell_centres(self, h: float) -> np.ndarray:
-        centres = self.zc_fixed.copy()
-        centres[0] = 0.5 * (self.z_faces[1] + self.bottom_face(h))
-        return centres
+        """Lab-frame heights of the supernatant cell centres (units of H)."""
+        return self.bottom_face(h) + self.length(h) * self.zeta
 
     def bandwidth(self) -> int:
         """Half bandwidth of the Jacobian in the compact ordering (local couplings)."""
@@ -210,8 +210,8 @@ class GelDiffusiophoresisPDE(PDEBase):
             gel[:, 3] = p.initial_bound_copper
             if self.scenario in (1, 2):
                 # Eq. ch2_initial_cond2, exact cell averages in the paper's z in [1, 2]
-                faces = self.z_faces.copy()
-                faces[0] = self.bottom_face(p.initial_height)
+                h0 = p.initial_height
+                faces = self.bottom_face(h0) + self.length(h0) * self.zeta_faces
                 zf = 1.0 + (faces - 1.0) / p.alpha  # the paper's z in [1, 2]
                 G, z0 = p.acid_front_steepness, p.acid_front_position
                 prim = 0.5 * (zf + _log_cosh(G * (zf - z0)) / G)
@@ -238,11 +238,14 @@ class GelDiffusiophoresisPDE(PDEBase):
             return 0.0
         return float(self.rhs(0.0, y, detail=True)[1]["U"])
 
-    def rhs(self, t: float, y: np.ndarray, detail: bool = False, flow: float | None = None):
+    def rhs(self, t: float, y: np.ndarray, detail: bool = False, flow: float | None = None,
+            mesh: tuple[float, float] | None = None):
         """d y / d t for the compact state vector ``y``.
 
-        ``flow`` freezes the Scenario 3 speed U (used for Jacobians: every balance
-        law holds for any U, so a Jacobian at frozen U keeps them exact).
+        ``flow`` freezes the Scenario 3 speed U and ``mesh`` the supernatant length
+        and mesh speed (L, h_t).  Jacobians use both: every balance law holds for any
+        U, L and h_t, so a Jacobian taken with them frozen keeps the balances exact
+        while every remaining coupling is local (banded).
         """
         p = self.params
         N, dZ = self.N, self.dZ
@@ -252,8 +255,8 @@ class GelDiffusiophoresisPDE(PDEBase):
         # h is carried as a state (h' = u_t(1)); sum(J) dZ - h is a linear invariant,
         # and keeping h local keeps every coupling inside the Jacobian band
         h = y[self.i_height]
-        widths = self.cell_widths(h)
-        sup = mass / widths[:, None]  # true fractions in the supernatant
+        L = self.length(h) if mesh is None else mesh[0]
+        sup = mass / (L * self.dzeta)[:, None]  # true fractions in the supernatant
         if self.model2:
             acid, bcu, bac = gel[:, 2], gel[:, 3], gel[:, 4]
             solid = p.polymer_fraction + bcu + bac
@@ -291,7 +294,7 @@ class GelDiffusiophoresisPDE(PDEBase):
         mobile_gel = [copper] + ([acid] if self.model2 else [])
         phi_last = [m[-1] / J[-1] for m in mobile_gel]
         gI = [2.0 * xi / (Jhalf * dZ) for xi in self.xi_gel]
-        sD = [2.0 * D / widths[0] for D in self.D_sup]
+        sD = [D / (L * self.zeta[0]) for D in self.D_sup]
 
         def interface_fraction(s, v):
             # flux matching (linear in phi_I), v = U - h_t
@@ -355,20 +358,21 @@ class GelDiffusiophoresisPDE(PDEBase):
             dy_gel[:, 3] = -R_cu
             dy_gel[:, 4] = R_plus
 
-        # supernatant: finite volumes on the amounts m_k; the interface flux is taken
-        # relative to the moving face z = h, the other faces are fixed
+        # supernatant: ALE finite volumes on the amounts m_k; fluxes are relative to
+        # the mesh, which moves with speed h_t (1 - zeta) (zero when fixed)
         dy_sup = np.empty_like(sup)
-        gaps = self.z_gap.copy()
-        gaps[0] = self.zc_fixed[1] - 0.5 * (self.z_faces[1] + self.bottom_face(h))
+        h_t_mesh = (h_t if mesh is None else mesh[1]) * mov
+        mesh_v = h_t_mesh * (1.0 - self.zeta_faces[1:-1])
+        gaps = L * self.zeta_gap
         top_out = []
         for s, D in enumerate(self.D_sup):
             c = sup[:, s]
             F = np.empty(self.M + 1)
             cf = 0.5 * (c[1:] + c[:-1])
-            F[1:-1] = cf * lam * U - D * np.diff(c) / gaps
+            F[1:-1] = cf * (lam * U - mesh_v) - D * np.diff(c) / gaps
             F[0] = lam * (fluxes_top[s] + (1.0 - mov) * phi_I[s] * h_t)
             if not self.model2:
-                F[-1] = -D * (p.agent_outlet_fraction - c[-1]) / (0.5 * self.dz_fixed[-1])
+                F[-1] = -D * (p.agent_outlet_fraction - c[-1]) / (L * (1.0 - self.zeta[-1]))
             elif self.has_flow and p.outlet_condition == "outflow":
                 F[-1] = lam * U * c[-1]
             else:
@@ -384,7 +388,7 @@ class GelDiffusiophoresisPDE(PDEBase):
         dy = np.concatenate(parts)
         if detail:
             return dy, {
-                "U": U, "h_t": h_t, "J_top": J_t, "pressure": press, "w": w,
+                "U": U, "h_t": h_t, "L": L, "J_top": J_t, "pressure": press, "w": w,
                 "interface_fraction": phi_I, "permeability": kperm, "nu": nu,
             }
         return dy

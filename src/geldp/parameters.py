@@ -148,8 +148,8 @@ _OPTION_LIST = [
     _opt("supernatant_domain", "moving", str, "NOTES 9: 'moving' follows the true supernatant [h(t), 1 + alpha] (exact conservation); 'fixed' uses the paper's approximation [1, 2]", choices=("moving", "fixed")),
     # --- numerics -------------------------------------------------------------------
     _opt("n_gel", 32, int, "finite-volume cells in the gel", low=4, high=4096, group="numerics"),
-    _opt("n_supernatant", 48, int, "finite-volume cells in the supernatant (geometrically graded)", low=4, high=8192, group="numerics"),
-    _opt("supernatant_first_cell", 1.0, float, "width of the supernatant cell at the interface, in units of H", low=0.0, low_open=True, group="numerics"),
+    _opt("n_supernatant", 64, int, "finite-volume cells in the supernatant (geometrically graded)", low=4, high=8192, group="numerics"),
+    _opt("supernatant_first_cell", 0.125, float, "width of the supernatant cell at the interface, in units of H", low=0.0, low_open=True, group="numerics"),
     _opt("rtol", 1e-5, float, "relative tolerance of the time integrator", low=1e-13, high=1e-2, group="numerics"),
     _opt("atol", 1e-9, float, "absolute tolerance of the time integrator", low=1e-16, high=1e-3, group="numerics"),
     _opt("t_end", 2.0, float, "end time t/tau", low=0.0, low_open=True, high=1e6, group="numerics"),

@@ -109,10 +109,10 @@ class BandedJacobian:
     """Finite-difference banded Jacobian, 2 bw + 1 RHS evaluations (column groups).
 
     Unlike CVODE's built-in difference quotient it evaluates the right-hand side
-    with the Scenario 3 flow U frozen, so the out-of-band dependence through
-    k_f,min never leaks into band entries and the Newton matrix satisfies the
-    mass balances exactly (c^T J = 0), which keeps total copper and acid conserved
-    to round-off.
+    with the global quantities frozen (the Scenario 3 flow U = k_f,min dp, the
+    supernatant length L and mesh speed h_t), so out-of-band dependences never
+    leak into band entries; the Newton matrix then satisfies the mass balances
+    exactly (c^T J = 0) and total copper and acid are conserved to round-off.
     """
 
     def __init__(self, model, n, bw, atol, stats):
@@ -128,13 +128,14 @@ class BandedJacobian:
     def __call__(self, t, y, yp, JJ):
         self.stats["jacobian_evaluations"] += 1
         y = np.asarray(y)
-        flow = self.model.flow_speed(y) if self.model.has_flow else None
-        f0 = self.model.rhs(t, y, flow=flow)
+        _, detail = self.model.rhs(t, y, detail=True)
+        flow, mesh = detail["U"], (detail["L"], detail["h_t"])
+        f0 = self.model.rhs(t, y, flow=flow, mesh=mesh)
         delta = 1.5e-8 * np.maximum(np.abs(y), self.floor)
         for cols, rows, cols_rep in self.groups:
             yd = y.copy()
             yd[cols] += delta[cols]
-            df = self.model.rhs(t, yd, flow=flow) - f0
+            df = self.model.rhs(t, yd, flow=flow, mesh=mesh) - f0
             JJ[rows, cols_rep] = df[rows] / delta[cols_rep]
         self.stats["rhs_evaluations"] += len(self.groups) + 1
 
@@ -172,11 +173,13 @@ class CVODESolver(_CompactSolver):
                 initialised["t"] = t_start
                 self._t_last = t_start
             t = self._t_last
+            last_good = self.y
             # one internal step at a time: counts steps and sees the step size
             while t < t_end:
                 res = solver.step(t_end, method="onestep")
                 if not res.success:
-                    self._fail(res.message, res.t, res.y if res.y is not None else self.y)
+                    self._fail(res.message, t, last_good)
+                last_good = np.array(res.y)
                 h = res.t - t
                 t = res.t
                 self.stats["steps"] += 1
@@ -184,7 +187,7 @@ class CVODESolver(_CompactSolver):
                     self.stats["min_step"] = min(self.stats["min_step"], h)
                     self.stats["max_step"] = max(self.stats["max_step"], h)
                 if self.stats["steps"] > self.max_steps:
-                    self._fail(f"more than max_steps = {self.max_steps} steps", t, res.y)
+                    self._fail(f"more than max_steps = {self.max_steps} steps", t, last_good)
             self._t_last = t
             res = solver.step(t_end)  # interpolate back to the output time
             if not res.success:
@@ -200,7 +203,7 @@ class CVODESolver(_CompactSolver):
             try:
                 self.monitor.check(float(t), np.asarray(y))
             except SimulationError as err:
-                raise SimulationError(f"{err} (integrator: {message})", err.t, err.cause) from None
+                raise SimulationError(f"{err} (last accepted step; integrator: {message})", err.t, err.cause) from None
             cause = " (state still well-posed: tighten tolerances or refine the grid)"
         raise SimulationError(f"time integrator failed at t = {float(t):.6g}: {message}{cause}", float(t), "step-size")
 
