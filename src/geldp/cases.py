@@ -30,7 +30,7 @@ def _build() -> dict[str, Case]:
         cases.append(Case(
             f"model1_alpha{alpha}",
             f"Model I, external agent gradient phi_in = 0.018 -> phi_out = 0, alpha = {alpha} (Fig. model1, ap_Phi_model1)",
-            {"model": "I", "alpha": float(alpha), "t_end": 5.0},
+            {"model": "I", "alpha": float(alpha), "t_end": 5.0, "bdf_max_order": 3},
         ))
     # Model II, Scenario 1: 1, 2, 5 M acid added to the supernatant
     for molar in (1, 2, 5):

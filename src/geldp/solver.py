@@ -76,9 +76,9 @@ class WellPosednessMonitor:
 class _CompactSolver(SolverBase):
     """Common part: keep the compact state and statistics, fill the py-pde state."""
 
-    def __init__(self, pde, *, rtol=1e-5, atol=1e-9, max_steps=200000, monitor=True, backend="numpy"):
+    def __init__(self, pde, *, rtol=1e-5, atol=1e-9, max_steps=200000, max_order=5, monitor=True, backend="numpy"):
         super().__init__(pde, backend=backend)
-        self.rtol, self.atol, self.max_steps = rtol, atol, max_steps
+        self.rtol, self.atol, self.max_steps, self.max_order = rtol, atol, max_steps, max_order
         self.monitor = WellPosednessMonitor(pde) if monitor else None
         self.y = None  # compact state at the last output time
         self.stats = {"steps": 0, "rhs_evaluations": 0, "jacobian_evaluations": 0, "wall_time_s": 0.0,
@@ -161,7 +161,7 @@ class CVODESolver(_CompactSolver):
         jacfn = BandedJacobian(model, len(y0), bw, self.atol, self.stats)
         solver = CVODE(
             rhsfn, method="BDF", rtol=self.rtol, atol=self.atol, linsolver="band",
-            lband=bw, uband=bw, max_num_steps=self.max_steps, max_step=0.0, jacfn=jacfn,
+            lband=bw, uband=bw, max_num_steps=self.max_steps, max_step=0.0, jacfn=jacfn, max_order=self.max_order,
         )
         self.info.update(dt_adaptive=True, method="CVODE BDF (band Newton)", bandwidth=bw)
         initialised = {}
