@@ -1,0 +1,66 @@
+# Reproduction pipeline configuration (validated against workflow/schemas/config.schema.yaml).
+# Physics lives in the engine: every simulation option is a `geldp options` key and is
+# passed through unchanged. Nothing here is tuned to hit the paper's numbers.
+
+# Options applied to every simulation (and to the parameter estimation).
+# Empty = the engine's defaults (its choices for the paper's ambiguous points, NOTES sec. 2).
+overrides: {}
+
+# Per-case options on top of `overrides`. Changing one case's entry re-runs only that
+# case (and the figures/tables that read it). Example:
+#   case_overrides:
+#     s1_1M: {n_gel: 64}
+case_overrides: {}
+
+# Which cases each figure shows; a figure target runs only these simulations.
+figures:
+  model1:
+    cases: [model1_alpha10, model1_alpha20, model1_alpha80, model1_alpha200, model1_alpha770]
+    profile_case: model1_alpha20
+    profile_times: [0.0, 0.05, 0.2, 0.5, 1.0, 2.0, 5.0]
+  ap_Phi_model1:
+    cases: [model1_alpha20]
+    profile_case: model1_alpha20
+    profile_times: [0.0, 0.05, 0.2, 0.5, 1.0, 2.0, 5.0]
+  ch2_figure1:
+    cases: [s1_1M, s1_2M, s1_5M]
+  app_figure2:
+    cases: [s1_1M, s1_2M, s1_5M]
+  ch2_figure5:
+    cases: [s2_R1.00, s2_R1.25, s2_R1.50, s2_R1.75, s2_R2.00, s2_R2.25, s2_R2.50, s2_R2.75, s2_R3.00]
+  ap_phi_varying_R:
+    cases: [s2_R1.00, s2_R1.25, s2_R1.50, s2_R1.75, s2_R2.00, s2_R2.25, s2_R2.50, s2_R2.75, s2_R3.00]
+  diffusive_force_vs_diffusiophoretic_force:
+    cases: [s2_R1.00, s2_R2.00, s2_R3.00]
+  ch2_figure3:
+    cases: [s3_0M, s3_1M, s3_2M, s3_5M]
+    inset_t_max: 0.5        # right end of the semilog insets (b), (d), in tau
+
+analysis:
+  # tau_total: first time phi_b_total(t) <= release_threshold * phi_b_total(0)
+  # (linear interpolation between stored times). The paper gives no definition.
+  release_threshold: 0.01
+  # tau_total at these thresholds too, in results/tables/metrics.csv (sensitivity only)
+  release_thresholds_extra: [0.05, 0.1, 0.36787944117144233]
+  # times (tau) of the F_DP and strain-rate profiles (Fig. app_figure2)
+  profile_times: [0.1, 0.15, 0.25]
+  # Model I heights rise monotonically, so t_max is ill-defined there; its strain rate
+  # uses t_rise = first time h - h0 reaches this fraction of h_end - h0
+  model1_rise_fraction: 0.9
+
+headline:
+  tolerance:
+    parameter: 0.01      # relative, estimated parameters P1-P4
+    relative: 0.10       # relative, numbers the paper prints with 2-4 digits
+    approximate: 0.30    # relative, numbers the paper gives with "~" or "about"
+    order_log10: 0.5     # |log10(ours/paper)|, order-of-magnitude claims (S3c)
+  checks:
+    m2_linear_tol: 0.02        # M2: max |phi0 - linear| / phi_in at t=0 and t_end
+    s2a_min_r2: 0.95           # S2a: R^2 of the linear fit s(R_e/R)
+    s2b_max_spread: 0.05       # S2b: max_t (max_R - min_R) phi_b_total / phi_b_total(0)
+    s2c_force_floor: 0.01      # S2c: f_DP counts as > 0 where f_DP > -floor * max|f_DP|
+    s3b_equal_tol: 0.005       # S3b: spread of 1-5 M end heights (units of H)
+    s3b_differ_min: 0.005      # S3b: |h_end(0 M) - mean h_end(1-5 M)| must exceed this
+
+plot:
+  dpi: 150               # PNG resolution (every figure is written as PNG and PDF)

@@ -1,0 +1,5 @@
+cores: 2
+printshellcmds: false
+rerun-incomplete: true
+keep-going: false
+show-failed-logs: true

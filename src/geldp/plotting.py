@@ -1,0 +1,304 @@
+"""Matplotlib figures of the paper, drawn from loaded results (``analysis.load_result``).
+
+Each ``fig_<label>`` takes ``results`` (case -> result dict or failure marker), the
+figure's config entry (``cases`` and extras) and the analysis config, and returns a
+``matplotlib.figure.Figure``. A failed or missing case is never silently dropped:
+it is listed in a red note on the figure with the engine's one-line reason.
+"""
+
+from __future__ import annotations
+
+import textwrap
+from collections.abc import Mapping
+from typing import Any
+
+import matplotlib.pyplot as plt
+import numpy as np
+
+from . import analysis as A
+
+MOLAR = 0.006
+plt.rcParams.update({"font.size": 9, "axes.titlesize": 9, "legend.fontsize": 7, "figure.dpi": 100})
+
+
+# ----------------------------------------------------------------------------- helpers
+def label(result: Mapping[str, Any]) -> str:
+    p = result["params"]
+    if p.get("model") == "I":
+        return rf"$\alpha$ = {float(p['alpha']):g}"
+    sc = int(p.get("scenario", 1))
+    if sc == 2:
+        return rf"$R_e/R$ = {float(p['exclusion_radius_ratio']):g}"
+    return f"{float(p['acid_fraction']) / MOLAR:g} M"
+
+
+def split(results: Mapping[str, Mapping[str, Any]], cases: list[str]):
+    """(ok list of (case, result) in the given order, list of 'case: reason')."""
+    ok, bad = [], []
+    for c in cases:
+        r = results.get(c)
+        if r is None:
+            bad.append(f"{c}: not simulated")
+        elif not A.is_ok(r):
+            bad.append(f"{c}: FAILED - {r.get('reason', '')}")
+        else:
+            ok.append((c, r))
+    return ok, bad
+
+
+def note_failures(fig, bad: list[str]) -> None:
+    if not bad:
+        return
+    text = "\n".join(textwrap.shorten(b, 150) for b in bad)
+    fig.text(0.01, 0.005, "Missing from this figure:\n" + text, color="crimson", fontsize=7, va="bottom", ha="left")
+    fig.subplots_adjust(bottom=0.12 + 0.035 * len(bad))
+
+
+def colors(n: int):
+    cmap = plt.get_cmap("viridis")
+    return [cmap(x) for x in np.linspace(0.0, 0.9, max(n, 1))]
+
+
+def panel_tag(ax, tag: str) -> None:
+    ax.text(-0.14, 1.04, f"({tag})", transform=ax.transAxes, fontweight="bold", va="bottom")
+
+
+def _empty(ax, text="no successful simulation"):
+    ax.text(0.5, 0.5, text, transform=ax.transAxes, ha="center", va="center", color="crimson")
+
+
+# ----------------------------------------------------------------------------- Model I
+def fig_model1(results, spec, analysis_cfg):
+    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(9, 3.6), constrained_layout=False)
+    ok, bad = split(results, list(spec["cases"]))
+    for (c, r), col in zip(ok, colors(len(ok))):
+        ax1.plot(r["t"], r["h"], color=col, label=label(r))
+    ax1.set_xlabel(r"$t/\tau$")
+    ax1.set_ylabel(r"$h/H$")
+    ax1.legend()
+    if not ok:
+        _empty(ax1)
+    panel_tag(ax1, "a")
+    case = spec["profile_case"]
+    okp, badp = split(results, [case])
+    if okp:
+        r = okp[0][1]
+        times = list(spec["profile_times"])
+        for when, col in zip(times, colors(len(times))):
+            prof = A.agent_profile(r, when)
+            ax2.plot(prof["z"], prof["phi"], color=col, label=rf"$t/\tau$ = {prof['t']:.3g}")
+        alpha = float(r["params"]["alpha"])
+        ax2.axvline(1.0, color="0.6", lw=0.6, ls=":")
+        ax2.set_xscale("symlog", linthresh=1.0)
+        ax2.set_xlim(0, 1 + alpha)
+        ax2.set_title(f"{label(r)}: gel (z < h) and supernatant (h < z < 1 + α)")
+        ax2.legend()
+    else:
+        _empty(ax2)
+    ax2.set_xlabel(r"$z/H$ (lab frame; symlog)")
+    ax2.set_ylabel(r"$\phi^{(0)}$ (true fraction)")
+    panel_tag(ax2, "b")
+    fig.tight_layout()
+    note_failures(fig, bad + [b for b in badp if b not in bad])
+    return fig
+
+
+def fig_ap_Phi_model1(results, spec, analysis_cfg):
+    fig, ax = plt.subplots(figsize=(4.8, 3.6))
+    okp, badp = split(results, [spec["profile_case"]])
+    if okp:
+        r = okp[0][1]
+        times = list(spec["profile_times"])
+        for when, col in zip(times, colors(len(times))):
+            t, Z, Phi = A.nominal_profile(r, when)
+            ax.plot(Z, Phi, color=col, label=rf"$t/\tau$ = {t:.3g}")
+        ax.set_title(f"Model I, {label(r)}")
+        ax.legend()
+    else:
+        _empty(ax)
+    ax.set_xlabel("Z (material coordinate)")
+    ax.set_ylabel(r"$\Phi^{(0)} = J\phi^{(0)}$ (nominal)")
+    fig.tight_layout()
+    note_failures(fig, badp)
+    return fig
+
+
+# ----------------------------------------------------------------------------- Scenario 1
+def fig_ch2_figure1(results, spec, analysis_cfg):
+    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(9, 3.6))
+    ok, bad = split(results, list(spec["cases"]))
+    thr = float(analysis_cfg["release_threshold"])
+    for (c, r), col in zip(ok, colors(len(ok))):
+        m = A.strain_rate(r["t"], r["h"])
+        tau = A.release_time(r["t"], r["series"]["bound_copper"], thr)
+        ax1.plot(r["t"], r["h"], color=col, label=f"{label(r)}: s = {m['s']:.3g}/τ, $t_{{max}}$ = {m['t_max']:.3g}")
+        ax1.plot([m["t_max"]], [m["h_max"]], "o", color=col, ms=3)
+        ax2.plot(r["t"], r["series"]["bound_copper"], color=col, label=rf"{label(r)}: $\tau_{{total}}$ = {tau:.3g}")
+        if A.finite(tau):
+            ax2.axvline(tau, color=col, lw=0.6, ls="--")
+    for ax in (ax1, ax2):
+        ax.set_xlabel(r"$t/\tau$")
+        ax.legend()
+        if not ok:
+            _empty(ax)
+    ax1.set_ylabel(r"$h/H$")
+    ax2.set_ylabel(r"$\phi^{(b)}_{total} = \int_0^1 \Phi^{(b)} dZ$")
+    ax2.set_title(rf"dashed: $\tau_{{total}}$ ($\phi^{{(b)}}_{{total}}$ = {thr:g} of its initial value)")
+    panel_tag(ax1, "a")
+    panel_tag(ax2, "b")
+    fig.tight_layout()
+    note_failures(fig, bad)
+    return fig
+
+
+def fig_app_figure2(results, spec, analysis_cfg):
+    ok, bad = split(results, list(spec["cases"]))
+    n = max(len(ok), 1)
+    fig, axes = plt.subplots(2, n, figsize=(3.2 * n, 5.6), squeeze=False)
+    times = list(analysis_cfg["profile_times"])
+    tags = "abcdefghijkl"
+    for j, (c, r) in enumerate(ok):
+        for when, col in zip(times, colors(len(times))):
+            t, F = A.profile_at(r["t"], r["profiles"]["diffusiophoretic_force"], when)
+            _, S = A.profile_at(r["t"], r["profiles"]["strain_rate"], when)
+            Z = r["profiles"]["Z"]
+            axes[0, j].plot(Z, F, color=col, label=rf"$t/\tau$ = {t:.3g}")
+            axes[1, j].plot(Z, S, color=col, label=rf"$t/\tau$ = {t:.3g}")
+        axes[0, j].set_title(label(r))
+        axes[0, j].set_ylabel(r"$F_{DP} = -\partial(\nu_{DP}\Phi^{(0)})/\partial Z$")
+        axes[1, j].set_ylabel(r"$d\varepsilon/dt$")
+        axes[1, j].set_xlabel("Z")
+        axes[0, j].legend()
+        panel_tag(axes[0, j], tags[j])
+        panel_tag(axes[1, j], tags[n + j])
+    if not ok:
+        _empty(axes[0, 0])
+    fig.tight_layout()
+    note_failures(fig, bad)
+    return fig
+
+
+# ----------------------------------------------------------------------------- Scenario 2
+def fig_ch2_figure5(results, spec, analysis_cfg):
+    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(9, 3.6))
+    ok, bad = split(results, list(spec["cases"]))
+    R, s = [], []
+    for (c, r), col in zip(ok, colors(len(ok))):
+        ax1.plot(r["t"], r["h"], color=col, label=label(r))
+        R.append(float(r["params"]["exclusion_radius_ratio"]))
+        s.append(A.strain_rate(r["t"], r["h"])["s"])
+    ax1.set_xlabel(r"$t/\tau$")
+    ax1.set_ylabel(r"$h/H$")
+    ax1.legend(ncol=2)
+    ax2.plot(R, s, "o", color="k", label="simulations")
+    fit = A.linear_fit(R, s)
+    if A.finite(fit["slope"]):
+        x = np.linspace(min(R), max(R), 50)
+        ax2.plot(x, fit["slope"] * x + fit["intercept"], "--", color="tab:red",
+                 label=f"linear fit: s = {fit['slope']:.3g} R_e/R {fit['intercept']:+.3g}, $R^2$ = {fit['r2']:.3f}")
+    # failed radii: mark the gap on the axis
+    for b in bad:
+        ax2.annotate("failed", xy=(0.02, 0.95), xycoords="axes fraction", color="crimson", fontsize=7)
+        break
+    ax2.set_xlabel(r"$R_e/R$")
+    ax2.set_ylabel(r"$s = (h_{max}-h_0)/(h_0 t_{max})$  [$\tau^{-1}$]")
+    ax2.legend()
+    if not ok:
+        _empty(ax1)
+        _empty(ax2)
+    panel_tag(ax1, "a")
+    panel_tag(ax2, "b")
+    fig.tight_layout()
+    note_failures(fig, bad)
+    return fig
+
+
+def fig_ap_phi_varying_R(results, spec, analysis_cfg):
+    fig, ax = plt.subplots(figsize=(4.8, 3.6))
+    ok, bad = split(results, list(spec["cases"]))
+    for (c, r), col in zip(ok, colors(len(ok))):
+        ax.plot(r["t"], r["series"]["bound_copper"], color=col, label=label(r))
+    if not ok:
+        _empty(ax)
+    ax.set_xlabel(r"$t/\tau$")
+    ax.set_ylabel(r"$\phi^{(b)}_{total}$")
+    ax.legend(ncol=2)
+    fig.tight_layout()
+    note_failures(fig, bad)
+    return fig
+
+
+def fig_diffusive_force_vs_diffusiophoretic_force(results, spec, analysis_cfg):
+    fig, ax = plt.subplots(figsize=(5.4, 3.8))
+    ok, bad = split(results, list(spec["cases"]))
+    styles = ["-", "--", ":", "-."]
+    for (c, r), ls in zip(ok, styles * 4):
+        fo = A.body_forces(r)
+        ax.plot(fo["t"], fo["f_dp"], color="tab:blue", ls=ls, label=rf"$f_{{DP}}/f_0$, {label(r)}")
+        ax.plot(fo["t"], fo["f_el"], color="k", ls=ls, label=rf"$f_{{el}}/f_0$, {label(r)}")
+    if not ok:
+        _empty(ax)
+    ax.axhline(0, color="0.7", lw=0.5)
+    ax.set_xlabel(r"$t/\tau$")
+    ax.set_ylabel("height-averaged body force / f_0")
+    ax.set_xscale("symlog", linthresh=0.1)
+    ax.legend(ncol=2)
+    fig.tight_layout()
+    note_failures(fig, bad)
+    return fig
+
+
+# ----------------------------------------------------------------------------- Scenario 3
+def fig_ch2_figure3(results, spec, analysis_cfg):
+    fig, axes = plt.subplots(2, 2, figsize=(9, 6.6))
+    ok, bad = split(results, list(spec["cases"]))
+    t_in = float(spec.get("inset_t_max", 0.5))
+    for (c, r), col in zip(ok, colors(len(ok))):
+        t, h = r["t"], r["h"]
+        b = r["series"]["bound_copper"]
+        m = A.strain_rate(t, h)
+        acid = float(r["params"]["acid_fraction"]) > 0
+        lab = label(r) + (f": $t_{{max}}$ = {m['t_max']:.3g}, s = {m['s']:.3g}/τ" if acid else " (solvent only)")
+        axes[0, 0].plot(t, h, color=col, label=label(r))
+        early = (t > 0) & (t <= t_in)
+        axes[0, 1].plot(t[early], h[early], color=col, label=lab)
+        if acid and A.finite(m["s"]):
+            axes[0, 1].plot([m["t_max"]], [m["h_max"]], "o", color=col, ms=3)
+        axes[1, 0].plot(t, b, color=col, label=label(r))
+        axes[1, 1].plot(t[early], b[early], color=col, label=label(r))
+    for ax in axes[:, 1]:
+        ax.set_xscale("log")
+    for ax in axes.flat:
+        ax.set_xlabel(r"$t/\tau$")
+        ax.legend(fontsize=6)
+        if not ok:
+            _empty(ax)
+    axes[0, 0].set_ylabel(r"$h/H$")
+    axes[0, 1].set_ylabel(r"$h/H$ (early times)")
+    axes[1, 0].set_ylabel(r"$\phi^{(b)}_{total}$")
+    axes[1, 1].set_ylabel(r"$\phi^{(b)}_{total}$ (early times)")
+    for ax, tag in zip(axes.flat, "abcd"):
+        panel_tag(ax, tag)
+    fig.tight_layout()
+    note_failures(fig, bad)
+    return fig
+
+
+FIGURE_FUNCTIONS = {
+    "model1": fig_model1,
+    "ap_Phi_model1": fig_ap_Phi_model1,
+    "ch2_figure1": fig_ch2_figure1,
+    "app_figure2": fig_app_figure2,
+    "ch2_figure5": fig_ch2_figure5,
+    "ap_phi_varying_R": fig_ap_phi_varying_R,
+    "diffusive_force_vs_diffusiophoretic_force": fig_diffusive_force_vs_diffusiophoretic_force,
+    "ch2_figure3": fig_ch2_figure3,
+}
+
+
+def make_figure(name: str, results, spec, analysis_cfg):
+    try:
+        func = FIGURE_FUNCTIONS[name]
+    except KeyError:
+        raise ValueError(f"unknown figure {name!r}; known: {', '.join(FIGURE_FUNCTIONS)}") from None
+    return func(results, spec, analysis_cfg)

@@ -1,0 +1,111 @@
+$schema: "https://json-schema.org/draft/2020-12/schema"
+description: Configuration of the geldp reproduction pipeline (config/config.yaml)
+type: object
+additionalProperties: false
+definitions:
+  option_values:
+    description: geldp option overrides (keys from `geldp options`; the engine checks keys and values)
+    type: object
+    additionalProperties:
+      type: [string, number, boolean]
+  case_list:
+    type: array
+    items: {type: string}
+    minItems: 1
+  figure:
+    type: object
+    additionalProperties: false
+    properties:
+      cases: {$ref: "#/definitions/case_list"}
+    required: [cases]
+  times:
+    type: array
+    items: {type: number, minimum: 0}
+    minItems: 1
+properties:
+  overrides:
+    $ref: "#/definitions/option_values"
+    default: {}
+  case_overrides:
+    description: per-case option overrides, case name -> options
+    type: object
+    additionalProperties:
+      $ref: "#/definitions/option_values"
+    default: {}
+  figures:
+    type: object
+    additionalProperties: false
+    properties:
+      model1:
+        type: object
+        additionalProperties: false
+        properties:
+          cases: {$ref: "#/definitions/case_list"}
+          profile_case: {type: string}
+          profile_times: {$ref: "#/definitions/times"}
+        required: [cases, profile_case, profile_times]
+      ap_Phi_model1:
+        type: object
+        additionalProperties: false
+        properties:
+          cases: {$ref: "#/definitions/case_list"}
+          profile_case: {type: string}
+          profile_times: {$ref: "#/definitions/times"}
+        required: [cases, profile_case, profile_times]
+      ch2_figure1: {$ref: "#/definitions/figure"}
+      app_figure2: {$ref: "#/definitions/figure"}
+      ch2_figure5: {$ref: "#/definitions/figure"}
+      ap_phi_varying_R: {$ref: "#/definitions/figure"}
+      diffusive_force_vs_diffusiophoretic_force: {$ref: "#/definitions/figure"}
+      ch2_figure3:
+        type: object
+        additionalProperties: false
+        properties:
+          cases: {$ref: "#/definitions/case_list"}
+          inset_t_max: {type: number, exclusiveMinimum: 0}
+        required: [cases]
+    required: [model1, ap_Phi_model1, ch2_figure1, app_figure2, ch2_figure5, ap_phi_varying_R,
+               diffusive_force_vs_diffusiophoretic_force, ch2_figure3]
+  analysis:
+    type: object
+    additionalProperties: false
+    properties:
+      release_threshold: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 0.01}
+      release_thresholds_extra:
+        type: array
+        items: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
+        default: []
+      profile_times: {$ref: "#/definitions/times"}
+      model1_rise_fraction: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.9}
+    required: [release_threshold, profile_times]
+  headline:
+    type: object
+    additionalProperties: false
+    properties:
+      tolerance:
+        type: object
+        additionalProperties: false
+        properties:
+          parameter: {type: number, minimum: 0}
+          relative: {type: number, minimum: 0}
+          approximate: {type: number, minimum: 0}
+          order_log10: {type: number, minimum: 0}
+        required: [parameter, relative, approximate, order_log10]
+      checks:
+        type: object
+        additionalProperties: false
+        properties:
+          m2_linear_tol: {type: number, minimum: 0}
+          s2a_min_r2: {type: number, minimum: 0, maximum: 1}
+          s2b_max_spread: {type: number, minimum: 0}
+          s2c_force_floor: {type: number, minimum: 0}
+          s3b_equal_tol: {type: number, minimum: 0}
+          s3b_differ_min: {type: number, minimum: 0}
+        required: [m2_linear_tol, s2a_min_r2, s2b_max_spread, s2c_force_floor, s3b_equal_tol, s3b_differ_min]
+    required: [tolerance, checks]
+  plot:
+    type: object
+    additionalProperties: false
+    properties:
+      dpi: {type: integer, minimum: 30, maximum: 1200, default: 150}
+required: [figures, analysis, headline]
