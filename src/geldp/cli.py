@@ -68,8 +68,7 @@ def _cmd_simulate(args) -> int:
         result = simulate(params, storage=storage, progress=progress)
         storage.close()
         with h5py.File(tmp, "a") as f:
-            write_result(f, result, args.case, extra={"overrides": json.dumps(overrides),
-                                                      "command": " ".join(sys.argv)})
+            write_result(f, result, args.case, extra={"overrides": overrides, "command": " ".join(sys.argv)})
     if not args.quiet:
         s = result.stats
         print(f"{args.case}: h0 = {result.h[0]:.4f}, h_max = {result.h.max():.4f}, "

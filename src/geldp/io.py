@@ -13,9 +13,10 @@ Layout (all arrays float64):
   (1/2) d(J - 1/J)/dZ.
 * ``times`` and ``data``: the raw py-pde FieldCollection trajectory written by
   ``pde.FileStorage`` (readable with ``pde.FileStorage(path)``).
-* attributes: ``case``, ``params`` (JSON, every option), ``estimated`` (JSON),
-  ``solver_stats`` (JSON: steps, RHS evaluations, wall time, ...), ``code_version``,
-  ``py_pde_version``, ``created``.
+* attributes (each a JSON string, as py-pde's FileStorage expects): ``case``,
+  ``params`` (every option), ``estimated``, ``solver_stats`` (steps, RHS
+  evaluations, Jacobians, wall time, ...), ``code_version``, ``py_pde_version``,
+  ``created``, ``overrides``, ``command``.
 
 Files are written to a temporary name in the target folder and renamed at the end,
 so an interrupted or failed run never leaves a partial file under the final name.
@@ -86,17 +87,21 @@ def profiles(result) -> dict[str, np.ndarray]:
 
 
 def write_attrs(f: h5py.File, result, case: str, extra: dict[str, Any] | None = None) -> None:
+    """Root attributes, each JSON-encoded (the convention of ``pde.FileStorage``)."""
     import pde
 
-    f.attrs["case"] = case
-    f.attrs["params"] = json.dumps(result.params.as_dict(), default=_json_default)
-    f.attrs["estimated"] = json.dumps(result.params.estimated)
-    f.attrs["solver_stats"] = json.dumps(result.stats, default=_json_default)
-    f.attrs["code_version"] = __version__
-    f.attrs["py_pde_version"] = pde.__version__
-    f.attrs["created"] = datetime.datetime.now(datetime.timezone.utc).isoformat()
-    for key, value in (extra or {}).items():
-        f.attrs[key] = value
+    attrs = {
+        "case": case,
+        "params": result.params.as_dict(),
+        "estimated": result.params.estimated,
+        "solver_stats": result.stats,
+        "code_version": __version__,
+        "py_pde_version": pde.__version__,
+        "created": datetime.datetime.now(datetime.timezone.utc).isoformat(),
+    }
+    attrs.update(extra or {})
+    for key, value in attrs.items():
+        f.attrs[key] = json.dumps(value, default=_json_default)
 
 
 def write_result(path_or_file, result, case: str, extra: dict[str, Any] | None = None) -> None:
@@ -126,8 +131,6 @@ def read_result(path: str | os.PathLike) -> dict[str, Any]:
         out: dict[str, Any] = {"t": f["t"][()], "h": f["h"][()]}
         out["series"] = {k: v[()] for k, v in f["series"].items()}
         out["profiles"] = {k: v[()] for k, v in f["profiles"].items()}
-        out["params"] = json.loads(f.attrs["params"])
-        out["solver_stats"] = json.loads(f.attrs["solver_stats"])
-        out["case"] = str(f.attrs["case"])
-        out["code_version"] = str(f.attrs["code_version"])
+        for key in ("params", "solver_stats", "case", "code_version", "estimated"):
+            out[key] = json.loads(f.attrs[key])
     return out

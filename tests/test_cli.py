@@ -1,0 +1,86 @@
+"""The `geldp` command line: outputs, file contents, and clean failures."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import h5py
+import numpy as np
+import pde
+import pytest
+
+from geldp.cases import CASES
+from geldp.cli import main
+from geldp.parameters import OPTIONS
+
+
+def run_cli(*args):
+    return subprocess.run([sys.executable, "-m", "geldp.cli", *args], capture_output=True, text=True)
+
+
+def test_simulate_writes_complete_file(tmp_path):
+    out = tmp_path / "sub" / "s1.h5"
+    assert main(["simulate", "s1_1M", "--set", "t_end=0.4", "--quiet", "--no-progress", "--out", str(out)]) == 0
+    with h5py.File(out) as f:
+        t, h = f["t"][()], f["h"][()]
+        assert t[0] == 0.0 and t[-1] == pytest.approx(0.4)
+        assert h[0] == pytest.approx(0.9057) and h.shape == t.shape
+        assert f["series/bound_copper"][0] == pytest.approx(0.018)
+        assert f["profiles/J"].shape == (len(t), 32)
+        assert f["profiles/strain_rate"].shape == (len(t), 32)
+        params = json.loads(f.attrs["params"])
+        assert params["t_end"] == 0.4 and set(params) == set(OPTIONS)
+        stats = json.loads(f.attrs["solver_stats"])
+        assert stats["steps"] > 0 and stats["rhs_evaluations"] > 0 and stats["wall_time_s"] > 0
+        assert json.loads(f.attrs["code_version"]) and json.loads(f.attrs["case"]) == "s1_1M"
+    # the py-pde trajectory in the same file is readable with py-pde
+    storage = pde.FileStorage(str(out), write_mode="read_only")
+    assert len(storage) == len(t)
+    np.testing.assert_allclose(storage.times, t)
+    assert not list(tmp_path.glob("sub/.*part"))  # no temporary files left
+
+
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        (["simulate", "nope"], "unknown case 'nope'"),
+        (["simulate", "s1_1M", "--set", "gamma2=1"], "unknown option 'gamma2'"),
+        (["simulate", "s1_1M", "--set", "n_gel=2"], "n_gel=2 is outside its range"),
+        (["simulate", "s1_1M", "--set", "rtol"], "--set expects KEY=VALUE"),
+    ],
+)
+def test_bad_input_one_line_nothing_written(tmp_path, args, message):
+    out = tmp_path / "x.h5"
+    res = run_cli(*args, "--out", str(out))
+    assert res.returncode == 2
+    lines = res.stderr.strip().splitlines()
+    assert len(lines) == 1 and message in lines[0]
+    assert not out.exists() and not list(tmp_path.iterdir())
+
+
+def test_ill_posed_run_fails_cleanly(tmp_path):
+    out = tmp_path / "x.h5"
+    res = run_cli("simulate", "s2_R3.00", "--set", "nu_dp_mode=constant", "--no-progress", "--out", str(out))
+    assert res.returncode == 3
+    assert "loss of parabolicity at t =" in res.stderr.strip().splitlines()[-1]
+    assert not out.exists() and not list(tmp_path.iterdir())
+
+
+def test_cases_and_options_listing(capsys):
+    assert main(["cases"]) == 0
+    lines = capsys.readouterr().out.strip().splitlines()
+    names = [line.split("\t")[0] for line in lines]
+    assert names == [n for n, c in CASES.items() if c.group == "paper"]
+    assert all(len(line.split("\t")) == 2 for line in lines)
+    assert main(["options"]) == 0
+    lines = capsys.readouterr().out.strip().splitlines()
+    assert [line.split("\t")[0] for line in lines] == list(OPTIONS)
+
+
+def test_estimate_json(capsys):
+    assert main(["estimate", "--json"]) == 0
+    values = json.loads(capsys.readouterr().out)
+    assert values["gamma"] == pytest.approx(6.0855, abs=1e-4)
+    assert values["perm_b"] == pytest.approx(2.5e8)
