@@ -169,6 +169,13 @@ def test_ill_posed_reading_is_detected_with_time_and_cause():
     assert "loss of parabolicity at t =" in str(err)
 
 
+def test_runaway_caught_by_grid_scale_check_without_parabolicity_check():
+    """With the parabolicity check off, the ill-posed reading runs away in one cell."""
+    with pytest.raises(SimulationError) as info:
+        simulate(case_parameters("s2_R3.00", {"nu_dp_mode": "constant", "check_parabolicity": False}))
+    assert info.value.cause in ("oscillation", "J<=0", "Phi_f<=0", "step-size")
+
+
 def test_parabolicity_margin_positive_for_defaults():
     r = simulate(case_parameters("s1_1M"))
     assert np.nanmin(r.series["parabolicity_margin"]) > 0
@@ -180,7 +187,12 @@ def test_oscillation_indicator_flags_sawtooth():
     assert model.oscillation(y) == 0.0
     gel = model.split(y)[0]
     gel[:, 0] += 1e-3 * (-1.0) ** np.arange(model.N)
-    assert model.oscillation(y) > 0.4
+    assert model.oscillation(y) == pytest.approx(2.0)
+    gel[:, 0] = model.params.initial_height
+    gel[10, 0] += 1e-2  # one-cell spike
+    assert model.oscillation(y) == pytest.approx(2.0)
+    gel[:, 0] = 1.0 + 0.05 * np.sin(np.pi * model.Z)  # resolved profile
+    assert model.oscillation(y) < 0.2
 
 
 # --- solvers agree ----------------------------------------------------------------------------

@@ -462,13 +462,16 @@ class GelDiffusiophoresisPDE(PDEBase):
         return out
 
     def oscillation(self, y: np.ndarray) -> float:
-        """Amplitude of the grid-scale (-1)^i component of J relative to its range."""
+        """Grid-scale content of J: max|second difference| / max|first difference|.
+
+        About 2 for a sawtooth or an isolated one-cell spike, O(dZ) for a resolved
+        profile; 0 below an amplitude that could show in h(t).
+        """
         J = self.split(y)[0][:, 0]
         if len(J) < 5:
             return 0.0
-        d2 = J[2:] - 2 * J[1:-1] + J[:-2]
-        alternating = np.sign(d2[1:]) * np.sign(d2[:-1]) < 0
-        amplitude = np.abs(d2).max() / 4.0
-        if alternating.mean() < 0.8 or amplitude < 1e-5:
-            return 0.0  # smooth, or below anything that would show in h(t)
-        return float(amplitude / max(J.max() - J.min(), 1e-12))
+        d1 = np.abs(np.diff(J)).max()
+        d2 = np.abs(J[2:] - 2 * J[1:-1] + J[:-2]).max()
+        if d2 < 1e-4:
+            return 0.0
+        return float(d2 / max(d1, 1e-300))

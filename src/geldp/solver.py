@@ -39,9 +39,10 @@ class SimulationError(RuntimeError):
 class WellPosednessMonitor:
     """Checks the state at every output time; raises :class:`SimulationError`."""
 
-    def __init__(self, model, oscillation_limit: float = 0.05):
+    def __init__(self, model, oscillation_limit: float = 1.0, check_parabolicity: bool = True):
         self.model = model
         self.oscillation_limit = oscillation_limit
+        self.check_parabolicity = check_parabolicity
         self.previous_oscillation = 0.0
         self.min_margin = np.inf
         self.min_margin_time = np.nan
@@ -57,7 +58,7 @@ class WellPosednessMonitor:
             raise SimulationError(f"loss of well-posedness at t = {t:.6g}: Phi_f <= 0 (min = {info['min_fluid']:.3g})", t, "Phi_f<=0")
         if info["margin"] < self.min_margin:
             self.min_margin, self.min_margin_time = info["margin"], t
-        if info["margin"] <= 0:
+        if info["margin"] <= 0 and self.check_parabolicity:
             raise SimulationError(
                 f"loss of parabolicity at t = {t:.6g}: dp/dJ at fixed true copper fraction = "
                 f"{info['margin']:.3g} <= 0 at Z = {info['margin_Z']:.3f} (backward diffusion; "
@@ -65,21 +66,25 @@ class WellPosednessMonitor:
                 t,
                 "parabolicity",
             )
+        # grid-scale structure that persists over two outputs (initial boundary
+        # layers, unresolved for t < 1e-3, decay and are not flagged)
         osc = m.oscillation(y)
-        if osc > self.oscillation_limit and osc > 1.5 * self.previous_oscillation > 0:
+        if osc > self.oscillation_limit and self.previous_oscillation > self.oscillation_limit:
             raise SimulationError(
-                f"grid-scale oscillations growing at t = {t:.6g} (relative amplitude {osc:.3g})", t, "oscillation"
+                f"grid-scale structure in J persisting at t = {t:.6g} (second/first difference ratio "
+                f"{osc:.3g}; oscillations or a one-cell spike: ill-posed or unresolved)", t, "oscillation"
             )
-        self.previous_oscillation = max(osc, 1e-30)
+        self.previous_oscillation = osc
 
 
 class _CompactSolver(SolverBase):
     """Common part: keep the compact state and statistics, fill the py-pde state."""
 
-    def __init__(self, pde, *, rtol=1e-5, atol=1e-9, max_steps=200000, max_order=5, monitor=True, backend="numpy"):
+    def __init__(self, pde, *, rtol=1e-5, atol=1e-9, max_steps=200000, max_order=5, monitor=True,
+                 check_parabolicity=True, backend="numpy"):
         super().__init__(pde, backend=backend)
         self.rtol, self.atol, self.max_steps, self.max_order = rtol, atol, max_steps, max_order
-        self.monitor = WellPosednessMonitor(pde) if monitor else None
+        self.monitor = WellPosednessMonitor(pde, check_parabolicity=check_parabolicity) if monitor else None
         self.y = None  # compact state at the last output time
         self.stats = {"steps": 0, "rhs_evaluations": 0, "jacobian_evaluations": 0, "wall_time_s": 0.0,
                       "min_step": np.inf, "max_step": 0.0}
