@@ -8,9 +8,11 @@ Layout (all arrays float64):
 * ``profiles/Z`` (N) gel cell centres, ``profiles/z_supernatant`` (nt, M) lab-frame
   heights of the supernatant cell centres (units of H), ``profiles/<field>`` (nt, N)
   for J and the nominal gel fractions, ``profiles/supernatant_<species>`` (nt, M)
-  true fractions, ``profiles/strain_rate`` d(eps)/dt = dJ/dt, ``profiles/
-  diffusiophoretic_force`` F_DP = -d(nu_DP Phi^(0))/dZ, ``profiles/elastic_force``
-  (1/2) d(J - 1/J)/dZ.
+  true fractions, ``profiles/strain_rate`` d(eps)/dt = dJ/dt, ``profiles/mobility``
+  nu_DP(Z, t), ``profiles/diffusiophoretic_force`` F_DP = -d(nu_DP Phi^(0))/dZ,
+  ``profiles/elastic_force`` (1/2) d(J - 1/J)/dZ.
+* ``series/flow_speed`` U(t) (Scenario 3, Eq. flow) and ``series/interface_velocity``
+  dh/dt.
 * ``times`` and ``data``: the raw py-pde FieldCollection trajectory written by
   ``pde.FileStorage`` (readable with ``pde.FileStorage(path)``).
 * attributes (each a JSON string, as py-pde's FileStorage expects): ``case``,
@@ -73,14 +75,10 @@ def profiles(result) -> dict[str, np.ndarray]:
     out["supernatant_copper"] = sup[:, :, 0]
     if model.model2:
         out["supernatant_acid"] = sup[:, :, 1]
-    rates, forces = [], []
-    for y in result.states:
-        dy, detail = model.rhs(0.0, y, detail=True)
-        rates.append(model.split(dy)[0][:, 0])
-        nu_copper = detail["nu"] * model.split(y)[0][:, 1]
-        forces.append(-np.gradient(nu_copper, model.Z))
-    out["strain_rate"] = np.array(rates)
-    out["diffusiophoretic_force"] = np.array(forces)
+    out["strain_rate"] = result.rates["strain_rate"]
+    out["mobility"] = result.rates["mobility"]
+    # F_DP = -d(nu_DP Phi^(0))/dZ (Fig. app_figure2), second-order differences
+    out["diffusiophoretic_force"] = -np.gradient(out["mobility"] * out["free_copper"], model.Z, axis=1)
     J = out["J"]
     out["elastic_force"] = np.gradient(0.5 * (J - 1.0 / J), model.Z, axis=1)
     return out

@@ -247,6 +247,10 @@ class GelDiffusiophoresisPDE(PDEBase):
         U, L and h_t, so a Jacobian taken with them frozen keeps the balances exact
         while every remaining coupling is local (banded).
         """
+        with np.errstate(invalid="ignore", divide="ignore"):  # trial states may leave the domain
+            return self._rhs(y, detail, flow, mesh)
+
+    def _rhs(self, y, detail, flow, mesh):
         p = self.params
         N, dZ = self.N, self.dZ
         gel, mass, _ = self.split(y)

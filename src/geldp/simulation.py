@@ -29,6 +29,7 @@ class Result:
     t: np.ndarray
     states: np.ndarray  # compact state vectors, one row per output time
     series: dict[str, np.ndarray]
+    rates: dict[str, np.ndarray]
     stats: dict
     solver_info: dict = field(default_factory=dict)
 
@@ -90,10 +91,17 @@ def simulate(
 
     t = np.array(rec_t)
     states = np.array(rows)
-    keys = model.totals(states[0]).keys()
-    series = {k: np.array([model.totals(y)[k] for y in states]) for k in keys}
-    margins = [model.well_posedness(y)["margin"] for y in states]
-    series["parabolicity_margin"] = np.array(margins)
+    totals = [model.totals(y) for y in states]
+    series = {k: np.array([row[k] for row in totals]) for k in totals[0]}
+    series["parabolicity_margin"] = np.array([model.well_posedness(y)["margin"] for y in states])
+    # rates at the stored states (one right-hand-side evaluation each)
+    details = [model.rhs(0.0, y, detail=True) for y in states]
+    series["flow_speed"] = np.array([d["U"] for _, d in details])  # U of Eq. flow
+    series["interface_velocity"] = np.array([d["h_t"] for _, d in details])  # dh/dt
+    rates = {
+        "strain_rate": np.array([model.split(dy)[0][:, 0] for dy, _ in details]),  # d eps/dt = dJ/dt
+        "mobility": np.array([np.broadcast_to(d["nu"], (model.N,)) for _, d in details]),  # nu_DP(Z, t)
+    }
     if compact:
         stats = dict(solver.stats)
     else:
@@ -101,5 +109,5 @@ def simulate(
                  "jacobian_evaluations": 0, "wall_time_s": wall}
     stats["controller_wall_time_s"] = wall
     stats["method"] = solver.info.get("method", params.solver)
-    return Result(params=params, model=model, t=t, states=states, series=series, stats=stats,
+    return Result(params=params, model=model, t=t, states=states, series=series, rates=rates, stats=stats,
                   solver_info={k: v for k, v in solver.info.items() if isinstance(v, (int, float, str, bool))})
