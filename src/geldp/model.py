@@ -329,7 +329,7 @@ class GelDiffusiophoresisPDE(PDEBase):
         Jf = 0.5 * (J[1:] + J[:-1])
         adv = 1.0 / (1.0 - phis)  # Phi/Phi_f = phi/(1 - phi_s)
         fluxes_top = []
-        for s, (mob, xi) in enumerate(zip(mobile_gel, self.xi_gel)):
+        for s, (mob, xi) in enumerate(zip(mobile_gel, self.xi_gel, strict=True)):
             phi = mob / J
             Q = np.empty(N + 1)
             beta_f = 0.5 * (phi[1:] * adv[1:] + phi[:-1] * adv[:-1])

@@ -128,7 +128,7 @@ class BandedJacobian:
         for g in range(min(width, n)):
             cols = np.arange(g, n, width)
             rows = [np.arange(max(0, j - bw), min(n, j + bw + 1)) for j in cols]
-            self.groups.append((cols, np.concatenate(rows), np.concatenate([np.full(len(r), j) for r, j in zip(rows, cols)])))
+            self.groups.append((cols, np.concatenate(rows), np.concatenate([np.full(len(r), j) for r, j in zip(rows, cols, strict=True)])))
 
     def __call__(self, t, y, yp, JJ):
         self.stats["jacobian_evaluations"] += 1
