@@ -2,6 +2,10 @@
 # Physics lives in the engine: every simulation option is a `geldp options` key and is
 # passed through unchanged. Nothing here is tuned to hit the paper's numbers.
 
+# Re-run the simulations when an engine source file (src/geldp/{model,solver,...}.py) is
+# newer than their results.
+track_engine_sources: true
+
 # Options applied to every simulation (and to the parameter estimation).
 # Empty = the engine's defaults (its choices for the paper's ambiguous points, NOTES sec. 2).
 overrides: {}

@@ -71,7 +71,7 @@ def _empty(ax, text="no successful simulation"):
 def fig_model1(results, spec, analysis_cfg):
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(9, 3.6), constrained_layout=False)
     ok, bad = split(results, list(spec["cases"]))
-    for (c, r), col in zip(ok, colors(len(ok))):
+    for (_c, r), col in zip(ok, colors(len(ok)), strict=False):
         ax1.plot(r["t"], r["h"], color=col, label=label(r))
     ax1.set_xlabel(r"$t/\tau$")
     ax1.set_ylabel(r"$h/H$")
@@ -84,18 +84,26 @@ def fig_model1(results, spec, analysis_cfg):
     if okp:
         r = okp[0][1]
         times = list(spec["profile_times"])
-        for when, col in zip(times, colors(len(times))):
+        for when, col in zip(times, colors(len(times)), strict=False):
             prof = A.agent_profile(r, when)
             ax2.plot(prof["z"], prof["phi"], color=col, label=rf"$t/\tau$ = {prof['t']:.3g}")
         alpha = float(r["params"]["alpha"])
         ax2.axvline(1.0, color="0.6", lw=0.6, ls=":")
-        ax2.set_xscale("symlog", linthresh=1.0)
         ax2.set_xlim(0, 1 + alpha)
         ax2.set_title(f"{label(r)}: gel (z < h) and supernatant (h < z < 1 + α)")
-        ax2.legend()
+        ax2.legend(loc="upper right")
+        # inset: the gel and the first few H of the supernatant
+        ins = ax2.inset_axes([0.08, 0.08, 0.38, 0.38])
+        for when, col in zip(times, colors(len(times)), strict=False):
+            prof = A.agent_profile(r, when)
+            keep = prof["z"] <= 2.0
+            ins.plot(prof["z"][keep], prof["phi"][keep], color=col, lw=0.8)
+        ins.axvline(1.0, color="0.6", lw=0.6, ls=":")
+        ins.set_title("gel, z < 2H", fontsize=6)
+        ins.tick_params(labelsize=6)
     else:
         _empty(ax2)
-    ax2.set_xlabel(r"$z/H$ (lab frame; symlog)")
+    ax2.set_xlabel(r"$z/H$ (lab frame)")
     ax2.set_ylabel(r"$\phi^{(0)}$ (true fraction)")
     panel_tag(ax2, "b")
     fig.tight_layout()
@@ -109,7 +117,7 @@ def fig_ap_Phi_model1(results, spec, analysis_cfg):
     if okp:
         r = okp[0][1]
         times = list(spec["profile_times"])
-        for when, col in zip(times, colors(len(times))):
+        for when, col in zip(times, colors(len(times)), strict=False):
             t, Z, Phi = A.nominal_profile(r, when)
             ax.plot(Z, Phi, color=col, label=rf"$t/\tau$ = {t:.3g}")
         ax.set_title(f"Model I, {label(r)}")
@@ -128,7 +136,7 @@ def fig_ch2_figure1(results, spec, analysis_cfg):
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(9, 3.6))
     ok, bad = split(results, list(spec["cases"]))
     thr = float(analysis_cfg["release_threshold"])
-    for (c, r), col in zip(ok, colors(len(ok))):
+    for (_c, r), col in zip(ok, colors(len(ok)), strict=False):
         m = A.strain_rate(r["t"], r["h"])
         tau = A.release_time(r["t"], r["series"]["bound_copper"], thr)
         ax1.plot(r["t"], r["h"], color=col, label=f"{label(r)}: s = {m['s']:.3g}/τ, $t_{{max}}$ = {m['t_max']:.3g}")
@@ -157,8 +165,8 @@ def fig_app_figure2(results, spec, analysis_cfg):
     fig, axes = plt.subplots(2, n, figsize=(3.2 * n, 5.6), squeeze=False)
     times = list(analysis_cfg["profile_times"])
     tags = "abcdefghijkl"
-    for j, (c, r) in enumerate(ok):
-        for when, col in zip(times, colors(len(times))):
+    for j, (_c, r) in enumerate(ok):
+        for when, col in zip(times, colors(len(times)), strict=False):
             t, F = A.profile_at(r["t"], r["profiles"]["diffusiophoretic_force"], when)
             _, S = A.profile_at(r["t"], r["profiles"]["strain_rate"], when)
             Z = r["profiles"]["Z"]
@@ -183,7 +191,7 @@ def fig_ch2_figure5(results, spec, analysis_cfg):
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(9, 3.6))
     ok, bad = split(results, list(spec["cases"]))
     R, s = [], []
-    for (c, r), col in zip(ok, colors(len(ok))):
+    for (_c, r), col in zip(ok, colors(len(ok)), strict=False):
         ax1.plot(r["t"], r["h"], color=col, label=label(r))
         R.append(float(r["params"]["exclusion_radius_ratio"]))
         s.append(A.strain_rate(r["t"], r["h"])["s"])
@@ -196,10 +204,9 @@ def fig_ch2_figure5(results, spec, analysis_cfg):
         x = np.linspace(min(R), max(R), 50)
         ax2.plot(x, fit["slope"] * x + fit["intercept"], "--", color="tab:red",
                  label=f"linear fit: s = {fit['slope']:.3g} R_e/R {fit['intercept']:+.3g}, $R^2$ = {fit['r2']:.3f}")
-    # failed radii: mark the gap on the axis
-    for b in bad:
-        ax2.annotate("failed", xy=(0.02, 0.95), xycoords="axes fraction", color="crimson", fontsize=7)
-        break
+    if bad:  # the gap: which points are missing (reasons in the note below)
+        ax2.text(0.02, 0.97, "no point for: " + ", ".join(b.split(":")[0] for b in bad), transform=ax2.transAxes,
+                 color="crimson", fontsize=7, va="top")
     ax2.set_xlabel(r"$R_e/R$")
     ax2.set_ylabel(r"$s = (h_{max}-h_0)/(h_0 t_{max})$  [$\tau^{-1}$]")
     ax2.legend()
@@ -216,7 +223,7 @@ def fig_ch2_figure5(results, spec, analysis_cfg):
 def fig_ap_phi_varying_R(results, spec, analysis_cfg):
     fig, ax = plt.subplots(figsize=(4.8, 3.6))
     ok, bad = split(results, list(spec["cases"]))
-    for (c, r), col in zip(ok, colors(len(ok))):
+    for (_c, r), col in zip(ok, colors(len(ok)), strict=False):
         ax.plot(r["t"], r["series"]["bound_copper"], color=col, label=label(r))
     if not ok:
         _empty(ax)
@@ -232,7 +239,7 @@ def fig_diffusive_force_vs_diffusiophoretic_force(results, spec, analysis_cfg):
     fig, ax = plt.subplots(figsize=(5.4, 3.8))
     ok, bad = split(results, list(spec["cases"]))
     styles = ["-", "--", ":", "-."]
-    for (c, r), ls in zip(ok, styles * 4):
+    for (_c, r), ls in zip(ok, styles * 4, strict=False):
         fo = A.body_forces(r)
         ax.plot(fo["t"], fo["f_dp"], color="tab:blue", ls=ls, label=rf"$f_{{DP}}/f_0$, {label(r)}")
         ax.plot(fo["t"], fo["f_el"], color="k", ls=ls, label=rf"$f_{{el}}/f_0$, {label(r)}")
@@ -253,7 +260,7 @@ def fig_ch2_figure3(results, spec, analysis_cfg):
     fig, axes = plt.subplots(2, 2, figsize=(9, 6.6))
     ok, bad = split(results, list(spec["cases"]))
     t_in = float(spec.get("inset_t_max", 0.5))
-    for (c, r), col in zip(ok, colors(len(ok))):
+    for (_c, r), col in zip(ok, colors(len(ok)), strict=False):
         t, h = r["t"], r["h"]
         b = r["series"]["bound_copper"]
         m = A.strain_rate(t, h)
@@ -277,7 +284,7 @@ def fig_ch2_figure3(results, spec, analysis_cfg):
     axes[0, 1].set_ylabel(r"$h/H$ (early times)")
     axes[1, 0].set_ylabel(r"$\phi^{(b)}_{total}$")
     axes[1, 1].set_ylabel(r"$\phi^{(b)}_{total}$ (early times)")
-    for ax, tag in zip(axes.flat, "abcd"):
+    for ax, tag in zip(axes.flat, "abcd", strict=False):
         panel_tag(ax, tag)
     fig.tight_layout()
     note_failures(fig, bad)

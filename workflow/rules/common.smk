@@ -10,9 +10,11 @@ ROOT = Path(workflow.basedir)
 ENV = "../../envs/geldp.yaml"
 
 # engine sources: a change re-runs the simulations; library sources: only what reads them
+# (config track_engine_sources: false turns this off, e.g. for tests while the engine is edited)
 ENGINE_SOURCES = [
     str(ROOT / "src" / "geldp" / f"{name}.py")
     for name in ("model", "solver", "simulation", "parameters", "cases", "io", "cli")
+    if config.get("track_engine_sources", True)
 ]
 ANALYSIS_LIB = [str(ROOT / "src" / "geldp" / "analysis.py")]
 PLOTTING_LIB = [str(ROOT / "src" / "geldp" / "plotting.py"), *ANALYSIS_LIB]

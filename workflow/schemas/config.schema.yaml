@@ -23,6 +23,10 @@ definitions:
     items: {type: number, minimum: 0}
     minItems: 1
 properties:
+  track_engine_sources:
+    description: re-run simulations when an engine source file (src/geldp/*.py) is newer than their results
+    type: boolean
+    default: true
   overrides:
     $ref: "#/definitions/option_values"
     default: {}

@@ -1,0 +1,200 @@
+"""The Snakemake workflow itself, run on a quick configuration in a temporary directory.
+
+One real run (module fixture) on a coarse grid with a reduced set of cases, one of
+which is made ill-posed on purpose (nu_dp_mode=constant at R_e = 3R: engine exit 3),
+then dry runs that check what would re-run.
+"""
+
+import csv
+import json
+import os
+import re
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import yaml
+
+ROOT = Path(__file__).resolve().parents[1]
+SNAKEFILE = ROOT / "Snakefile"
+SNAKEMAKE = [sys.executable, "-m", "snakemake", "--cores", "2"]
+
+pytestmark = pytest.mark.skipif(shutil.which("geldp") is None and not (Path(sys.executable).parent / "geldp").exists(),
+                                reason="geldp CLI not installed")
+
+FAILING_CASE = "s2_R3.00"
+
+
+def quick_config():
+    cfg = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
+    cfg["track_engine_sources"] = False  # engine files may be edited while the tests run
+    cfg["overrides"] = {"n_gel": 12, "n_supernatant": 24, "n_output": 81}
+    cfg["case_overrides"] = {FAILING_CASE: {"nu_dp_mode": "constant"}}
+    f = cfg["figures"]
+    f["model1"]["cases"] = ["model1_alpha20", "model1_alpha770"]
+    f["model1"]["profile_times"] = [0.0, 0.5, 5.0]
+    f["ap_Phi_model1"]["profile_times"] = [0.0, 0.5, 5.0]
+    f["ch2_figure5"]["cases"] = ["s2_R1.00", "s2_R2.00", FAILING_CASE]
+    f["ap_phi_varying_R"]["cases"] = ["s2_R1.00", "s2_R2.00", FAILING_CASE]
+    f["diffusive_force_vs_diffusiophoretic_force"]["cases"] = ["s2_R1.00", "s2_R2.00", FAILING_CASE]
+    f["ch2_figure3"]["cases"] = ["s3_0M", "s3_5M"]
+    return cfg
+
+
+def copy_workflow(dest: Path) -> None:
+    """A private copy of the workflow (its library inputs included), so tests may edit it."""
+    shutil.copy(SNAKEFILE, dest / "Snakefile")
+    for sub in ("workflow", "profiles", "config", "envs"):
+        shutil.copytree(ROOT / sub, dest / sub, dirs_exist_ok=True)
+    (dest / "src" / "geldp").mkdir(parents=True, exist_ok=True)
+    for lib in (ROOT / "src" / "geldp").glob("*.py"):
+        shutil.copy(lib, dest / "src" / "geldp" / lib.name)
+
+
+def smk(workdir, *args, check=True):
+    env_path = str(Path(sys.executable).parent)
+    env = dict(os.environ, PATH=env_path + os.pathsep + os.environ.get("PATH", ""))
+    proc = subprocess.run([*SNAKEMAKE, "-s", str(workdir / "Snakefile"), "--directory", str(workdir), *args], capture_output=True, text=True,
+                          env=env, timeout=300)
+    if check and proc.returncode != 0:
+        raise AssertionError(f"snakemake {' '.join(args)} failed ({proc.returncode}):\n{proc.stdout}\n{proc.stderr}")
+    return proc
+
+
+def jobs_in_dry_run(output: str) -> dict[str, int]:
+    """rule -> count from the 'Job stats' table of a dry run."""
+    stats = {}
+    m = re.search(r"Job stats:\n(.*?)\n\n", output + "\n\n", re.S)
+    if not m:
+        return stats
+    for line in m.group(1).splitlines()[2:]:
+        parts = line.split()
+        if len(parts) == 2 and parts[1].isdigit() and parts[0] != "total":
+            stats[parts[0]] = int(parts[1])
+    return stats
+
+
+@pytest.fixture(scope="module")
+def workdir(tmp_path_factory):
+    d = tmp_path_factory.mktemp("wf")
+    copy_workflow(d)
+    (d / "config" / "config.yaml").write_text(yaml.safe_dump(quick_config()))
+    smk(d)
+    return d
+
+
+def test_full_dry_run_default_config(tmp_path):
+    copy_workflow(tmp_path)
+    out = smk(tmp_path, "-n").stdout
+    stats = jobs_in_dry_run(out)
+    assert stats["simulate"] == 21
+    assert stats["headline"] == 1 and stats["parameters"] == 1
+    assert sum(1 for r in stats if r.startswith("fig_")) == 8
+    # a single figure target lists only that figure's simulations
+    fig = jobs_in_dry_run(smk(tmp_path, "-n", "fig_ch2_figure1").stdout)
+    assert fig == {"simulate": 3, "fig_ch2_figure1": 1}
+    alias = jobs_in_dry_run(smk(tmp_path, "-n", "fig_scenario3").stdout)
+    assert alias == {"simulate": 4, "fig_ch2_figure3": 1, "fig_scenario3": 1}
+
+
+def test_outputs_exist_and_are_sane(workdir):
+    res = workdir / "results"
+    for name in ("model1", "ap_Phi_model1", "ch2_figure1", "app_figure2", "ch2_figure5", "ap_phi_varying_R",
+                 "diffusive_force_vs_diffusiophoretic_force", "ch2_figure3"):
+        for ext in ("png", "pdf"):
+            p = res / "figures" / f"{name}.{ext}"
+            assert p.exists() and p.stat().st_size > 5000, p
+    est = json.loads((res / "parameters.json").read_text())
+    assert est["gamma"] == pytest.approx(6.08, rel=2e-3)
+    with open(res / "tables" / "metrics.csv") as f:
+        metrics = {r["case"]: r for r in csv.DictReader(f)}
+    ok = metrics["s1_1M"]
+    assert ok["status"] == "ok"
+    assert 0.9 < float(ok["h0"]) < float(ok["h_max"]) < 1.5
+    assert 0 < float(ok["t_max"]) < 2 and float(ok["s"]) > 0
+    assert 0 < float(ok["tau_total"]) < 2
+    with open(res / "tables" / "headline.csv") as f:
+        rows = list(csv.DictReader(f))
+    ids = {r["id"] for r in rows}
+    assert ids == {"P1", "P2", "P3", "P4", "M1", "M2", "S1a", "S1b", "S1c", "S1d", "S2a", "S2b", "S2c",
+                   "S3a", "S3b", "S3c", "A1", "E1"}
+    assert all(r["verdict"] for r in rows)
+    assert (res / "tables" / "headline.md").read_text().startswith("# Headline")
+    with open(res / "tables" / "timeseries.csv") as f:
+        ts = list(csv.DictReader(f))
+    assert {"case", "t", "h", "phi_b_total", "f_dp", "f_el"} <= set(ts[0])
+    with open(res / "tables" / "profiles.csv") as f:
+        prof = list(csv.DictReader(f))
+    assert {float(r["t_requested"]) for r in prof} == {0.1, 0.15, 0.25}
+
+
+def test_ill_posed_case_is_a_visible_gap(workdir):
+    res = workdir / "results"
+    import h5py
+
+    with h5py.File(res / "sims" / f"{FAILING_CASE}.h5") as f:
+        assert f.attrs["status"] == "failed"
+        reason = str(f.attrs["reason"])
+    assert "parabolicity" in reason or "ill-posed" in reason
+    with open(res / "tables" / "metrics.csv") as f:
+        metrics = {r["case"]: r for r in csv.DictReader(f)}
+    assert metrics[FAILING_CASE]["status"] == "failed" and metrics[FAILING_CASE]["reason"] == reason
+    log = (res / "logs" / "figures" / "ch2_figure5.log").read_text()
+    assert FAILING_CASE in log
+    with open(res / "tables" / "headline.csv") as f:
+        s2a = [r for r in csv.DictReader(f) if r["id"] == "S2a" and "3R" in r["quantity"]]
+    assert any(r["verdict"] == "not computed" for r in s2a)
+    assert FAILING_CASE in (res / "tables" / "headline.md").read_text()
+
+
+def test_second_run_does_nothing(workdir):
+    out = smk(workdir, "-n").stdout
+    assert "Nothing to be done" in out
+
+
+def test_plotting_change_reruns_no_simulation(workdir):
+    """Editing the plotting library or the figure script re-runs figures, no simulation."""
+    for path in (workdir / "src" / "geldp" / "plotting.py", workdir / "workflow" / "scripts" / "figure.py"):
+        original, st = path.read_text(), path.stat()
+        try:
+            path.write_text(original + "\n# cosmetic edit\n")
+            out = smk(workdir, "-n").stdout
+        finally:
+            path.write_text(original)
+            os.utime(path, ns=(st.st_atime_ns, st.st_mtime_ns))
+        stats = jobs_in_dry_run(out)
+        assert "simulate" not in stats and "tables" not in stats and "headline" not in stats, out
+        assert sum(1 for r in stats if r.startswith("fig_")) == 8, out
+    assert "Nothing to be done" in smk(workdir, "-n").stdout
+
+
+def test_one_case_parameter_reruns_only_that_case(workdir):
+    cfg = quick_config()
+    cfg["case_overrides"]["s1_2M"] = {"n_gel": 14}
+    path = workdir / "changed.yaml"
+    path.write_text(yaml.safe_dump(cfg))
+    stats = jobs_in_dry_run(smk(workdir, "-n", "--configfile", str(path)).stdout)
+    assert stats["simulate"] == 1
+    assert "fig_model1" not in stats and "fig_ch2_figure3" not in stats
+    assert stats["fig_ch2_figure1"] == 1 and stats["headline"] == 1
+
+
+def test_bad_input_fails_the_rule(workdir):
+    cfg = quick_config()
+    cfg["case_overrides"]["s3_1M"] = {"n_gel": 1}  # outside its range: engine exit 2
+    path = workdir / "bad.yaml"
+    path.write_text(yaml.safe_dump(cfg))
+    proc = smk(workdir, "results/sims/s3_1M.h5", "--configfile", str(path), check=False)
+    assert proc.returncode != 0
+    assert not (workdir / "results" / "sims" / "s3_1M.h5").exists()
+    assert "n_gel" in (workdir / "results" / "logs" / "simulate" / "s3_1M.log").read_text()
+
+
+def test_lint_and_report(workdir):
+    lint = smk(workdir, "--lint", check=False)
+    assert "Congratulations" in lint.stdout + lint.stderr, lint.stdout + lint.stderr
+    smk(workdir, "--report", "results/report.html")
+    html = (workdir / "results" / "report.html").read_text()
+    assert "Verdict:" in html and "check passed" in html
