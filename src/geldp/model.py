@@ -469,13 +469,14 @@ class GelDiffusiophoresisPDE(PDEBase):
         """Grid-scale content of J: max|second difference| / max|first difference|.
 
         About 2 for a sawtooth or an isolated one-cell spike, O(dZ) for a resolved
-        profile; 0 below an amplitude that could show in h(t).
+        profile; 0 below the noise the integrator's tolerance allows
+        (max(1e-4, 20 rtol)), which cannot show in h(t).
         """
         J = self.split(y)[0][:, 0]
         if len(J) < 5:
             return 0.0
         d1 = np.abs(np.diff(J)).max()
         d2 = np.abs(J[2:] - 2 * J[1:-1] + J[:-2]).max()
-        if d2 < 1e-4:
+        if d2 < max(1e-4, 20.0 * self.params.rtol):
             return 0.0
         return float(d2 / max(d1, 1e-300))
