@@ -68,6 +68,17 @@ def test_ill_posed_run_fails_cleanly(tmp_path):
     assert not out.exists() and not list(tmp_path.iterdir())
 
 
+def test_only_requested_profiles_are_stored(tmp_path):
+    out = tmp_path / "small.h5"
+    args = ["simulate", "s1_1M", "--set", "t_end=0.2", "--set", "profiles=J,strain_rate",
+            "--set", "store_trajectory=false", "--quiet", "--no-progress", "--out", str(out)]
+    assert main(args) == 0
+    with h5py.File(out) as f:
+        assert sorted(f["profiles"]) == ["J", "Z", "strain_rate"]
+        assert "data" not in f and "t" in f and "h" in f
+    assert main(["simulate", "s1_1M", "--set", "profiles=J,nonsense", "--out", str(tmp_path / "x.h5")]) == 2
+
+
 def test_cases_and_options_listing(capsys):
     assert main(["cases"]) == 0
     lines = capsys.readouterr().out.strip().splitlines()

@@ -64,9 +64,10 @@ def _cmd_simulate(args) -> int:
         raise ParameterError(f"--out must name an .h5 file, got {args.out!r}")
     progress = args.progress if args.progress is not None else sys.stderr.isatty()
     with atomic_path(args.out) as tmp:
-        storage = pde.FileStorage(str(tmp), write_mode="truncate")
+        storage = pde.FileStorage(str(tmp), write_mode="truncate") if params.store_trajectory else None
         result = simulate(params, storage=storage, progress=progress)
-        storage.close()
+        if storage is not None:
+            storage.close()
         with h5py.File(tmp, "a") as f:
             write_result(f, result, args.case, extra={"overrides": overrides, "command": " ".join(sys.argv)})
     if not args.quiet:

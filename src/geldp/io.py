@@ -115,8 +115,12 @@ def write_result(path_or_file, result, case: str, extra: dict[str, Any] | None =
         for key, value in result.series.items():
             g.create_dataset(key, data=value)
         g = f.create_group("profiles")
-        for key, value in profiles(result).items():
-            g.create_dataset(key, data=value, compression="gzip", compression_opts=4)
+        g.create_dataset("Z", data=result.model.Z)
+        wanted = result.params.profile_names
+        if wanted:
+            for key, value in profiles(result).items():
+                if key in wanted:
+                    g.create_dataset(key, data=value, compression="gzip", compression_opts=4)
         write_attrs(f, result, case, extra)
     finally:
         if f is not path_or_file:

@@ -155,6 +155,8 @@ _OPTION_LIST = [
     _opt("t_end", 2.0, float, "end time t/tau", low=0.0, low_open=True, high=1e6, group="numerics"),
     _opt("n_output", 201, int, "number of stored output times", low=2, high=100000, group="numerics"),
     _opt("output_spacing", "mixed", str, "output times: 'linear', or 'mixed' (linear plus logarithmic at early times, for semilog insets)", choices=("linear", "mixed"), group="numerics"),
+    _opt("profiles", "all", str, "profiles written to the result file: 'all', 'none', or a comma-separated list of names (J, free_copper, free_acid, bound_copper, bound_acid, supernatant_copper, supernatant_acid, z_supernatant, strain_rate, mobility, diffusiophoretic_force, elastic_force)", group="output"),
+    _opt("store_trajectory", True, bool, "also write the raw py-pde trajectory (datasets times/data, read with pde.FileStorage)", group="output"),
     _opt("solver", "cvode", str, "time integrator: 'cvode' (SUNDIALS BDF, banded Newton), 'scipy_bdf' (scipy BDF, sparse Jacobian), 'scipy_bdf_dense' (plain scipy BDF), 'explicit' (py-pde Euler)", choices=("cvode", "scipy_bdf", "scipy_bdf_dense", "explicit"), group="numerics"),
     _opt("bdf_max_order", 5, int, "highest BDF order of the CVODE integrator (Model I cases use 3: orders 4-5 are not A-stable and hit a stability limit there, 10596 vs 379 steps at rtol 1e-7)", low=1, high=5, group="numerics"),
     _opt("check_parabolicity", True, bool, "stop with an error when the (J, Phi^(0)) system loses parabolicity (dp/dJ at fixed true copper fraction <= 0); off leaves only the J > 0, Phi_f > 0, grid-scale and step-size checks", group="numerics"),
@@ -163,6 +165,12 @@ _OPTION_LIST = [
 ]
 
 OPTIONS: dict[str, Option] = {o.key: o for o in _OPTION_LIST}
+
+PROFILE_NAMES = (
+    "J", "free_copper", "free_acid", "bound_copper", "bound_acid", "supernatant_copper",
+    "supernatant_acid", "z_supernatant", "strain_rate", "mobility", "diffusiophoretic_force",
+    "elastic_force",
+)
 
 
 def estimate_gamma(initial_height: float, bound_copper: float) -> float:
@@ -240,6 +248,14 @@ class Parameters:
             )
         if v["perm_b"] <= 1.0:
             raise ParameterError("perm_b must exceed 1 so that k_f(Phi_p0) = k_f0 has a solution")
+        names = [n.strip() for n in v["profiles"].split(",") if n.strip()]
+        if v["profiles"] not in ("all", "none"):
+            bad = [n for n in names if n not in PROFILE_NAMES]
+            if bad or not names:
+                raise ParameterError(
+                    f"profiles: unknown profile {bad[0] if bad else v['profiles']!r} "
+                    f"(one of all, none, {', '.join(PROFILE_NAMES)})"
+                )
         if v["model"] == "I" and v["scenario"] != 1:
             raise ParameterError("scenario applies to Model II only (leave it at 1 for Model I)")
 
@@ -255,6 +271,16 @@ class Parameters:
 
     def as_dict(self) -> dict[str, Any]:
         return dict(self._values)
+
+    @property
+    def profile_names(self) -> tuple[str, ...]:
+        """Names of the profiles to store (``profiles`` option)."""
+        spec = self._values["profiles"]
+        if spec == "all":
+            return PROFILE_NAMES
+        if spec == "none":
+            return ()
+        return tuple(n.strip() for n in spec.split(",") if n.strip())
 
     def replace(self, **changes: Any) -> Parameters:
         """A new parameter set with ``changes`` applied on top of the given overrides."""
