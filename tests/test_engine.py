@@ -176,6 +176,12 @@ def test_runaway_caught_by_grid_scale_check_without_parabolicity_check():
     assert info.value.cause in ("oscillation", "J<=0", "Phi_f<=0", "step-size")
 
 
+def test_wall_clock_budget_stops_cleanly():
+    with pytest.raises(SimulationError) as info:
+        simulate(case_parameters("s1_1M", {"max_wall_time": 0.01, "rtol": 1e-10, "atol": 1e-14}))
+    assert info.value.cause == "out-of-time" and "wall-clock budget" in str(info.value)
+
+
 def test_parabolicity_margin_positive_for_defaults():
     r = simulate(case_parameters("s1_1M"))
     assert np.nanmin(r.series["parabolicity_margin"]) > 0

@@ -160,6 +160,7 @@ _OPTION_LIST = [
     _opt("solver", "cvode", str, "time integrator: 'cvode' (SUNDIALS BDF, banded Newton), 'scipy_bdf' (scipy BDF, sparse Jacobian), 'scipy_bdf_dense' (plain scipy BDF), 'explicit' (py-pde Euler)", choices=("cvode", "scipy_bdf", "scipy_bdf_dense", "explicit"), group="numerics"),
     _opt("bdf_max_order", 5, int, "highest BDF order of the CVODE integrator (Model I cases use 3: orders 4-5 are not A-stable and hit a stability limit there, 10596 vs 379 steps at rtol 1e-7)", low=1, high=5, group="numerics"),
     _opt("check_parabolicity", True, bool, "stop with an error when the (J, Phi^(0)) system loses parabolicity (dp/dJ at fixed true copper fraction <= 0); off leaves only the J > 0, Phi_f > 0, grid-scale and step-size checks", group="numerics"),
+    _opt("max_wall_time", 600.0, float, "wall-clock budget of one run in seconds; the run fails cleanly (cause 'out-of-time') when it is used up", low=0.0, low_open=True, group="numerics"),
     _opt("max_steps", 200000, int, "maximum number of integrator steps in total", low=10, group="numerics"),
     _opt("explicit_dt", 1e-8, float, "time step of the 'explicit' solver", low=0.0, low_open=True, group="numerics"),
 ]

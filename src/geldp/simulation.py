@@ -40,7 +40,7 @@ class Result:
 
 def make_solver(model: GelDiffusiophoresisPDE, params: Parameters):
     kw = dict(rtol=params.rtol, atol=params.atol, max_steps=params.max_steps,
-              check_parabolicity=params.check_parabolicity)
+              check_parabolicity=params.check_parabolicity, max_wall_time=params.max_wall_time)
     if params.solver == "cvode":
         return CVODESolver(model, max_order=params.bdf_max_order, **kw)
     if params.solver == "scipy_bdf":

@@ -81,14 +81,26 @@ class _CompactSolver(SolverBase):
     """Common part: keep the compact state and statistics, fill the py-pde state."""
 
     def __init__(self, pde, *, rtol=1e-5, atol=1e-9, max_steps=200000, max_order=5, monitor=True,
-                 check_parabolicity=True, backend="numpy"):
+                 check_parabolicity=True, max_wall_time=np.inf, backend="numpy"):
         super().__init__(pde, backend=backend)
         self.rtol, self.atol, self.max_steps, self.max_order = rtol, atol, max_steps, max_order
+        self.max_wall_time = max_wall_time
+        self._clock_start = None
         self.monitor = WellPosednessMonitor(pde, check_parabolicity=check_parabolicity) if monitor else None
         self.y = None  # compact state at the last output time
         self.stats = {"steps": 0, "rhs_evaluations": 0, "jacobian_evaluations": 0, "wall_time_s": 0.0,
                       "min_step": np.inf, "max_step": 0.0}
         self.info["stats"] = self.stats
+
+    def _check_budget(self, t):
+        """Raise when the wall-clock budget of the run is used up."""
+        now = time.perf_counter()
+        if self._clock_start is None:
+            self._clock_start = now
+        elif now - self._clock_start > self.max_wall_time:
+            raise SimulationError(
+                f"wall-clock budget of {self.max_wall_time:g} s used up at t = {t:.6g} "
+                f"after {self.stats['steps']} steps", t, "out-of-time")
 
     def _rhs_counted(self, t, y):
         self.stats["rhs_evaluations"] += 1
@@ -188,6 +200,7 @@ class CVODESolver(_CompactSolver):
                 h = res.t - t
                 t = res.t
                 self.stats["steps"] += 1
+                self._check_budget(t)
                 if h > 0:
                     self.stats["min_step"] = min(self.stats["min_step"], h)
                     self.stats["max_step"] = max(self.stats["max_step"], h)
@@ -250,6 +263,7 @@ class ScipyBDFSolver(_CompactSolver):
                 if bdf.status == "failed":
                     raise SimulationError(f"time integrator failed at t = {bdf.t:.6g}: {msg}", bdf.t, "step-size")
                 self.stats["steps"] += 1
+                self._check_budget(bdf.t)
                 self.stats["min_step"] = min(self.stats["min_step"], bdf.t - t_old)
                 self.stats["max_step"] = max(self.stats["max_step"], bdf.t - t_old)
                 if self.stats["steps"] > self.max_steps:
