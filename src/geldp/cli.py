@@ -116,7 +116,8 @@ def main(argv: list[str] | None = None) -> int:
         print(f"geldp: error: {err}", file=sys.stderr)
         return 2
     except SimulationError as err:
-        print(f"geldp: simulation failed: {err}", file=sys.stderr)
+        case = f"{args.case}: " if getattr(args, "case", None) else ""
+        print(f"geldp: simulation failed ({err.category}): {case}{err}", file=sys.stderr)
         return 3
     except BrokenPipeError:  # e.g. 'geldp options | head'
         sys.stderr.close()

@@ -87,7 +87,7 @@ def simulate(
         controller.run(state, dt=params.explicit_dt)
     wall = time.perf_counter() - start
     if not controller.info.get("successful", False):
-        raise SimulationError(f"simulation stopped: {controller.info.get('stop_reason')}")
+        raise SimulationError(f"simulation stopped: {controller.info.get('stop_reason')}", None, "step-size")
 
     t = np.array(rec_t)
     states = np.array(rows)
