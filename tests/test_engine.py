@@ -208,6 +208,15 @@ def test_cvode_and_scipy_bdf_agree():
     assert np.max(np.abs(a.h - b.h)) < 2e-4
 
 
+def test_strain_rate_profiles_are_smooth():
+    """d eps/dt(Z) from the stored states has no cell-to-cell noise (Fig. app_figure2)."""
+    r = simulate(case_parameters("s1_5M", {"t_end": 0.3}))
+    for tau in (0.1, 0.15, 0.25):
+        rate = r.rates["strain_rate"][np.argmin(abs(r.t - tau))]
+        d2 = np.abs(np.diff(rate, 2)).max()
+        assert d2 < 0.05 * np.abs(rate).max(), tau
+
+
 def test_evolution_rate_matches_compact_rhs():
     """The py-pde interface (evolution_rate on a FieldCollection) is the same model."""
     model = GelDiffusiophoresisPDE(case_parameters("s1_1M"))

@@ -94,13 +94,18 @@ def simulate(
     totals = [model.totals(y) for y in states]
     series = {k: np.array([row[k] for row in totals]) for k in totals[0]}
     series["parabolicity_margin"] = np.array([model.well_posedness(y)["margin"] for y in states])
-    # rates at the stored states (one right-hand-side evaluation each)
-    details = [model.rhs(0.0, y, detail=True) for y in states]
-    series["flow_speed"] = np.array([d["U"] for _, d in details])  # U of Eq. flow
-    series["interface_velocity"] = np.array([d["h_t"] for _, d in details])  # dh/dt
+    # Rates come from time differences of the stored states (second order): the
+    # right-hand side at an interpolated output state of this stiff system (rates
+    # up to ~1e5) amplifies the integrator's tolerance-level error into cell-to-cell
+    # noise, so it is used only for algebraic quantities (U, nu_DP).
+    details = [model.rhs(0.0, y, detail=True)[1] for y in states]
+    series["flow_speed"] = np.array([d["U"] for d in details])  # U of Eq. flow
+    J = np.array([model.split(y)[0][:, 0] for y in states])
+    edge = 2 if len(t) > 2 else 1
+    series["interface_velocity"] = np.gradient(series["height"], t, edge_order=edge)  # dh/dt
     rates = {
-        "strain_rate": np.array([model.split(dy)[0][:, 0] for dy, _ in details]),  # d eps/dt = dJ/dt
-        "mobility": np.array([np.broadcast_to(d["nu"], (model.N,)) for _, d in details]),  # nu_DP(Z, t)
+        "strain_rate": np.gradient(J, t, axis=0, edge_order=edge),  # d eps/dt = dJ/dt
+        "mobility": np.array([np.broadcast_to(d["nu"], (model.N,)) for d in details]),  # nu_DP(Z, t)
     }
     if compact:
         stats = dict(solver.stats)
