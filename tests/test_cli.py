@@ -95,3 +95,26 @@ def test_estimate_json(capsys):
     values = json.loads(capsys.readouterr().out)
     assert values["gamma"] == pytest.approx(6.0855, abs=1e-4)
     assert values["perm_b"] == pytest.approx(2.5e8)
+
+
+def test_verify_result_detects_truncation_and_missing_data(tmp_path):
+    from geldp.io import CorruptResultError, verify_result
+
+    out = tmp_path / "ok.h5"
+    assert main(["simulate", "s1_1M", "--set", "t_end=0.2", "--quiet", "--no-progress", "--out", str(out)]) == 0
+    assert verify_result(out)["case"] == "s1_1M"
+    data = out.read_bytes()
+    bad = tmp_path / "truncated.h5"
+    bad.write_bytes(data[: len(data) // 2])
+    with pytest.raises(CorruptResultError, match="unreadable"):
+        verify_result(bad)
+    partial = tmp_path / "partial.h5"
+    partial.write_bytes(data)
+    with h5py.File(partial, "a") as f:
+        del f["series/bound_copper"]
+    with pytest.raises(CorruptResultError, match="bound_copper"):
+        verify_result(partial)
+    garbage = tmp_path / "garbage.h5"
+    garbage.write_text("not hdf5")
+    with pytest.raises(CorruptResultError):
+        verify_result(garbage)

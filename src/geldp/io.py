@@ -136,3 +136,57 @@ def read_result(path: str | os.PathLike) -> dict[str, Any]:
         for key in ("params", "solver_stats", "case", "code_version", "estimated"):
             out[key] = json.loads(f.attrs[key])
     return out
+
+
+class CorruptResultError(ValueError):
+    """A result file that cannot be trusted (truncated, incomplete, inconsistent)."""
+
+
+REQUIRED_DATASETS = ("t", "h", "series/bound_copper", "series/copper_total", "profiles/Z")
+
+
+def verify_result(path: str | os.PathLike) -> dict[str, Any]:
+    """Open a result file and check it is complete; return its attributes (decoded).
+
+    Raises :class:`CorruptResultError` naming the problem for an unreadable or
+    truncated file, a missing dataset or attribute, inconsistent lengths, or
+    non-finite heights.  Failure markers written by the pipeline (attribute
+    ``status`` other than ``ok``) are not result files and are rejected too.
+    """
+    try:
+        with h5py.File(path, "r") as f:
+            attrs = {}
+            for key, value in f.attrs.items():
+                try:
+                    attrs[key] = json.loads(value)
+                except (TypeError, ValueError):
+                    attrs[key] = value
+            status = attrs.get("status", "ok")
+            if status != "ok":
+                raise CorruptResultError(f"{path}: not a result (status {status!r})")
+            for key in ("params", "solver_stats", "code_version", "case"):
+                if key not in attrs:
+                    raise CorruptResultError(f"{path}: attribute {key!r} missing")
+            for name in REQUIRED_DATASETS:
+                if name not in f:
+                    raise CorruptResultError(f"{path}: dataset {name!r} missing")
+            n = f["t"].shape[0]
+            if n < 2 or f["h"].shape != (n,):
+                raise CorruptResultError(f"{path}: t and h have inconsistent lengths")
+            for name, ds in f["series"].items():
+                if ds.shape[0] != n:
+                    raise CorruptResultError(f"{path}: series/{name} has {ds.shape[0]} rows, t has {n}")
+            for name, ds in f["profiles"].items():
+                if name != "Z" and ds.shape[0] != n:
+                    raise CorruptResultError(f"{path}: profiles/{name} has {ds.shape[0]} rows, t has {n}")
+            h = f["h"][()]
+            if not np.all(np.isfinite(h)):
+                raise CorruptResultError(f"{path}: non-finite heights")
+            t = f["t"][()]
+            if np.any(np.diff(t) <= 0):
+                raise CorruptResultError(f"{path}: times not increasing")
+    except CorruptResultError:
+        raise
+    except (OSError, KeyError, ValueError) as err:
+        raise CorruptResultError(f"{path}: unreadable HDF5 file ({err})") from None
+    return attrs
