@@ -1,0 +1,49 @@
+"""CI check after a full pipeline run: every figure exists and is non-empty, the
+headline table names every claim of ../shared/paper/NOTES.md with a verdict."""
+
+from __future__ import annotations
+
+import re
+import sys
+from pathlib import Path
+
+import pandas as pd
+
+FIGURES = ["model1", "ap_Phi_model1", "ch2_figure1", "app_figure2", "ch2_figure5", "ap_phi_varying_R",
+           "diffusive_force_vs_diffusiophoretic_force", "ch2_figure3"]
+
+
+def claim_ids(notes: Path) -> list[str]:
+    ids = re.findall(r"^\| ([A-Z]\d[a-d]?) \|", notes.read_text(), flags=re.M)
+    return list(dict.fromkeys(ids))
+
+
+def main() -> int:
+    problems = []
+    for name in FIGURES:
+        for ext in ("png", "pdf"):
+            path = Path("results/figures") / f"{name}.{ext}"
+            if not path.exists() or path.stat().st_size < 1000:
+                problems.append(f"figure missing or empty: {path}")
+    headline = pd.read_csv("results/tables/headline.csv")
+    notes = next((p for p in (Path("../shared/paper/NOTES.md"), Path("shared/paper/NOTES.md")) if p.exists()), None)
+    expected = claim_ids(notes) if notes else []
+    if not expected:
+        problems.append("could not read the claim ids from NOTES.md")
+    missing = sorted(set(expected) - set(headline["id"]))
+    if missing:
+        problems.append(f"headline table lacks claims: {', '.join(missing)}")
+    empty = headline[headline["verdict"].isna() | (headline["verdict"].astype(str).str.strip() == "")]
+    if len(empty):
+        problems.append(f"claims without a verdict: {', '.join(empty['id'])}")
+    if not Path("results/report.html").exists():
+        problems.append("results/report.html missing")
+    for p in problems:
+        print("CHECK FAILED:", p)
+    if not problems:
+        print(f"outputs complete: {len(FIGURES)} figures (png+pdf), {len(expected)} claims with verdicts, report.html")
+    return 1 if problems else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
