@@ -56,7 +56,7 @@ class SimulationError(RuntimeError):
 class WellPosednessMonitor:
     """Checks the state at every output time; raises :class:`SimulationError`."""
 
-    def __init__(self, model, oscillation_limit: float = 1.0, check_parabolicity: bool = True):
+    def __init__(self, model, oscillation_limit: float = 1.5, check_parabolicity: bool = True):
         self.model = model
         self.oscillation_limit = oscillation_limit
         self.check_parabolicity = check_parabolicity
@@ -83,8 +83,9 @@ class WellPosednessMonitor:
                 t,
                 "parabolicity",
             )
-        # grid-scale structure that persists over two outputs (initial boundary
-        # layers, unresolved for t < 1e-3, decay and are not flagged)
+        # grid-scale structure that persists over two outputs: a sawtooth or a one-cell
+        # spike gives a ratio of 2, a boundary layer one or two cells wide about 1
+        # (initial layers, unresolved for t < 1e-3, decay and are not flagged)
         osc = m.oscillation(y)
         if osc > self.oscillation_limit and self.previous_oscillation > self.oscillation_limit:
             raise SimulationError(
