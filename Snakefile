@@ -13,6 +13,10 @@ min_version("9.0")
 configfile: "config/config.yaml"
 
 
+# one clear line for a bad key or value, before anything is planned (docs/reliability.md)
+include: "workflow/rules/validate.smk"
+
+
 validate(config, "workflow/schemas/config.schema.yaml")
 
 
@@ -23,10 +27,13 @@ include: "workflow/rules/common.smk"
 include: "workflow/rules/simulate.smk"
 include: "workflow/rules/tables.smk"
 include: "workflow/rules/figures.smk"
+include: "workflow/rules/integrity.smk"
 
 
 rule all:
     input:
         ALL_FIGURES,
         ALL_TABLES,
+        ALL_CHECKS,
+        ALL_PROVENANCE,
     default_target: True

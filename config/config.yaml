@@ -6,6 +6,13 @@
 # newer than their results.
 track_engine_sources: true
 
+# A simulation that fails (ill-posed, step-size collapse, unphysical state, out of time):
+#   marker: record it (results/sims/{case}.h5 is a failure marker), go on; the tables,
+#           figures and report mark the case and the claims that need it "not computed"
+#   fail:   the same, and its check_simulation job fails naming the case, time and cause,
+#           so snakemake exits non-zero (use --keep-going to finish everything else)
+failed_runs: marker
+
 # Options applied to every simulation (and to the parameter estimation).
 # Empty = the engine's defaults (its choices for the paper's ambiguous points, NOTES sec. 2).
 overrides: {}

@@ -42,6 +42,7 @@ def load_result(path) -> dict[str, Any]:
     """
     import h5py
 
+    from .integrity import verify
     from .io import read_result
 
     with h5py.File(path, "r") as f:
@@ -53,6 +54,7 @@ def load_result(path) -> dict[str, Any]:
                 "reason": str(f.attrs.get("reason", "unknown")),
                 "params": json.loads(f.attrs.get("overrides", "{}")),
             }
+    verify(path)  # a truncated or incomplete file raises CorruptResultError: never plotted
     out = read_result(path)
     out["status"] = STATUS_OK
     return out

@@ -4,13 +4,20 @@ type: object
 additionalProperties: false
 definitions:
   option_values:
-    description: geldp option overrides (keys from `geldp options`; the engine checks keys and values)
+    # Placeholder: geldp.validation (workflow/rules/validate.smk) replaces it, before any job,
+    # with one property per engine option generated from geldp.parameters.OPTIONS (type,
+    # range, allowed values; no other keys), so the ranges live only in the engine.
+    # `python -m geldp.validation --schema` prints the generated schema.
+    description: geldp option overrides (keys from `geldp options`; ranges from the engine)
     type: object
     additionalProperties:
       type: [string, number, boolean]
+  case_name:
+    # Placeholder: replaced by an enum of geldp.cases.CASES (`geldp cases --all`).
+    type: string
   case_list:
     type: array
-    items: {type: string}
+    items: {$ref: "#/definitions/case_name"}
     minItems: 1
   figure:
     type: object
@@ -27,12 +34,21 @@ properties:
     description: re-run simulations when an engine source file (src/geldp/*.py) is newer than their results
     type: boolean
     default: true
+  failed_runs:
+    description: >-
+      what a simulation that fails (engine exit 3: ill-posed, step-size collapse, unphysical
+      state, out of time) does. marker: the case is recorded as failed and the pipeline goes
+      on (reported as not computed). fail: its check_simulation job fails, naming the case,
+      the time and the cause (with --keep-going the rest still finishes and is reported)
+    enum: [marker, fail]
+    default: marker
   overrides:
     $ref: "#/definitions/option_values"
     default: {}
   case_overrides:
     description: per-case option overrides, case name -> options
     type: object
+    propertyNames: {$ref: "#/definitions/case_name"}
     additionalProperties:
       $ref: "#/definitions/option_values"
     default: {}
@@ -45,7 +61,7 @@ properties:
         additionalProperties: false
         properties:
           cases: {$ref: "#/definitions/case_list"}
-          profile_case: {type: string}
+          profile_case: {$ref: "#/definitions/case_name"}
           profile_times: {$ref: "#/definitions/times"}
         required: [cases, profile_case, profile_times]
       ap_Phi_model1:
@@ -53,7 +69,7 @@ properties:
         additionalProperties: false
         properties:
           cases: {$ref: "#/definitions/case_list"}
-          profile_case: {type: string}
+          profile_case: {$ref: "#/definitions/case_name"}
           profile_times: {$ref: "#/definitions/times"}
         required: [cases, profile_case, profile_times]
       ch2_figure1: {$ref: "#/definitions/figure"}

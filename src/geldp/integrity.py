@@ -1,0 +1,191 @@
+"""Read-back checks of simulation files, used before planning and in every loader.
+
+:func:`verify` is :func:`geldp.io.verify_result` for any model (see its note);
+:func:`classify` tells a result from a failure marker and raises
+:class:`~geldp.io.CorruptResultError` for anything else; :func:`quarantine_corrupt` moves
+corrupt files out of the way so that the workflow re-makes them (docs/reliability.md).
+"""
+
+from __future__ import annotations
+
+import datetime
+import json
+import os
+import shutil
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .io import REQUIRED_DATASETS, CorruptResultError, verify_result
+
+# Workaround (engine): geldp.io.REQUIRED_DATASETS names series/bound_copper, which Model I
+# results never have (no bound species), so verify_result rejects every Model I file. For
+# those files the remaining checks of verify_result are repeated here, without touching the
+# module-global list (simulation jobs run in threads). Remove once io.py is model-aware.
+_MODEL1_MISSING = "dataset 'series/bound_copper' missing"
+
+
+def _verify_model1(path) -> dict[str, Any]:
+    import h5py
+
+    try:
+        with h5py.File(path, "r") as f:
+            attrs = {}
+            for key, value in f.attrs.items():
+                try:
+                    attrs[key] = json.loads(value)
+                except (TypeError, ValueError):
+                    attrs[key] = value
+            if (attrs.get("params") or {}).get("model") != "I":
+                raise CorruptResultError(f"{path}: {_MODEL1_MISSING}")
+            for name in REQUIRED_DATASETS:
+                if name != "series/bound_copper" and name not in f:
+                    raise CorruptResultError(f"{path}: dataset {name!r} missing")
+            n = f["t"].shape[0]
+            if n < 2 or f["h"].shape != (n,):
+                raise CorruptResultError(f"{path}: t and h have inconsistent lengths")
+            for group in ("series", "profiles"):
+                for name, ds in f[group].items():
+                    if name != "Z" and ds.shape[0] != n:
+                        raise CorruptResultError(f"{path}: {group}/{name} has {ds.shape[0]} rows, t has {n}")
+            if not np.all(np.isfinite(f["h"][()])):
+                raise CorruptResultError(f"{path}: non-finite heights")
+            if np.any(np.diff(f["t"][()]) <= 0):
+                raise CorruptResultError(f"{path}: times not increasing")
+    except CorruptResultError:
+        raise
+    except (OSError, KeyError, ValueError) as err:
+        raise CorruptResultError(f"{path}: unreadable HDF5 file ({err})") from None
+    return attrs
+
+
+def verify(path) -> dict[str, Any]:
+    """:func:`geldp.io.verify_result`, also for Model I files; returns the attributes."""
+    try:
+        return verify_result(path)
+    except CorruptResultError as err:
+        if not str(err).endswith(_MODEL1_MISSING):
+            raise
+    return _verify_model1(path)
+
+
+def classify(path) -> str:
+    """'result' (verified) or 'marker' (a failure marker); raises CorruptResultError."""
+    import h5py
+
+    try:
+        with h5py.File(path, "r") as f:
+            status = str(f.attrs.get("status", "ok")).strip('"')
+    except OSError as err:
+        raise CorruptResultError(f"{path}: unreadable HDF5 file ({err})") from None
+    if status != "ok":
+        return "marker"
+    verify(path)
+    return "result"
+
+
+def quarantine_corrupt(folder, quarantine) -> list[tuple[Path, Path, str]]:
+    """Move every corrupt ``*.h5`` in ``folder`` to ``quarantine``; return (from, to, why)."""
+    moved = []
+    for path in sorted(Path(folder).glob("*.h5")):
+        try:
+            classify(path)
+        except CorruptResultError as err:
+            Path(quarantine).mkdir(parents=True, exist_ok=True)
+            stamp = datetime.datetime.now().strftime("%Y%m%dT%H%M%S%f")
+            dest = Path(quarantine) / f"{path.name}.{stamp}"
+            shutil.move(str(path), str(dest))
+            moved.append((path, dest, str(err)))
+    return moved
+
+
+def remove_stale_parts(folder) -> list[Path]:
+    """Remove temporary files (``.NAME.XXXX.part``) that killed runs left behind."""
+    out = []
+    for tmp in Path(folder).glob(".*.part"):
+        try:
+            os.unlink(tmp)
+            out.append(tmp)
+        except FileNotFoundError:
+            pass
+    return out
+
+
+class SimulationFailed(RuntimeError):
+    """A failed case under the policy ``failed_runs: fail`` (message: case, time, cause)."""
+
+
+def check_case(case: str, path, policy: str, out, log, config=None) -> dict[str, Any]:
+    """The ``check_simulation`` job: read ``path`` back and apply the failure policy.
+
+    A result must pass :func:`verify`; a failure marker is recorded as ``not computed``
+    (policy ``marker``) or raises :class:`SimulationFailed` naming the case, the time and
+    the cause (policy ``fail``). Writes ``out`` (JSON: case, status, reason, size, SHA-256,
+    provenance record) only when the check passes.
+    """
+    import hashlib
+
+    import h5py
+
+    from . import provenance
+
+    path = Path(path)
+    lines = [f"check {path} (failed_runs: {policy})"]
+
+    def _finish(message=None):
+        if message:
+            lines.append(message)
+        Path(log).parent.mkdir(parents=True, exist_ok=True)
+        Path(log).write_text("\n".join(lines) + "\n")
+
+    try:
+        kind = classify(path)
+    except CorruptResultError as err:
+        msg = f"check_simulation {case}: corrupt result: {err}; it is re-made on the next run"
+        _finish(msg)
+        raise CorruptResultError(msg) from None
+    record: dict[str, Any] = {"case": case}
+    if kind == "marker":
+        with h5py.File(path, "r") as f:
+            a = {k: str(v).strip('"') for k, v in f.attrs.items()}
+        reason = a.get("reason") or "no reason recorded"
+        category = a.get("category")
+        cause = f"{category}: {reason}" if category and category not in reason else reason
+        if policy == "fail":
+            msg = f"check_simulation {case}: simulation failed (failed_runs: fail): {cause}"
+            _finish(msg)
+            raise SimulationFailed(msg)
+        record.update(status="not computed", reason=cause)
+    else:
+        attrs = verify(path)
+        record.update(status="ok", reason="", result_code_version=attrs.get("code_version"),
+                      py_pde_version=attrs.get("py_pde_version"))
+    data = path.read_bytes()
+    record.update(size_bytes=len(data), sha256=hashlib.sha256(data).hexdigest())
+    record["provenance"] = provenance.record(config or {})
+    Path(out).parent.mkdir(parents=True, exist_ok=True)
+    Path(out).write_text(json.dumps(record, indent=2, sort_keys=True) + "\n")
+    _finish(f"{case}: {record['status']} {record['reason']}".rstrip())
+    return record
+
+
+def startup_pass(sims="results/sims", quarantine="results/quarantine", locks=".snakemake/locks", out=None) -> int:
+    """Before the workflow plans anything: quarantine corrupt result files (so Snakemake
+    re-makes them and everything that reads them) and, when no Snakemake holds this
+    directory, remove temporary files of killed runs. Prints one line per file; returns
+    the number of files moved."""
+    import sys
+
+    out = out or sys.stderr
+    sims = Path(sims)
+    if not sims.is_dir():
+        return 0
+    moved = quarantine_corrupt(sims, quarantine)
+    for _src, dest, why in moved:
+        print(f"integrity: {why}; moved to {dest}, it will be re-made", file=out)
+    lockdir = Path(locks)
+    if not (lockdir.is_dir() and any(lockdir.iterdir())):
+        for tmp in remove_stale_parts(sims):
+            print(f"integrity: removed stale temporary file {tmp}", file=out)
+    return len(moved)

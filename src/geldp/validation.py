@@ -1,0 +1,250 @@
+"""Check the pipeline's configuration before any job runs, with one clear line per problem.
+
+The static structure (keys, types, ranges) is ``workflow/schemas/config.schema.yaml``.
+Two parts of it are generated here from the engine, so that no range is written twice:
+
+* ``definitions.option_values``: one property per engine option
+  (:data:`geldp.parameters.OPTIONS`: type, range, allowed values), no other keys;
+* ``definitions.case_name``: the names in :data:`geldp.cases.CASES`.
+
+After the schema, every option set the pipeline will pass (global ``overrides``, then each
+case's ``case_overrides``) is resolved by the engine itself
+(:func:`geldp.cases.case_parameters`), which also checks the cross-option rules (e.g. the
+solid fraction below ``initial_height``).
+
+>>> check_config(config, "workflow/schemas/config.schema.yaml")   # raises ConfigError
+
+``python -m geldp.validation [CONFIG]`` checks a file; ``--schema`` prints the full schema.
+"""
+
+from __future__ import annotations
+
+import copy
+import json
+import sys
+from pathlib import Path
+from typing import Any, Mapping
+
+import yaml
+
+from .cases import CASES, case_parameters
+from .parameters import OPTIONS, Option, Parameters, ParameterError
+
+
+class ConfigError(ValueError):
+    """A bad pipeline configuration; ``str()`` is one line naming the key and what is allowed."""
+
+
+# ----------------------------------------------------------------------------- schema
+def _option_schema(opt: Option) -> dict[str, Any]:
+    """JSON schema of one engine option, derived from its registry entry."""
+    allowed = opt.describe_range()
+    if opt.default is None:  # estimated when absent ('auto')
+        allowed += ", or auto"
+    s: dict[str, Any] = {"description": opt.meaning, "x-allowed": allowed}
+    if opt.choices is not None:
+        s["enum"] = list(opt.choices)
+    elif opt.kind is bool:
+        s["type"] = "boolean"
+    elif opt.kind in (int, float):
+        s["type"] = "integer" if opt.kind is int else "number"
+        if opt.low is not None:
+            s["exclusiveMinimum" if opt.low_open else "minimum"] = opt.low
+        if opt.high is not None:
+            s["maximum"] = opt.high
+    else:
+        s["type"] = "string"
+    if opt.default is None:
+        s = {"description": s.pop("description"), "x-allowed": s.pop("x-allowed"),
+             "anyOf": [s, {"enum": ["auto"]}]}
+    return s
+
+
+def option_values_schema() -> dict[str, Any]:
+    return {
+        "description": "geldp engine options (`geldp options`); generated from geldp.parameters.OPTIONS",
+        "type": "object",
+        "additionalProperties": False,
+        "x-allowed-keys": "an engine option (see 'geldp options')",
+        "properties": {key: _option_schema(opt) for key, opt in OPTIONS.items()},
+    }
+
+
+def full_schema(schema_path: str | Path) -> dict[str, Any]:
+    """The static schema file with the engine-generated definitions filled in."""
+    schema = yaml.safe_load(Path(schema_path).read_text())
+    schema = copy.deepcopy(schema)
+    defs = schema.setdefault("definitions", {})
+    defs["option_values"] = option_values_schema()
+    defs["case_name"] = {
+        "type": "string",
+        "enum": list(CASES),
+        "x-allowed": "a case name (see 'geldp cases --all')",
+    }
+    return schema
+
+
+# ----------------------------------------------------------------------------- messages
+def _key_path(path) -> str:
+    out = ""
+    for part in path:
+        out += f"[{part}]" if isinstance(part, int) else (f".{part}" if out else str(part))
+    return out or "(top level)"
+
+
+def _range_text(schema: Mapping[str, Any]) -> str:
+    if "x-allowed" in schema:
+        return str(schema["x-allowed"])
+    if "enum" in schema:
+        return "one of " + ", ".join(map(str, schema["enum"]))
+    parts = []
+    if "exclusiveMinimum" in schema:
+        parts.append(f"> {schema['exclusiveMinimum']}")
+    if "minimum" in schema:
+        parts.append(f">= {schema['minimum']}")
+    if "exclusiveMaximum" in schema:
+        parts.append(f"< {schema['exclusiveMaximum']}")
+    if "maximum" in schema:
+        parts.append(f"<= {schema['maximum']}")
+    text = " and ".join(parts)
+    if "type" in schema:
+        kind = schema["type"] if isinstance(schema["type"], str) else "/".join(schema["type"])
+        text = f"{kind} {text}".strip()
+    return text or "see workflow/schemas/config.schema.yaml"
+
+
+def _schema_at(root: Mapping[str, Any], schema: Mapping[str, Any]) -> Mapping[str, Any]:
+    """Follow a local ``$ref`` (one level is all the file uses)."""
+    ref = schema.get("$ref") if isinstance(schema, Mapping) else None
+    if ref and ref.startswith("#/"):
+        node: Any = root
+        for part in ref[2:].split("/"):
+            node = node[part]
+        return node
+    return schema
+
+
+def _message(err, root) -> str:
+    """One line for a jsonschema ValidationError: the key, the problem, what is allowed."""
+    v = err.validator
+    where = _key_path(err.absolute_path)
+    schema = _schema_at(root, err.schema)
+    if v == "additionalProperties":
+        props = schema.get("properties", {})
+        extra = [k for k in err.instance if k not in props]
+        key = extra[0] if extra else "?"
+        allowed = schema.get("x-allowed-keys") or ("one of " + ", ".join(props) if props else "none")
+        name = f"{where}.{key}" if err.absolute_path else key
+        return f"config {name}: unknown key (allowed: {allowed})"
+    if v == "required":
+        missing = [k for k in err.validator_value if k not in err.instance]
+        name = f"{where}.{missing[0]}" if err.absolute_path else missing[0]
+        return f"config {name}: required key missing"
+    if v in ("minItems",):
+        return f"config {where}: empty list (at least {err.validator_value} entry required)"
+    if v in ("minimum", "maximum", "exclusiveMinimum", "exclusiveMaximum"):
+        return f"config {where}: {err.instance!r} is out of range (allowed: {_range_text(schema)})"
+    if v == "enum":
+        return f"config {where}: {err.instance!r} is not allowed (allowed: {_range_text(schema)})"
+    if v == "type":
+        return (f"config {where}: {err.instance!r} has the wrong type "
+                f"(allowed: {_range_text(schema)})")
+    if v == "anyOf":
+        # an 'auto'-able option: report against the numeric branch
+        sub = schema.get("anyOf", [{}])[0]
+        return f"config {where}: {err.instance!r} is not allowed (allowed: {_range_text(schema) or _range_text(sub)})"
+    if v == "propertyNames":
+        return f"config {where}: unknown name {err.instance!r} (allowed: {_range_text(err.validator_value)})"
+    return f"config {where}: {err.message}"
+
+
+def _first_error(validator, config, root):
+    import jsonschema
+
+    errors = list(validator.iter_errors(config))
+    if not errors:
+        return None
+    # the deepest error is the most specific; anyOf branches are reported by their parent
+    err = jsonschema.exceptions.best_match(errors)
+    while err.context:
+        inner = jsonschema.exceptions.best_match(err.context)
+        if err.validator == "anyOf" and inner.validator in ("type", "enum", "minimum", "maximum",
+                                                              "exclusiveMinimum", "exclusiveMaximum"):
+            break
+        err = inner
+    return err
+
+
+# ----------------------------------------------------------------------------- checks
+def _plain(config: Mapping[str, Any]) -> dict[str, Any]:
+    """The user's keys only (keys starting with '_' are set by the workflow itself)."""
+    return {k: v for k, v in dict(config).items() if not str(k).startswith("_")}
+
+
+def check_schema(config: Mapping[str, Any], schema_path: str | Path) -> None:
+    import jsonschema
+
+    root = full_schema(schema_path)
+    validator = jsonschema.Draft202012Validator(root)
+    err = _first_error(validator, _plain(config), root)
+    if err is not None:
+        raise ConfigError(_message(err, root))
+
+
+def check_engine_options(config: Mapping[str, Any], cases=None) -> None:
+    """Resolve every option set the pipeline passes, with the engine's own checks."""
+    glob = dict(config.get("overrides") or {})
+    try:
+        Parameters(glob)
+    except ParameterError as err:
+        raise ConfigError(f"config overrides: {err}") from None
+    per_case = config.get("case_overrides") or {}
+    names = list(dict.fromkeys([*(cases or []), *per_case]))
+    for case in names:
+        merged = dict(glob)
+        merged.update(per_case.get(case) or {})
+        try:
+            case_parameters(case, merged)
+        except ParameterError as err:
+            where = f"case_overrides.{case}" if case in per_case else f"overrides (case {case})"
+            raise ConfigError(f"config {where}: {err}") from None
+
+
+def used_cases(config: Mapping[str, Any]) -> list[str]:
+    out = []
+    for spec in (config.get("figures") or {}).values():
+        out += list(spec.get("cases", []))
+        if spec.get("profile_case"):
+            out.append(spec["profile_case"])
+    return list(dict.fromkeys(out))
+
+
+def check_config(config: Mapping[str, Any], schema_path: str | Path) -> None:
+    """Raise :class:`ConfigError` (one line) for the first problem in ``config``."""
+    check_schema(config, schema_path)
+    check_engine_options(config, used_cases(config))
+
+
+def main(argv: list[str] | None = None) -> int:
+    import argparse
+
+    p = argparse.ArgumentParser(prog="python -m geldp.validation", description=__doc__.split("\n\n")[0])
+    p.add_argument("config", nargs="?", default="config/config.yaml")
+    p.add_argument("--schema-file", default="workflow/schemas/config.schema.yaml")
+    p.add_argument("--schema", action="store_true", help="print the full (generated) schema as JSON")
+    args = p.parse_args(argv)
+    if args.schema:
+        print(json.dumps(full_schema(args.schema_file), indent=2))
+        return 0
+    config = yaml.safe_load(Path(args.config).read_text()) or {}
+    try:
+        check_config(config, args.schema_file)
+    except ConfigError as err:
+        print(err, file=sys.stderr)
+        return 2
+    print(f"{args.config}: ok")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
