@@ -47,6 +47,34 @@ figures:
     cases: [s3_0M, s3_1M, s3_2M, s3_5M]
     inset_t_max: 0.5        # right end of the semilog insets (b), (d), in tau
 
+# What each consumer (figure, table) reads from the simulations: the ONE place this is
+# declared. A simulation stores the union of the profiles its consumers read (engine
+# option `profiles`; t, h and the series are always stored), no raw py-pde trajectory
+# unless a consumer sets `trajectory: true`, and runs to the longest window they need
+# (`t_end`; omitted = the case's own window in cases.py). Adding a profile or a longer
+# window to one consumer re-runs only the simulations it reads.
+# cases: omitted = the figure of the same name (its cases and profile_case);
+#        all = every simulated case; figures.<fig>.<key>; or a list of case names.
+consumers:
+  tables:                     # tidy_series (f_DP, f_el) and tidy_profiles of every case
+    cases: all
+    profiles: [J, free_copper, bound_copper, strain_rate, diffusiophoretic_force, elastic_force]
+  headline:                   # A1 (F_DP, d eps/dt), S2c (f_DP, f_el)
+    cases: all
+    profiles: [strain_rate, diffusiophoretic_force, elastic_force]
+  headline_m2:                # M2: phi0 across gel and supernatant
+    cases: figures.model1.profile_case
+    profiles: [J, free_copper, z_supernatant, supernatant_copper]
+  model1: {cases: figures.model1.cases, profiles: []}
+  model1_profile: {cases: figures.model1.profile_case, profiles: [J, free_copper, z_supernatant, supernatant_copper]}
+  ap_Phi_model1: {profiles: [free_copper]}
+  ch2_figure1: {profiles: []}
+  app_figure2: {profiles: [strain_rate, diffusiophoretic_force]}
+  ch2_figure5: {profiles: []}
+  ap_phi_varying_R: {profiles: []}
+  diffusive_force_vs_diffusiophoretic_force: {profiles: [diffusiophoretic_force, elastic_force]}
+  ch2_figure3: {profiles: []}
+
 analysis:
   # tau_total: first time phi_b_total(t) <= release_threshold * phi_b_total(0)
   # (linear interpolation between stored times). The paper gives no definition.

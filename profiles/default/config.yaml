@@ -3,3 +3,4 @@ printshellcmds: false
 rerun-incomplete: true
 keep-going: false
 show-failed-logs: true
+force-use-threads: true   # run: jobs (simulate, benchmark, stress) execute in this process: the engine is imported once (docs/performance.md)

@@ -86,6 +86,23 @@ properties:
         required: [cases]
     required: [model1, ap_Phi_model1, ch2_figure1, app_figure2, ch2_figure5, ap_phi_varying_R,
                diffusive_force_vs_diffusiophoretic_force, ch2_figure3]
+  consumers:
+    description: what each figure/table reads from the simulations (profiles, window, trajectory); see config.yaml
+    type: object
+    additionalProperties:
+      type: object
+      additionalProperties: false
+      properties:
+        cases:
+          oneOf:
+            - {type: string}
+            - {$ref: "#/definitions/case_list"}
+        profiles:
+          type: array
+          items: {type: string}
+          default: []
+        t_end: {type: [number, "null"], exclusiveMinimum: 0}
+        trajectory: {type: boolean, default: false}
   analysis:
     type: object
     additionalProperties: false
