@@ -151,9 +151,9 @@ def check_case(case: str, path, policy: str, out, log, config=None) -> dict[str,
             a = {k: str(v).strip('"') for k, v in f.attrs.items()}
         reason = a.get("reason") or "no reason recorded"
         category = a.get("category")
-        cause = f"{category}: {reason}" if category and category not in reason else reason
+        cause = f"({category}) {reason}" if category else reason
         if policy == "fail":
-            msg = f"check_simulation {case}: simulation failed (failed_runs: fail): {cause}"
+            msg = f"check_simulation {case}: simulation failed {cause} [failed_runs: fail]"
             _finish(msg)
             raise SimulationFailed(msg)
         record.update(status="not computed", reason=cause)

@@ -39,6 +39,9 @@ class ConfigError(ValueError):
 def _option_schema(opt: Option) -> dict[str, Any]:
     """JSON schema of one engine option, derived from its registry entry."""
     allowed = opt.describe_range()
+    if opt.kind in (int, float) and opt.choices is None:
+        kind = "integer" if opt.kind is int else "number"
+        allowed = kind if allowed == "any" else f"{kind} {allowed}"
     if opt.default is None:  # estimated when absent ('auto')
         allowed += ", or auto"
     s: dict[str, Any] = {"description": opt.meaning, "x-allowed": allowed}
@@ -129,6 +132,8 @@ def _message(err, root) -> str:
     v = err.validator
     where = _key_path(err.absolute_path)
     schema = _schema_at(root, err.schema)
+    if err.parent is not None and err.parent.validator == "anyOf":  # an 'auto'-able option
+        schema = err.parent.schema
     if v == "additionalProperties":
         props = schema.get("properties", {})
         extra = [k for k in err.instance if k not in props]

@@ -1,0 +1,163 @@
+"""Bad configurations stop the workflow before any job, with one line naming the key and
+what is allowed (geldp.validation, included by the Snakefile right after `configfile:`)."""
+
+import copy
+
+import pytest
+import yaml
+
+from geldp.parameters import OPTIONS
+from geldp.validation import ConfigError, check_config, full_schema
+
+import wfutil
+
+SCHEMA = wfutil.ROOT / "workflow" / "schemas" / "config.schema.yaml"
+
+
+def _set(cfg, path, value):
+    keys = path.split(".")
+    node = cfg
+    for k in keys[:-1]:
+        node = node.setdefault(k, {})
+    node[keys[-1]] = value
+
+
+def _del(cfg, path):
+    keys = path.split(".")
+    node = cfg
+    for k in keys[:-1]:
+        node = node[k]
+    del node[keys[-1]]
+
+
+# (id, mutation, substrings the one-line message must contain)
+BAD = [
+    ("unknown-top-key", lambda c: _set(c, "foo", 1), ["config foo:", "unknown key", "allowed"]),
+    ("unknown-analysis-key", lambda c: _set(c, "analysis.bogus", 1), ["analysis.bogus", "unknown key"]),
+    ("unknown-figure", lambda c: _set(c, "figures.fig99", {"cases": ["s1_1M"]}), ["figures.fig99", "unknown key", "model1"]),
+    ("unknown-engine-option", lambda c: _set(c, "overrides.nonsense", 1), ["overrides.nonsense", "unknown key", "geldp options"]),
+    ("negative-diffusivity", lambda c: _set(c, "overrides.xi_copper", -1), ["overrides.xi_copper", "-1", "> 0"]),
+    ("negative-diffusivity-case", lambda c: _set(c, "case_overrides", {"s1_1M": {"supernatant_acid_diffusivity": -3.0}}),
+     ["case_overrides.s1_1M.supernatant_acid_diffusivity", "> 0"]),
+    ("zero-diffusivity", lambda c: _set(c, "overrides.xi_acid", 0), ["overrides.xi_acid", "> 0"]),
+    ("volume-fraction-above-1", lambda c: _set(c, "overrides.polymer_fraction", 1.2), ["overrides.polymer_fraction", "<= 0.5"]),
+    ("volume-fraction-negative", lambda c: _set(c, "overrides.initial_bound_copper", -0.1),
+     ["overrides.initial_bound_copper", ">= 0"]),
+    ("volume-fraction-1", lambda c: _set(c, "overrides.acid_fraction", 1.0), ["overrides.acid_fraction", "<= 0.2"]),
+    ("threshold-1", lambda c: _set(c, "analysis.release_threshold", 1.0), ["analysis.release_threshold", "< 1"]),
+    ("threshold-0", lambda c: _set(c, "analysis.release_threshold", 0), ["analysis.release_threshold", "> 0"]),
+    ("unknown-scenario", lambda c: _set(c, "overrides.scenario", 4), ["overrides.scenario", "one of 1, 2, 3"]),
+    ("unknown-model", lambda c: _set(c, "overrides.model", "III"), ["overrides.model", "one of I, II"]),
+    ("empty-case-list", lambda c: _set(c, "figures.ch2_figure1.cases", []), ["figures.ch2_figure1.cases", "empty list"]),
+    ("unknown-case", lambda c: _set(c, "figures.ch2_figure5.cases", ["s2_R1.00", "s2_R9.00"]),
+     ["figures.ch2_figure5.cases[1]", "s2_R9.00", "geldp cases"]),
+    ("unknown-case-override", lambda c: _set(c, "case_overrides", {"s9_1M": {"n_gel": 8}}), ["case_overrides", "s9_1M", "geldp cases"]),
+    ("unknown-profile-case", lambda c: _set(c, "figures.model1.profile_case", "model1_alpha3"),
+     ["figures.model1.profile_case", "model1_alpha3", "geldp cases"]),
+    ("missing-analysis", lambda c: _del(c, "analysis"), ["config analysis: required key missing"]),
+    ("missing-tolerance", lambda c: _del(c, "headline.tolerance.relative"), ["headline.tolerance.relative", "required"]),
+    ("dpi-type", lambda c: _set(c, "plot.dpi", "high"), ["plot.dpi", "wrong type", "integer"]),
+    ("dpi-range", lambda c: _set(c, "plot.dpi", 10), ["plot.dpi", ">= 30"]),
+    ("bool-type", lambda c: _set(c, "track_engine_sources", "yes"), ["track_engine_sources", "boolean"]),
+    ("failed-runs", lambda c: _set(c, "failed_runs", "ignore"), ["failed_runs", "one of marker, fail"]),
+    ("n-gel-low", lambda c: _set(c, "overrides.n_gel", 2), ["overrides.n_gel", ">= 4"]),
+    ("n-gel-float", lambda c: _set(c, "overrides.n_gel", 10.5), ["overrides.n_gel", "integer"]),
+    ("rtol-high", lambda c: _set(c, "overrides.rtol", 1), ["overrides.rtol", "<= 0.01"]),
+    ("choice", lambda c: _set(c, "case_overrides", {"s2_R3.00": {"nu_dp_mode": "constantly"}}),
+     ["case_overrides.s2_R3.00.nu_dp_mode", "constant, local_permeability"]),
+    ("empty-times", lambda c: _set(c, "analysis.profile_times", []), ["analysis.profile_times", "empty list"]),
+    ("negative-time", lambda c: _set(c, "analysis.profile_times", [-1.0]), ["analysis.profile_times[0]", ">= 0"]),
+    ("r2-above-1", lambda c: _set(c, "headline.checks.s2a_min_r2", 1.5), ["headline.checks.s2a_min_r2", "<= 1"]),
+    ("inset-zero", lambda c: _set(c, "figures.ch2_figure3.inset_t_max", 0), ["figures.ch2_figure3.inset_t_max", "> 0"]),
+    ("case-options-type", lambda c: _set(c, "case_overrides", {"s1_1M": 5}), ["case_overrides.s1_1M", "wrong type"]),
+    ("bool-option", lambda c: _set(c, "overrides.check_parabolicity", "maybe"), ["overrides.check_parabolicity", "true/false"]),
+    ("auto-option-negative", lambda c: _set(c, "overrides.gamma", -1), ["overrides.gamma", ">= 0", "auto"]),
+    ("solid-fraction", lambda c: _set(c, "overrides", {"polymer_fraction": 0.5, "initial_bound_copper": 0.45}),
+     ["config overrides:", "initial_height", "solid fraction"]),
+    ("case-consistency", lambda c: _set(c, "case_overrides", {"s1_1M": {"polymer_fraction": 0.5, "initial_bound_copper": 0.45}}),
+     ["config case_overrides.s1_1M:", "solid fraction"]),
+]
+
+
+def test_at_least_25_distinct_bad_configs():
+    assert len({b[0] for b in BAD}) == len(BAD) >= 25
+
+
+def test_default_config_is_valid():
+    check_config(wfutil.base_config(), SCHEMA)
+
+
+@pytest.mark.parametrize("name,mutate,expected", BAD, ids=[b[0] for b in BAD])
+def test_bad_config_one_clear_line(name, mutate, expected):
+    cfg = copy.deepcopy(wfutil.base_config())
+    mutate(cfg)
+    with pytest.raises(ConfigError) as info:
+        check_config(cfg, SCHEMA)
+    msg = str(info.value)
+    assert "\n" not in msg and msg.startswith("config "), msg
+    for part in expected:
+        assert part in msg, f"{name}: {part!r} not in {msg!r}"
+
+
+def _walk(node, path="", out=None):
+    out = [] if out is None else out
+    if isinstance(node, dict):
+        if "properties" in node:
+            out.append((path, node))
+        for k, v in node.items():
+            _walk(v, f"{path}/{k}", out)
+    elif isinstance(node, list):
+        for i, v in enumerate(node):
+            _walk(v, f"{path}/{i}", out)
+    return out
+
+
+def test_schema_is_complete():
+    """Every engine option and case is in the generated schema; every object lists its keys
+    (no unknown key passes) and every key has a type, allowed values or a reference."""
+    schema = full_schema(SCHEMA)
+    opts = schema["definitions"]["option_values"]
+    assert set(opts["properties"]) == set(OPTIONS) and opts["additionalProperties"] is False
+    for path, obj in _walk(schema):
+        assert obj.get("additionalProperties") is False, f"{path}: unknown keys would pass"
+        for key, sub in obj["properties"].items():
+            assert any(k in sub for k in ("type", "enum", "$ref", "anyOf", "oneOf")), f"{path}/{key}: untyped"
+    # every key of the shipped config is described
+    cfg = wfutil.base_config()
+    assert set(cfg) <= set(schema["properties"])
+
+
+# the five the issue names, through snakemake itself: it stops before planning any job
+CLI = {
+    "unknown key": ({"colour": "red"}, "config colour: unknown key"),
+    "negative diffusivity": ({"overrides": {"xi_copper": -60}}, "config overrides.xi_copper: -60 is out of range (allowed: number > 0.0)"),
+    "volume fraction": ({"overrides": {"polymer_fraction": 1.5}}, "config overrides.polymer_fraction: 1.5 is out of range"),
+    "unknown scenario": ({"overrides": {"scenario": 7}}, "config overrides.scenario: 7 is not allowed (allowed: one of 1, 2, 3)"),
+    "empty case list": ({"figures": {"ch2_figure3": {"cases": []}}}, "config figures.ch2_figure3.cases: empty list"),
+}
+
+
+def _merge(base, extra):
+    for k, v in extra.items():
+        if isinstance(v, dict) and isinstance(base.get(k), dict) and v:
+            _merge(base[k], v)
+        else:
+            base[k] = v
+    return base
+
+
+@pytest.mark.skipif(not wfutil.HAVE_GELDP, reason="geldp CLI not installed")
+def test_snakemake_stops_before_any_job(tmp_path):
+    wfutil.copy_workflow(tmp_path)
+    for label, (extra, expected) in CLI.items():
+        cfg = _merge(copy.deepcopy(wfutil.base_config()), extra)
+        path = tmp_path / "bad.yaml"
+        path.write_text(yaml.safe_dump(cfg))
+        # replace, not merge: the bad file is the whole configuration
+        (tmp_path / "config" / "config.yaml").write_text(path.read_text())
+        proc = wfutil.smk(tmp_path, check=False, timeout=120)
+        lines = [ln for ln in proc.stderr.splitlines() if ln.strip() and not ln.startswith("Using workflow specific profile")]
+        assert proc.returncode != 0, label
+        assert lines == [expected] or (len(lines) == 1 and lines[0].startswith(expected)), (label, proc.stderr)
+        assert not (tmp_path / "results").exists(), label
+        assert "Building DAG" not in proc.stdout + proc.stderr

@@ -1,0 +1,167 @@
+"""Shared helpers of the reliability tests: a private copy of the workflow, a small
+configuration, snakemake runs, and runs cached for the whole session (each is made once
+even when several test modules use it)."""
+
+from __future__ import annotations
+
+import csv
+import os
+import re
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import yaml
+
+ROOT = Path(__file__).resolve().parents[1]
+SNAKEMAKE = [sys.executable, "-m", "snakemake", "--cores", "2"]
+HAVE_GELDP = shutil.which("geldp") is not None or (Path(sys.executable).parent / "geldp").exists()
+
+# the cases the small configuration runs (7 of 21; every figure and claim still has one)
+SMALL_FIGURES = {
+    "model1": ["model1_alpha20"],
+    "ap_Phi_model1": ["model1_alpha20"],
+    "ch2_figure1": ["s1_1M", "s1_5M"],
+    "app_figure2": ["s1_1M", "s1_5M"],
+    "ch2_figure5": ["s2_R1.00", "s2_R2.00"],
+    "ap_phi_varying_R": ["s2_R1.00", "s2_R2.00"],
+    "diffusive_force_vs_diffusiophoretic_force": ["s2_R1.00", "s2_R2.00"],
+    "ch2_figure3": ["s3_0M", "s3_5M"],
+}
+SMALL_CASES = sorted({c for cases in SMALL_FIGURES.values() for c in cases})
+
+
+def base_config() -> dict:
+    return yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
+
+
+def small_config(**case_overrides) -> dict:
+    cfg = base_config()
+    cfg["track_engine_sources"] = False  # engine files may be edited while the tests run
+    cfg["overrides"] = {"n_gel": 10, "n_supernatant": 20, "n_output": 61}
+    cfg["case_overrides"] = dict(case_overrides)
+    for fig, cases in SMALL_FIGURES.items():
+        cfg["figures"][fig]["cases"] = list(cases)
+    for fig in ("model1", "ap_Phi_model1"):
+        cfg["figures"][fig]["profile_times"] = [0.0, 0.5, 5.0]
+    return cfg
+
+
+def copy_workflow(dest: Path, config: dict | None = None) -> Path:
+    """A private copy of the workflow (its library inputs included)."""
+    dest.mkdir(parents=True, exist_ok=True)
+    shutil.copy(ROOT / "Snakefile", dest / "Snakefile")
+    for sub in ("workflow", "profiles", "config", "envs"):
+        shutil.copytree(ROOT / sub, dest / sub, dirs_exist_ok=True)
+    (dest / "src" / "geldp").mkdir(parents=True, exist_ok=True)
+    for lib in (ROOT / "src" / "geldp").glob("*.py"):
+        shutil.copy(lib, dest / "src" / "geldp" / lib.name)
+    if config is not None:
+        (dest / "config" / "config.yaml").write_text(yaml.safe_dump(config))
+    return dest
+
+
+def env() -> dict:
+    path = str(Path(sys.executable).parent)
+    return dict(os.environ, PATH=path + os.pathsep + os.environ.get("PATH", ""))
+
+
+def smk_cmd(workdir: Path, *args) -> list[str]:
+    return [*SNAKEMAKE, "-s", str(workdir / "Snakefile"), "--directory", str(workdir), *args]
+
+
+def smk(workdir: Path, *args, check=True, timeout=300) -> subprocess.CompletedProcess:
+    proc = subprocess.run(smk_cmd(workdir, *args), capture_output=True, text=True, env=env(), timeout=timeout)
+    if check and proc.returncode != 0:
+        raise AssertionError(f"snakemake {' '.join(args)} failed ({proc.returncode}):\n{proc.stdout}\n{proc.stderr}")
+    return proc
+
+
+def dry_run_jobs(output: str) -> dict[str, int]:
+    """rule -> count from the 'Job stats' table of a dry run."""
+    stats = {}
+    m = re.search(r"Job stats:\n(.*?)\n\n", output + "\n\n", re.S)
+    if not m:
+        return stats
+    for line in m.group(1).splitlines()[2:]:
+        parts = line.split()
+        if len(parts) == 2 and parts[1].isdigit() and parts[0] != "total":
+            stats[parts[0]] = int(parts[1])
+    return stats
+
+
+def finished_jobs(output: str) -> list[str]:
+    """Rules of the jobs a (non-dry) run finished, from its log."""
+    return re.findall(r"Finished jobid: \d+ \(Rule: ([\w.]+)\)", output)
+
+
+TABLES = ("parameters.json", "tables/metrics.csv", "tables/timeseries.csv", "tables/profiles.csv",
+          "tables/headline.csv", "tables/parameters.csv", "tables/provenance.csv")
+# timings: measurements of the machine, not results (the only non-deterministic columns)
+TIMING_COLUMNS = re.compile(r"(wall|time_s$|_s$|seconds|elapsed|created)")
+
+
+def read_table(path: Path) -> list[dict]:
+    if path.suffix == ".json":
+        import json
+
+        return [json.loads(path.read_text())]
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+_RUNS: dict[str, Path] = {}
+
+
+def cached_run(name: str, factory, make):
+    """A run made once per session: ``make(dir)`` builds it under a session temp dir."""
+    if name not in _RUNS:
+        d = factory.mktemp(name)
+        make(d)
+        _RUNS[name] = d
+    return _RUNS[name]
+
+
+def clean_run(factory) -> Path:
+    """The small configuration, run to completion from scratch (shared by several tests)."""
+
+    def make(d):
+        copy_workflow(d, small_config())
+        smk(d)
+
+    return cached_run("clean", factory, make)
+
+
+# --- injected faults: one per failure class of the engine -------------------------------
+FAULTS = {
+    # case: (options, the failure class the engine names)
+    "s2_R3.00": ({"nu_dp_mode": "constant"}, "parabolicity"),               # ill-posed
+    "s2_R2.75": ({"nu_dp_mode": "constant", "check_parabolicity": False, "n_gel": 24}, "grid-scale"),
+    "s1_1M": ({"max_wall_time": 0.01, "rtol": 1e-10}, "wall-clock budget"),  # out of time
+    "s3_5M": ({"max_steps": 20}, "max_steps"),                              # step budget
+}
+
+
+def faults_config() -> dict:
+    cfg = small_config(**{case: dict(opts) for case, (opts, _) in FAULTS.items()})
+    cfg["failed_runs"] = "fail"
+    for fig in ("ch2_figure5", "ap_phi_varying_R", "diffusive_force_vs_diffusiophoretic_force"):
+        cfg["figures"][fig]["cases"] = ["s2_R1.00", "s2_R2.00", "s2_R2.75", "s2_R3.00"]
+    return cfg
+
+
+def faults_run(factory):
+    """The small configuration with four injected faults, failed_runs=fail, --keep-going;
+    then the report. Returns (dir, the run's CompletedProcess)."""
+    out = {}
+
+    def make(d):
+        copy_workflow(d, faults_config())
+        out["proc"] = smk(d, "--keep-going", check=False)
+        smk(d, "--report", "results/report.html")
+
+    d = cached_run("faults", factory, make)
+    if "proc" in out:
+        _RUNS["faults_proc"] = out["proc"]
+    return d, _RUNS["faults_proc"]
