@@ -27,6 +27,8 @@ include: "workflow/rules/common.smk"
 include: "workflow/rules/simulate.smk"
 include: "workflow/rules/tables.smk"
 include: "workflow/rules/figures.smk"
+include: "workflow/rules/benchmark.smk"
+include: "workflow/rules/stress.smk"
 include: "workflow/rules/integrity.smk"
 
 

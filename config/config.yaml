@@ -103,3 +103,59 @@ headline:
 
 plot:
   dpi: 150               # PNG resolution (every figure is written as PNG and PDF)
+
+# Performance study (`snakemake --cores 2 benchmark`, docs/performance.md): work-precision of
+# the headline cases against a converged reference, and the grid convergence index (GCI).
+# Grids are the family of benchmarks/convergence.py: N gel cells, 2N supernatant, first cell 4/N.
+benchmark:
+  cases: [model1_alpha20, s1_1M, s1_5M, s2_R3.00, s3_5M]
+  target_error: 1.0e-3          # max_t |h - h_ref| at which solvers are compared
+  reference: {n_gel: 256, rtol: 1.0e-9}
+  atol_ratio: 1.0e-4            # atol = atol_ratio * rtol (defaults: 1e-5, 1e-9)
+  solvers: [cvode, scipy_bdf, scipy_bdf_dense]   # first = the baseline of the ratios
+  n_gel: [16, 32, 64]
+  rtol: [1.0e-3, 1.0e-4, 1.0e-5, 1.0e-6, 1.0e-7]
+  dense_max_n_gel: 32           # plain scipy BDF (dense FD Jacobian) only up to this grid
+  max_wall_time: 30             # seconds per run (the run fails cleanly beyond)
+  repeats: 2                    # best of, for runs under 2 s
+  explicit: {window: 1.0e-3, dt_start: 1.0e-6, dt_min: 1.0e-9, accept: 1.0e-4}
+  gci: {n_gel: [64, 128, 256], rtol: 1.0e-9}
+
+# Stability stress map (`snakemake --cores 2 stress`): blocks of option sweeps (cartesian
+# product of `axes` on top of `set`, from a base case), one job per run, each with a
+# wall-clock budget. 1 M acid = acid_fraction 0.006.
+stress:
+  max_wall_time: 5.0            # seconds per run (engine option max_wall_time)
+  blocks:
+    s1:                         # acid level x grid x tolerance
+      case: s1_1M
+      axes: {acid_fraction: [0.006, 0.012, 0.03, 0.06], n_gel: [20, 32, 64], rtol: [1.0e-3, 1.0e-5, 1.0e-7]}
+    s2:                         # exclusion radius to 5 R
+      case: s2_R1.00
+      axes: {exclusion_radius_ratio: [1.0, 2.0, 3.0, 4.0, 5.0], acid_fraction: [0.006, 0.03, 0.06], n_gel: [20, 32], rtol: [1.0e-3, 1.0e-5]}
+    s3:                         # pressure drop to 1
+      case: s3_1M
+      axes: {pressure_drop: [0.1, 0.3, 1.0], acid_fraction: [0.006, 0.03, 0.06], n_gel: [20, 32, 64], rtol: [1.0e-3, 1.0e-5]}
+    s2_nu_dp_constant:          # the constant-nu_DP reading (NOTES 6), ill-posed at large R_e
+      case: s2_R1.00
+      set: {nu_dp_mode: constant}
+      axes: {exclusion_radius_ratio: [1.0, 2.0, 3.0, 4.0, 5.0], acid_fraction: [0.006, 0.06], n_gel: [20, 32]}
+    model1_alpha:               # small supernatants: Phi_f -> 0 (README: collapse below alpha = 9)
+      case: model1_alpha20
+      axes: {alpha: [1.0, 2.0, 5.0, 9.0, 20.0], n_gel: [20, 32], rtol: [1.0e-3, 1.0e-5]}
+    model1_unchecked:           # constant nu_DP without the parabolicity check: must not hang
+      case: model1_alpha20
+      set: {nu_dp_mode: constant, check_parabolicity: false}
+      axes: {n_gel: [20, 32]}
+    s1_step_budget:             # a step budget (max_steps) far below what the run needs
+      case: s1_1M
+      set: {max_steps: 50}
+      axes: {acid_fraction: [0.006, 0.06], n_gel: [20, 32]}
+    s3_scipy_bdf:               # a slow integrator against the budget
+      case: s3_5M
+      set: {solver: scipy_bdf}
+      axes: {n_gel: [20, 32], rtol: [1.0e-3, 1.0e-5, 1.0e-7]}
+    s3_inlet_flux:              # the flux inlet reading (NOTES 4)
+      case: s3_5M
+      set: {inlet_condition: flux}
+      axes: {pressure_drop: [0.1, 0.3, 1.0], n_gel: [20, 32]}

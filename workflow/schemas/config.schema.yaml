@@ -145,4 +145,40 @@ properties:
     additionalProperties: false
     properties:
       dpi: {type: integer, minimum: 30, maximum: 1200, default: 150}
+  benchmark:
+    description: the work-precision and GCI study (docs/performance.md); read by workflow/rules/benchmark.smk
+    type: object
+    properties:
+      cases: {$ref: "#/definitions/case_list"}
+      target_error: {type: number, exclusiveMinimum: 0}
+      solvers:
+        type: array
+        items: {enum: [cvode, scipy_bdf, scipy_bdf_dense]}
+        minItems: 1
+      n_gel: {type: array, items: {type: integer, minimum: 4}, minItems: 1}
+      rtol: {type: array, items: {type: number, exclusiveMinimum: 0}, minItems: 1}
+      max_wall_time: {type: number, exclusiveMinimum: 0}
+    required: [cases, target_error, reference, atol_ratio, solvers, n_gel, rtol, dense_max_n_gel, max_wall_time,
+               repeats, explicit, gci]
+  stress:
+    description: the stability stress map (docs/performance.md); read by workflow/rules/stress.smk
+    type: object
+    properties:
+      max_wall_time: {type: number, exclusiveMinimum: 0}
+      blocks:
+        type: object
+        additionalProperties:
+          type: object
+          additionalProperties: false
+          properties:
+            case: {type: string}
+            set: {$ref: "#/definitions/option_values"}
+            axes:
+              type: object
+              additionalProperties:
+                type: array
+                items: {type: [string, number, boolean]}
+                minItems: 1
+          required: [case, axes]
+    required: [max_wall_time, blocks]
 required: [figures, analysis, headline]

@@ -122,6 +122,11 @@ def consumer_needs(config: dict, figure_cases: dict, all_cases: list) -> dict:
     return needs
 
 
+# Workaround: the engine rejects profiles=none (Option.parse reads "none" as "auto"), so
+# "no profiles" is the smallest one, J (one nt x N array). Use "none" once that is fixed.
+NO_PROFILES = "J"
+
+
 def simulation_sets(case: str, needs: dict, user_sets: list) -> list:
     """KEY=VALUE options of one pipeline simulation: what its consumers need (profiles,
     trajectory, window), then the user's ``overrides``/``case_overrides`` on top."""
@@ -131,7 +136,7 @@ def simulation_sets(case: str, needs: dict, user_sets: list) -> list:
     need = needs.get(case)
     if need is not None:
         names = [p for p in PROFILE_NAMES if p in need["profiles"]]
-        merged["profiles"] = ",".join(names) if names else "none"
+        merged["profiles"] = ",".join(names) if names else NO_PROFILES
         merged["store_trajectory"] = "true" if need["trajectory"] else "false"
         if need["t_end"] != case_window(case):
             merged["t_end"] = repr(need["t_end"])
@@ -246,6 +251,24 @@ def _run_case(case: str, out: str, sets: list[str], log: str | None = None, *, w
                 f.write(f"FAILED (marker written): {summary['reason']}\n")
             f.write("timing " + json.dumps({k: round(v, 5) for k, v in timing.items()}) + "\n")
     return summary
+
+
+def stress_job(run_id: str, case: str, sets: list[str], meta: dict, out: str, log: str) -> dict:
+    """One run of the stability stress map: simulate without writing a result file and
+    record its class (ok or the engine's failure category) and evidence as JSON."""
+    from geldp.benchmarking import classify
+
+    summary = run_case(case, out, sets, log, write=False)
+    row = {"id": run_id, "block": meta["block"], "case": case, "axes": meta["axes"], "options": meta["options"],
+           "sets": sets, **classify(summary), "reason": summary["reason"],
+           "wall_s": summary["timing"].get("total_s"), "integrator_s": summary["timing"].get("integrator_s"),
+           "steps": summary["stats"].get("steps"), "h_max": float(max(summary["h"])) if "h" in summary else None,
+           "h_end": float(summary["h"][-1]) if "h" in summary else None}
+    tmp = Path(out).with_suffix(".json.part")
+    tmp.parent.mkdir(parents=True, exist_ok=True)
+    tmp.write_text(json.dumps(row, indent=1, default=str))
+    tmp.replace(out)
+    return row
 
 
 _VERIFY_LOCK = threading.Lock()

@@ -1,0 +1,203 @@
+"""Performance studies of the engine: work-precision, grid convergence (GCI), stability map.
+
+Pure library (no Snakemake): the benchmark and stress rules (``workflow/rules/
+{benchmark,stress}.smk``) call it, the tests exercise it on synthetic inputs.
+
+* grids and the reference: :func:`grid_options` is the family of
+  ``benchmarks/convergence.py`` (N gel cells, 2N supernatant cells, first supernatant
+  cell 4/N); the reference is the finest grid at the tightest tolerances;
+* :func:`max_error` is max_t |h - h_ref| on the common output times;
+* :func:`fastest_within` / :func:`speedups`: the fastest run of each solver whose error
+  meets a target, and the ratios between solvers at that equal error;
+* :func:`observed_order`, :func:`gci`: Roache's grid convergence index for three
+  grids with a constant refinement ratio (Roache 1994; Celik et al. 2008, J. Fluids
+  Eng. 130, 078001), with the Richardson-extrapolated value and the asymptotic-range
+  ratio;
+* :func:`stress_runs`, :func:`classify`: the run list of the stability stress map
+  (blocks of cartesian products of option values) and the class of each outcome.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from collections.abc import Iterable, Mapping, Sequence
+from typing import Any
+
+import numpy as np
+
+# outcome classes of the stress map: ok plus the engine's SimulationError.category values
+CLASSES = ("ok", "ill-posed", "step-size collapse", "unphysical state", "out of time")
+
+
+# ----------------------------------------------------------------------------- grids, errors
+def grid_options(n_gel: int) -> dict[str, Any]:
+    """Options of the N-cell grid of the convergence family (benchmarks/convergence.py)."""
+    n = int(n_gel)
+    return {"n_gel": n, "n_supernatant": 2 * n, "supernatant_first_cell": 4.0 / n}
+
+
+def tolerance_options(rtol: float, atol_ratio: float = 1e-4) -> dict[str, Any]:
+    """rtol and atol = atol_ratio * rtol (the defaults 1e-5, 1e-9 have ratio 1e-4)."""
+    return {"rtol": float(rtol), "atol": float(rtol) * float(atol_ratio)}
+
+
+def max_error(t: Sequence[float], h: Sequence[float], t_ref: Sequence[float], h_ref: Sequence[float]) -> float:
+    """max_t |h(t) - h_ref(t)| over the times of ``t`` (h_ref linearly interpolated where
+    the output times differ; identical output times are compared directly)."""
+    t, h = np.asarray(t, float), np.asarray(h, float)
+    t_ref, h_ref = np.asarray(t_ref, float), np.asarray(h_ref, float)
+    if t.shape == t_ref.shape and np.allclose(t, t_ref, rtol=0, atol=1e-12):
+        ref = h_ref
+    else:
+        inside = (t >= t_ref[0] - 1e-12) & (t <= t_ref[-1] + 1e-12)
+        t, h = t[inside], h[inside]
+        ref = np.interp(t, t_ref, h_ref)
+    if len(h) == 0:
+        return float("nan")
+    return float(np.max(np.abs(h - ref)))
+
+
+# ----------------------------------------------------------------------------- work-precision
+def fastest_within(rows: Iterable[Mapping[str, Any]], tol: float, time_key: str = "integrator_s",
+                   group_key: str = "solver") -> dict[str, dict[str, Any]]:
+    """group -> the fastest successful row whose ``error`` is <= ``tol``."""
+    best: dict[str, dict[str, Any]] = {}
+    for row in rows:
+        if row.get("status", "ok") != "ok":
+            continue
+        err, wall = row.get("error"), row.get(time_key)
+        if err is None or wall is None or not (math.isfinite(float(err)) and math.isfinite(float(wall))):
+            continue
+        if float(err) <= tol:
+            g = row[group_key]
+            if g not in best or float(wall) < float(best[g][time_key]):
+                best[g] = dict(row)
+    return best
+
+
+def speedups(best: Mapping[str, Mapping[str, Any]], baseline: str, time_key: str = "integrator_s") -> dict[str, float]:
+    """other -> time(other) / time(baseline) for the rows of :func:`fastest_within`
+    (NaN where a solver never met the target)."""
+    if baseline not in best:
+        return {k: float("nan") for k in best}
+    t0 = float(best[baseline][time_key])
+    return {k: float(v[time_key]) / t0 for k, v in best.items() if k != baseline}
+
+
+def pareto_front(points: Iterable[tuple[float, float]]) -> list[tuple[float, float]]:
+    """The (time, error) points not dominated by a faster and more accurate one, by time."""
+    front, best_err = [], math.inf
+    for wall, err in sorted(points):
+        if err < best_err:
+            front.append((wall, err))
+            best_err = err
+    return front
+
+
+def extrapolate(wall_s: float, window: float, t_end: float) -> float:
+    """Wall time of a fixed-step run over ``t_end`` from one over ``window`` (linear in steps)."""
+    return float(wall_s) * float(t_end) / float(window)
+
+
+# ----------------------------------------------------------------------------- GCI
+def observed_order(f_fine: float, f_medium: float, f_coarse: float, ratio: float) -> float:
+    """p = ln|(f3 - f2)/(f2 - f1)| / ln r for a constant refinement ratio r (1 = finest).
+
+    NaN when the two differences vanish or the grids do not converge (|f3 - f2| <= |f2 - f1|
+    gives p <= 0). Oscillatory convergence (differences of opposite sign) uses |.|, as Roache.
+    """
+    e21, e32 = f_medium - f_fine, f_coarse - f_medium
+    if e21 == 0 or e32 == 0 or not (math.isfinite(e21) and math.isfinite(e32)):
+        return float("nan")
+    return math.log(abs(e32 / e21)) / math.log(ratio)
+
+
+def gci(f_fine: float, f_medium: float, f_coarse: float, ratio: float, safety: float = 1.25) -> dict[str, float]:
+    """Roache's grid convergence index of three solutions on grids refined by ``ratio``.
+
+    Returns ``order`` p, ``extrapolated`` f_ext = f1 + (f1 - f2)/(r^p - 1), ``gci_fine`` =
+    Fs |(f2 - f1)/f1| / (r^p - 1) (relative; the error band of the finest value),
+    ``gci_medium`` likewise for grids 2-3, ``asymptotic_ratio`` = GCI_23 / (r^p GCI_12)
+    (~1 in the asymptotic range), ``oscillatory`` (1.0 when the differences change sign).
+    """
+    p = observed_order(f_fine, f_medium, f_coarse, ratio)
+    out = {"order": p, "extrapolated": float("nan"), "gci_fine": float("nan"), "gci_medium": float("nan"),
+           "asymptotic_ratio": float("nan"),
+           "oscillatory": float((f_medium - f_fine) * (f_coarse - f_medium) < 0)}
+    if not math.isfinite(p) or p <= 0:
+        return out
+    rp = ratio**p
+    out["extrapolated"] = f_fine + (f_fine - f_medium) / (rp - 1.0)
+    if f_fine != 0 and f_medium != 0:
+        out["gci_fine"] = safety * abs((f_medium - f_fine) / f_fine) / (rp - 1.0)
+        out["gci_medium"] = safety * abs((f_coarse - f_medium) / f_medium) / (rp - 1.0)
+        if out["gci_fine"] > 0:
+            out["asymptotic_ratio"] = out["gci_medium"] / (rp * out["gci_fine"])
+    return out
+
+
+def case_quantities(t: Sequence[float], h: Sequence[float], model: str, rise_fraction: float = 0.9) -> dict[str, float]:
+    """h_max, t_max and s = (h_max - h0)/(h0 t_max) (geldp.analysis definitions).
+
+    Model I heights rise monotonically (no interior maximum), so there t_max is replaced
+    by t_rise (time to 90 % of the rise) and s by s_rise = strain_end / t_rise, as in the
+    headline table; ``t_kind`` says which."""
+    from . import analysis as A
+
+    t, h = np.asarray(t, float), np.asarray(h, float)
+    if model == "I":
+        t_rise = A.rise_time(t, h, rise_fraction)
+        strain_end = (h[-1] - h[0]) / h[0]
+        return {"h_max": float(h.max()), "t_max": float(t_rise), "s": float(strain_end / t_rise) if t_rise else float("nan"),
+                "t_kind": "t_rise, s_rise (Model I: h rises monotonically)"}
+    sr = A.strain_rate(t, h)
+    return {"h_max": float(sr["h_max"]), "t_max": float(sr["t_max"]), "s": float(sr["s"]), "t_kind": "t_max, s"}
+
+
+# ----------------------------------------------------------------------------- stress map
+def _fmt(v: Any) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, float):
+        return f"{v:g}"
+    return str(v)
+
+
+def stress_runs(blocks: Mapping[str, Mapping[str, Any]]) -> dict[str, dict[str, Any]]:
+    """run id -> {block, case, options} for blocks {name: {case, set?, axes: {opt: [values]}}}.
+
+    Each block is the cartesian product of its axes on top of its fixed ``set`` options.
+    Ids are ``<block>__<opt>=<value>__...`` (stable under reordering of other blocks)."""
+    runs: dict[str, dict[str, Any]] = {}
+    for name, block in blocks.items():
+        axes = dict(block.get("axes") or {})
+        keys = list(axes)
+        for combo in itertools.product(*(axes[k] for k in keys)) if keys else [()]:
+            opts = dict(block.get("set") or {})
+            opts.update(zip(keys, combo, strict=True))
+            rid = "__".join([name] + [f"{k}={_fmt(v)}" for k, v in zip(keys, combo, strict=True)])
+            if rid in runs:
+                raise ValueError(f"stress: duplicate run {rid!r}")
+            runs[rid] = {"block": name, "case": block["case"], "options": opts,
+                         "axes": {k: v for k, v in zip(keys, combo, strict=True)}}
+    return runs
+
+
+def option_sets(options: Mapping[str, Any]) -> list[str]:
+    """KEY=VALUE strings (the CLI's --set) of an option dict, sorted."""
+    return [f"{k}={_fmt(v)}" for k, v in sorted(options.items())]
+
+
+def classify(summary: Mapping[str, Any]) -> dict[str, Any]:
+    """Class and evidence of one run summary (``status``, ``category``, ``cause``, ``t_fail``,
+    ``reason`` as returned by the pipeline's run_case).
+
+    ``ok`` for a successful run; otherwise the engine's category (one of :data:`CLASSES`);
+    an unknown category is kept verbatim (and flagged by ``known`` = False)."""
+    if summary.get("status", "ok") == "ok":
+        return {"class": "ok", "known": True, "cause": "", "t_fail": float("nan"), "evidence": ""}
+    cat = str(summary.get("category") or "unknown")
+    reason = str(summary.get("reason", "")).splitlines()[0] if summary.get("reason") else ""
+    return {"class": cat, "known": cat in CLASSES, "cause": str(summary.get("cause", "")),
+            "t_fail": float(summary.get("t_fail", float("nan"))), "evidence": reason}

@@ -1,0 +1,200 @@
+"""Unit tests of geldp.benchmarking and the pipeline's consumers/run helpers (small, synthetic)."""
+
+import importlib.util
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from geldp import benchmarking as B
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _simulate_module():
+    spec = importlib.util.spec_from_file_location("geldp_pipeline_simulate", ROOT / "workflow" / "scripts" / "simulate.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+# ----------------------------------------------------------------------------- GCI
+def test_gci_recovers_known_order_and_limit():
+    # f(N) = f_inf + C h^p with h = 1/N, p = 2: exact Richardson extrapolation
+    f_inf, C, p = 1.25, 3.0, 2.0
+    f = {n: f_inf + C * (1.0 / n) ** p for n in (16, 32, 64)}
+    res = B.gci(f[64], f[32], f[16], ratio=2.0)
+    assert res["order"] == pytest.approx(p, rel=1e-12)
+    assert res["extrapolated"] == pytest.approx(f_inf, rel=1e-12)
+    # GCI_fine = 1.25 |e21/f1| / (r^p - 1)
+    e21 = (f[32] - f[64]) / f[64]
+    assert res["gci_fine"] == pytest.approx(1.25 * abs(e21) / 3.0)
+    assert res["asymptotic_ratio"] == pytest.approx(1.0, rel=1e-2)  # f2/f1 ~ 1
+    assert res["oscillatory"] == 0.0
+
+
+def test_gci_first_order_ratio_three():
+    f = {n: 2.0 - 0.5 / n for n in (9, 27, 81)}
+    res = B.gci(f[81], f[27], f[9], ratio=3.0)
+    assert res["order"] == pytest.approx(1.0)
+    assert res["extrapolated"] == pytest.approx(2.0)
+
+
+def test_gci_degenerate_cases():
+    # identical solutions: no order
+    assert math.isnan(B.observed_order(1.0, 1.0, 1.0, 2.0))
+    assert math.isnan(B.gci(1.0, 1.0, 1.0, 2.0)["gci_fine"])
+    # diverging (coarse difference smaller than fine): p < 0, no GCI
+    res = B.gci(1.0, 1.1, 1.15, 2.0)
+    assert res["order"] < 0 and math.isnan(res["gci_fine"])
+    # oscillatory convergence is flagged
+    assert B.gci(1.0, 1.01, 0.97, 2.0)["oscillatory"] == 1.0
+
+
+# ----------------------------------------------------------------------------- errors, work-precision
+def test_max_error_same_and_different_times():
+    t = np.linspace(0, 1, 11)
+    assert B.max_error(t, t**2, t, t**2 + 0.001 * t) == pytest.approx(0.001)
+    t_ref = np.linspace(0, 1, 101)
+    assert B.max_error(t, 2 * t, t_ref, 2 * t_ref) == pytest.approx(0.0, abs=1e-14)
+
+
+def test_fastest_within_and_speedups():
+    rows = [
+        {"solver": "cvode", "error": 5e-4, "integrator_s": 0.2, "status": "ok"},
+        {"solver": "cvode", "error": 2e-3, "integrator_s": 0.05, "status": "ok"},   # misses the target
+        {"solver": "cvode", "error": 1e-5, "integrator_s": 0.4, "status": "ok"},
+        {"solver": "scipy_bdf", "error": 9e-4, "integrator_s": 0.9, "status": "ok"},
+        {"solver": "scipy_bdf", "error": 1e-4, "integrator_s": 0.1, "status": "out of time"},  # failed: ignored
+        {"solver": "dense", "error": float("nan"), "integrator_s": 0.01, "status": "ok"},
+    ]
+    best = B.fastest_within(rows, 1e-3)
+    assert best["cvode"]["integrator_s"] == 0.2
+    assert best["scipy_bdf"]["integrator_s"] == 0.9
+    assert "dense" not in best
+    assert B.speedups(best, "cvode") == {"scipy_bdf": pytest.approx(4.5)}
+
+
+def test_pareto_and_extrapolate():
+    assert B.pareto_front([(1.0, 1e-3), (2.0, 1e-2), (3.0, 1e-5), (0.5, 1e-1)]) == [(0.5, 1e-1), (1.0, 1e-3), (3.0, 1e-5)]
+    assert B.extrapolate(2.0, 1e-3, 2.0) == pytest.approx(4000.0)
+
+
+def test_grid_and_tolerance_options_match_the_defaults():
+    from geldp.parameters import OPTIONS
+
+    g = B.grid_options(32)
+    assert g["n_gel"] == OPTIONS["n_gel"].default and g["n_supernatant"] == OPTIONS["n_supernatant"].default
+    assert g["supernatant_first_cell"] == pytest.approx(OPTIONS["supernatant_first_cell"].default)
+    tol = B.tolerance_options(OPTIONS["rtol"].default)
+    assert tol["atol"] == pytest.approx(OPTIONS["atol"].default)
+
+
+def test_case_quantities_model_ii_and_model_i():
+    t = np.linspace(0, 2, 201)
+    h = 1.0 + 0.1 * t * np.exp(-t / 0.3)  # maximum at t = 0.3
+    q = B.case_quantities(t, h, "II")
+    assert q["t_max"] == pytest.approx(0.3, abs=2e-3)
+    assert q["s"] == pytest.approx((q["h_max"] - 1.0) / 0.3, rel=1e-2)
+    rise = 1.0 + 0.05 * (1 - np.exp(-t / 0.2))
+    q1 = B.case_quantities(t, rise, "I")
+    assert q1["t_max"] == pytest.approx(0.2 * math.log(10), rel=2e-2)  # t at 90 % of the rise
+
+
+# ----------------------------------------------------------------------------- stress map
+def test_stress_runs_cartesian_product_and_ids():
+    runs = B.stress_runs({
+        "a": {"case": "s1_1M", "axes": {"acid_fraction": [0.006, 0.06], "n_gel": [20, 32]}},
+        "b": {"case": "s2_R1.00", "set": {"nu_dp_mode": "constant"}, "axes": {"rtol": [1e-3]}},
+    })
+    assert len(runs) == 5
+    r = runs["a__acid_fraction=0.06__n_gel=20"]
+    assert r["case"] == "s1_1M" and r["options"] == {"acid_fraction": 0.06, "n_gel": 20}
+    assert runs["b__rtol=0.001"]["options"] == {"nu_dp_mode": "constant", "rtol": 1e-3}
+    assert B.option_sets({"n_gel": 20, "check_parabolicity": False, "rtol": 1e-3}) == [
+        "check_parabolicity=false", "n_gel=20", "rtol=0.001"]
+
+
+def test_classify():
+    assert B.classify({"status": "ok"})["class"] == "ok"
+    c = B.classify({"status": "failed", "category": "ill-posed", "cause": "parabolicity", "t_fail": 0.07,
+                    "reason": "loss of parabolicity at t = 0.07: ...\nmore"})
+    assert c == {"class": "ill-posed", "known": True, "cause": "parabolicity", "t_fail": 0.07,
+                 "evidence": "loss of parabolicity at t = 0.07: ..."}
+    assert not B.classify({"status": "failed", "category": "weird"})["known"]
+    assert set(B.CLASSES[1:]) == {"ill-posed", "step-size collapse", "unphysical state", "out of time"}
+
+
+def test_engine_failure_classes_are_the_map_classes():
+    from geldp.solver import FAILURE_CLASSES
+
+    assert set(FAILURE_CLASSES.values()) <= set(B.CLASSES)
+
+
+# ----------------------------------------------------------------------------- pipeline helpers
+def test_parse_cli_failure_line():
+    sim = _simulate_module()
+    text = "some warning\ngeldp: simulation failed (ill-posed): s2_R3.00: loss of parabolicity at t = 0.0856: x\n"
+    assert sim.parse_cli_failure(text) == {"category": "ill-posed", "case": "s2_R3.00",
+                                           "message": "loss of parabolicity at t = 0.0856: x"}
+    assert sim.parse_cli_failure("geldp: error: unknown option 'x'") is None
+
+
+def test_consumer_needs_union_window_and_sets():
+    sim = _simulate_module()
+    config = {
+        "figures": {"f1": {"cases": ["s1_1M", "s1_2M"], "profile_case": "s1_1M"}},
+        "consumers": {
+            "tables": {"cases": "all", "profiles": ["J"]},
+            "f1": {"profiles": ["strain_rate"]},
+            "f1_profile": {"cases": "figures.f1.profile_case", "profiles": ["z_supernatant"], "t_end": 3.0},
+            "short": {"cases": ["s1_2M"], "profiles": [], "t_end": 0.5},
+        },
+    }
+    needs = sim.consumer_needs(config, {"f1": ["s1_1M", "s1_2M"]}, ["s1_1M", "s1_2M"])
+    assert needs["s1_1M"]["profiles"] == {"J", "strain_rate", "z_supernatant"}
+    assert needs["s1_1M"]["t_end"] == 3.0            # the longest window wins
+    assert needs["s1_2M"]["t_end"] == 2.0            # the case's own window (0.5 is shorter)
+    sets = sim.simulation_sets("s1_1M", needs, ["n_gel=12"])
+    assert sets == ["n_gel=12", "profiles=J,z_supernatant,strain_rate", "store_trajectory=false", "t_end=3.0"]
+    # the user's overrides win over what the consumers ask for
+    assert "profiles=all" in sim.simulation_sets("s1_2M", needs, ["profiles=all"])
+    with pytest.raises(ValueError, match="unknown profile"):
+        sim.consumer_needs({"consumers": {"x": {"cases": "all", "profiles": ["nope"]}}}, {}, ["s1_1M"])
+
+
+def test_run_case_writes_verified_result_and_failure_marker(tmp_path):
+    import h5py
+
+    sim = _simulate_module()
+    out = tmp_path / "ok.h5"
+    s = sim.run_case("s1_1M", str(out), ["n_gel=8", "n_supernatant=16", "n_output=21", "t_end=0.2",
+                                          "profiles=J", "store_trajectory=false"], str(tmp_path / "ok.log"))
+    assert s["status"] == "ok" and out.exists()
+    log = (tmp_path / "ok.log").read_text()
+    assert "timing {" in log and "integrator_s" in log
+    with h5py.File(out) as f:
+        assert list(f["profiles"]) == ["J", "Z"] and "data" not in f
+    # Model I results lack series/bound_copper; the read-back must still accept them
+    s1 = sim.run_case("model1_alpha20", str(tmp_path / "m1.h5"), ["n_gel=8", "n_supernatant=16", "n_output=11",
+                                                                   "t_end=0.1", "profiles=J"])
+    assert s1["status"] == "ok"
+    # a run out of its wall-clock budget -> failure marker with the category
+    bad = tmp_path / "bad.h5"
+    s2 = sim.run_case("s3_5M", str(bad), ["solver=scipy_bdf", "max_wall_time=0.05", "profiles=J"], str(tmp_path / "bad.log"))
+    assert s2["status"] == "failed" and s2["category"] == "out of time"
+    with h5py.File(bad) as f:
+        assert f.attrs["status"] == "failed" and f.attrs["category"] == "out of time"
+        assert f.attrs["cause"] == "out-of-time" and np.isfinite(f.attrs["t_fail"])
+    assert "simulation failed (out of time): s3_5M:" in (tmp_path / "bad.log").read_text()
+
+
+def test_run_case_bad_input_raises(tmp_path):
+    from geldp.parameters import ParameterError
+
+    sim = _simulate_module()
+    with pytest.raises(ParameterError):
+        sim.run_case("s1_1M", str(tmp_path / "x.h5"), ["no_such_option=1"], str(tmp_path / "x.log"))
+    assert not (tmp_path / "x.h5").exists()
+    assert "error: ParameterError" in (tmp_path / "x.log").read_text()

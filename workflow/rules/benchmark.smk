@@ -1,0 +1,116 @@
+# Work-precision study and grid convergence (GCI) of the headline cases: `snakemake benchmark`
+# (not part of `all`). One job per case and kind; the sweep runs every solver side by side in
+# one process. Settings: config `benchmark`. See docs/performance.md.
+BENCH = config["benchmark"]
+BENCH_DIR = "results/benchmark"
+
+
+wildcard_constraints:
+    bcase="|".join(re.escape(c) for c in BENCH["cases"]),
+
+
+rule benchmark_reference:
+    """Converged reference h_ref(t): finest grid, tightest tolerances."""
+    input:
+        ENGINE_SOURCES,
+    output:
+        f"{BENCH_DIR}/reference/{{bcase}}.json",
+    params:
+        cfg=BENCH,
+        mode="reference",
+    log:
+        f"{BENCH_DIR}/logs/reference_{{bcase}}.log",
+    conda:
+        ENV
+    script:
+        "../scripts/benchmark_case.py"
+
+
+rule benchmark_sweep:
+    """Every solver x grid x tolerance: error against the reference and wall time."""
+    input:
+        ENGINE_SOURCES,
+        reference=f"{BENCH_DIR}/reference/{{bcase}}.json",
+    output:
+        f"{BENCH_DIR}/sweep/{{bcase}}.csv",
+    params:
+        cfg=BENCH,
+        mode="sweep",
+    log:
+        f"{BENCH_DIR}/logs/sweep_{{bcase}}.log",
+    conda:
+        ENV
+    script:
+        "../scripts/benchmark_case.py"
+
+
+rule benchmark_explicit:
+    """py-pde's explicit Euler: stable step on a short window, extrapolated to the case's window."""
+    input:
+        ENGINE_SOURCES,
+    output:
+        f"{BENCH_DIR}/explicit/{{bcase}}.json",
+    params:
+        cfg=BENCH,
+        mode="explicit",
+    log:
+        f"{BENCH_DIR}/logs/explicit_{{bcase}}.log",
+    conda:
+        ENV
+    script:
+        "../scripts/benchmark_case.py"
+
+
+rule benchmark_gci:
+    """Three grids refined by 2 at tight tolerances (the finest is the reference)."""
+    input:
+        ENGINE_SOURCES,
+        reference=f"{BENCH_DIR}/reference/{{bcase}}.json",
+    output:
+        f"{BENCH_DIR}/gci/{{bcase}}.json",
+    params:
+        cfg=BENCH,
+        mode="gci",
+    log:
+        f"{BENCH_DIR}/logs/gci_{{bcase}}.log",
+    conda:
+        ENV
+    script:
+        "../scripts/benchmark_case.py"
+
+
+rule benchmark:
+    """Work-precision plot and tables, GCI table (report category 5 Performance)."""
+    input:
+        sweeps=expand(f"{BENCH_DIR}/sweep/{{bcase}}.csv", bcase=BENCH["cases"]),
+        explicit=expand(f"{BENCH_DIR}/explicit/{{bcase}}.json", bcase=BENCH["cases"]),
+        gci=expand(f"{BENCH_DIR}/gci/{{bcase}}.json", bcase=BENCH["cases"]),
+        lib=[str(ROOT / "src" / "geldp" / "benchmarking.py")],
+    output:
+        rows=f"{BENCH_DIR}/work_precision.csv",
+        summary=f"{BENCH_DIR}/summary.csv",
+        summary_md=f"{BENCH_DIR}/summary.md",
+        summary_html=report(
+            f"{BENCH_DIR}/summary.html",
+            caption="../report/benchmark_summary.rst",
+            category="5 Performance",
+        ),
+        gci=f"{BENCH_DIR}/gci.csv",
+        gci_html=report(
+            f"{BENCH_DIR}/gci.html",
+            caption="../report/benchmark_gci.rst",
+            category="5 Performance",
+        ),
+        png=report(
+            f"{BENCH_DIR}/work_precision.png",
+            caption="../report/benchmark_work_precision.rst",
+            category="5 Performance",
+        ),
+    params:
+        cfg=BENCH,
+    log:
+        f"{BENCH_DIR}/logs/benchmark.log",
+    conda:
+        ENV
+    script:
+        "../scripts/benchmark_report.py"
