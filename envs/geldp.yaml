@@ -19,4 +19,8 @@ dependencies:
   - pip
   - pip:
       - scikit-sundae==1.2.0
+      - snakemake-executor-plugin-slurm==2.8.0      # profiles/slurm
+      - snakemake-executor-plugin-kubernetes==0.5.1 # profiles/kubernetes
+      - snakemake-storage-plugin-fs==1.1.3          # profiles/kubernetes (shared volume)
+      - websocket-client==1.9.2                     # tests/test_browser.py (DevTools protocol)
       - -e ../

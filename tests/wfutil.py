@@ -99,7 +99,7 @@ def finished_jobs(output: str) -> list[str]:
 TABLES = ("parameters.json", "tables/metrics.csv", "tables/timeseries.csv", "tables/profiles.csv",
           "tables/headline.csv", "tables/parameters.csv", "tables/provenance.csv")
 # timings: measurements of the machine, not results (the only non-deterministic columns)
-TIMING_COLUMNS = re.compile(r"(wall|time_s$|_s$|seconds|elapsed|created)")
+TIMING_COLUMNS = re.compile(r"wall|seconds|elapsed|created")
 
 
 def read_table(path: Path) -> list[dict]:
@@ -109,6 +109,47 @@ def read_table(path: Path) -> list[dict]:
         return [json.loads(path.read_text())]
     with open(path, newline="") as f:
         return list(csv.DictReader(f))
+
+
+def _flat(obj, prefix=""):
+    if isinstance(obj, dict):
+        for k, v in obj.items():
+            yield from _flat(v, f"{prefix}.{k}" if prefix else str(k))
+    elif isinstance(obj, list):
+        for i, v in enumerate(obj):
+            yield from _flat(v, f"{prefix}[{i}]")
+    else:
+        yield prefix, obj
+
+
+def _same(a, b, tol) -> bool:
+    import math
+
+    if a == b:
+        return True
+    try:
+        x, y = float(a), float(b)
+    except (TypeError, ValueError):
+        return False
+    return (math.isnan(x) and math.isnan(y)) or math.isclose(x, y, rel_tol=tol, abs_tol=tol)
+
+
+def table_differences(a: Path, b: Path, tol=1e-12) -> list[str]:
+    """Cells that differ between two tables (CSV or JSON) beyond ``tol``; timing columns
+    (TIMING_COLUMNS) are measurements of the machine and are left out."""
+    ra, rb = read_table(a), read_table(b)
+    if len(ra) != len(rb):
+        return [f"{a.name}: {len(ra)} rows against {len(rb)}"]
+    out = []
+    for i, (x, y) in enumerate(zip(ra, rb)):
+        fx, fy = dict(_flat(x)), dict(_flat(y))
+        if set(fx) != set(fy):
+            out.append(f"{a.name} row {i}: columns {sorted(set(fx) ^ set(fy))}")
+            continue
+        for key in fx:
+            if not TIMING_COLUMNS.search(key) and not _same(fx[key], fy[key], tol):
+                out.append(f"{a.name} row {i} {key}: {fx[key]!r} != {fy[key]!r}")
+    return out
 
 
 _RUNS: dict[str, Path] = {}

@@ -11,14 +11,15 @@ ENV = "../../envs/geldp.yaml"
 
 # engine sources: a change re-runs the simulations; library sources: only what reads them
 # (config track_engine_sources: false turns this off, e.g. for tests while the engine is edited)
+# local(): source files are never in remote storage (profiles/kubernetes: fs/s3 storage)
 ENGINE_SOURCES = [
-    str(ROOT / "src" / "geldp" / f"{name}.py")
+    local(str(ROOT / "src" / "geldp" / f"{name}.py"))
     for name in ("model", "solver", "simulation", "parameters", "cases", "io", "cli")
     if config.get("track_engine_sources", True)
 ]
-ANALYSIS_LIB = [str(ROOT / "src" / "geldp" / "analysis.py")]
-PLOTTING_LIB = [str(ROOT / "src" / "geldp" / "plotting.py"), *ANALYSIS_LIB]
-REPORT_LIB = [str(ROOT / "src" / "geldp" / "report.py"), *ANALYSIS_LIB]
+ANALYSIS_LIB = [local(str(ROOT / "src" / "geldp" / "analysis.py"))]
+PLOTTING_LIB = [local(str(ROOT / "src" / "geldp" / "plotting.py")), *ANALYSIS_LIB]
+REPORT_LIB = [local(str(ROOT / "src" / "geldp" / "report.py")), *ANALYSIS_LIB]
 
 # figure id (the paper's label) -> report category, target aliases
 FIGURES = {

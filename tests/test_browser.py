@@ -1,0 +1,175 @@
+"""The HTML report in a real browser: headless Chromium opens results/report.html from
+disk, and through the DevTools protocol the test walks the single-page app like a reader:
+every category, every result's "eye" button; each figure must load as an image (decoded,
+non-zero size), the headline table must render with every claim, and the provenance
+table must show the code version and config hash. The report is the one of the fault run
+(tests/test_faults.py), so the failed cases and their claims must show as not computed.
+Skips only when Chromium is absent."""
+
+import json
+import os
+import shutil
+import subprocess
+import tempfile
+import time
+import urllib.request
+
+import pytest
+import websocket  # websocket-client: the DevTools protocol client
+
+import wfutil
+
+CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser") or (
+    "/usr/bin/chromium" if os.path.exists("/usr/bin/chromium") else None)
+
+pytestmark = [
+    pytest.mark.skipif(CHROMIUM is None, reason="chromium not installed (apt-get install chromium)"),
+    pytest.mark.skipif(not wfutil.HAVE_GELDP, reason="geldp CLI not installed"),
+]
+
+FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
+         "--disable-component-update", "--disable-sync", "--no-first-run"]
+
+
+class Chromium:
+    """A headless Chromium with a fresh profile, driven over the DevTools protocol."""
+
+    def __init__(self):
+        self.profile = tempfile.mkdtemp(prefix="chromium-profile-")
+        self.proc = subprocess.Popen([CHROMIUM, *FLAGS, f"--user-data-dir={self.profile}",
+                                      "--remote-debugging-port=0", "about:blank"],
+                                     stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        port_file = os.path.join(self.profile, "DevToolsActivePort")
+        t0 = time.time()
+        while not (os.path.exists(port_file) and open(port_file).read().strip()):
+            assert self.proc.poll() is None, "chromium exited"
+            assert time.time() - t0 < 60, "chromium did not open its DevTools port"
+            time.sleep(0.05)
+        port = int(open(port_file).read().split()[0])
+        targets = json.load(urllib.request.urlopen(f"http://127.0.0.1:{port}/json/list", timeout=30))
+        page = next(t for t in targets if t["type"] == "page")
+        self.ws = websocket.create_connection(page["webSocketDebuggerUrl"], timeout=60, suppress_origin=True)
+        self.n = 0
+        self.events = []
+
+    def call(self, method, **params):
+        self.n += 1
+        self.ws.send(json.dumps({"id": self.n, "method": method, "params": params}))
+        while True:
+            msg = json.loads(self.ws.recv())
+            if msg.get("id") == self.n:
+                if "error" in msg:
+                    raise RuntimeError(f"{method}: {msg['error']}")
+                return msg.get("result", {})
+            self.events.append(msg)
+
+    def wait_event(self, name, timeout=60):
+        t0 = time.time()
+        while time.time() - t0 < timeout:
+            for i, msg in enumerate(self.events):
+                if msg.get("method") == name:
+                    return self.events.pop(i)
+            self.events.append(json.loads(self.ws.recv()))
+        raise TimeoutError(name)
+
+    def js(self, expr, context=None):
+        params = {"expression": expr, "awaitPromise": True, "returnByValue": True}
+        if context is not None:
+            params["contextId"] = context
+        r = self.call("Runtime.evaluate", **params)
+        if "exceptionDetails" in r:
+            raise RuntimeError(f"{expr[:80]}: {r['exceptionDetails']}")
+        return r["result"].get("value")
+
+    def until(self, expr, timeout=30):
+        t0 = time.time()
+        while time.time() - t0 < timeout:
+            value = self.js(expr)
+            if value:
+                return value
+            time.sleep(0.05)
+        raise TimeoutError(expr)
+
+    def frame_js(self, expr):
+        """Evaluate in the (single) child frame: the report shows HTML results in an iframe."""
+        tree = self.call("Page.getFrameTree")["frameTree"]
+        frames = tree.get("childFrames", [])
+        assert frames, "no iframe shown"
+        world = self.call("Page.createIsolatedWorld", frameId=frames[-1]["frame"]["id"])
+        return self.js(expr, context=world["executionContextId"])
+
+    def close(self):
+        try:
+            self.ws.close()
+        finally:
+            self.proc.terminate()
+            try:
+                self.proc.wait(15)
+            except subprocess.TimeoutExpired:
+                self.proc.kill()
+            shutil.rmtree(self.profile, ignore_errors=True)
+
+
+CLICK = """(t) => { const el = [...document.querySelectorAll('a, button')]
+  .find(e => e.innerText && e.innerText.trim() === t); if (!el) return false; el.click(); return true; }"""
+EYE = """(f) => { const td = [...document.querySelectorAll('td')].find(e => e.innerText.trim() === f);
+  if (!td) return false; td.parentElement.querySelector('a[iconname=eye]').click(); return true; }"""
+IMAGE = """(name) => { const im = [...document.querySelectorAll('img')]
+  .find(i => (i.src || '').includes('filename=' + name + ';'));
+  return im && im.complete && im.naturalWidth > 100 && im.naturalHeight > 100 ? [im.naturalWidth, im.naturalHeight] : null; }"""
+
+
+@pytest.fixture(scope="module")
+def report(tmp_path_factory):
+    d, _ = wfutil.faults_run(tmp_path_factory)
+    return d / "results" / "report.html"
+
+
+def open_category(b, category):
+    if not b.js(f"({CLICK})({json.dumps(category)})"):
+        assert b.js(f"({CLICK})('Results')")
+        assert b.until(f"({CLICK})({json.dumps(category)})")
+    b.until(f"[...document.querySelectorAll('nav')].some(n => n.innerText.includes({json.dumps(category)}))")
+
+
+def test_report_in_chromium(report):
+    b = Chromium()
+    try:
+        b.call("Page.enable")
+        b.call("Page.navigate", url=report.resolve().as_uri())
+        b.wait_event("Page.loadEventFired")
+        b.until("typeof results === 'object' && document.querySelector('nav') !== null")
+        entries = b.js("Object.keys(results)")
+        figures = [e for e in entries if e.startswith("results/figures/") and e.endswith(".png")]
+        assert len(figures) == len(wfutil.SMALL_FIGURES), entries
+        # the app's own index: category -> subcategory -> files
+        categories = b.js("categories")
+        by_file = {f: cat for cat, subs in categories.items() for files in subs.values() for f in files}
+        assert "0 Headline" in categories and set(figures) <= set(by_file), categories
+
+        loaded = {}
+        for fig in figures:
+            open_category(b, by_file[fig])
+            assert b.until(f"({EYE})({json.dumps(fig)})"), fig
+            loaded[fig] = b.until(f"({IMAGE})({json.dumps(os.path.basename(fig))})")
+        assert len(loaded) == len(figures)
+
+        open_category(b, "0 Headline")
+        assert b.until(f"({EYE})('results/tables/headline.html')")
+        b.until("document.querySelector('iframe') !== null")
+        rows = b.frame_js("[...document.querySelectorAll('table tr')].map(r => r.innerText)")
+        ids = {r.split("\t")[0] for r in rows[1:]}
+        assert {"P1", "M1", "S1a", "S2a", "S3a", "A1", "E1"} <= ids, ids
+        assert any("not computed" in r for r in rows)  # the failed cases' claims
+        assert "verdict" in rows[0]
+
+        assert b.until(f"({EYE})('results/tables/provenance.html')")
+        b.until("[...document.querySelectorAll('iframe')].some(f => f.src.includes('filename=provenance.html'))")
+        text = b.frame_js("document.body.innerText")
+        assert "config hash" in text and "workflow code version" in text
+        for case in wfutil.FAULTS:
+            assert case in text
+        assert "not computed" in text
+    finally:
+        b.close()
+    (report.parent / "browser-check.json").write_text(json.dumps({"figures": loaded, "headline_rows": len(rows)}))

@@ -1,0 +1,121 @@
+"""Interruption: kill snakemake in the middle of a full run (SIGINT as Ctrl-C sends it to
+the whole process group; SIGKILL to the group, as a crash or an out-of-memory kill would),
+run it again, and check that it runs exactly the jobs whose outputs were missing or
+incomplete, leaves every finished output untouched, and ends with the same tables as an
+uninterrupted run."""
+
+import base64
+import os
+import signal
+import subprocess
+import time
+from pathlib import Path
+
+import pytest
+
+import wfutil
+
+pytestmark = pytest.mark.skipif(not wfutil.HAVE_GELDP, reason="geldp CLI not installed")
+
+
+def outputs_of_dag(d: Path) -> set[str]:
+    """Every output file the full DAG makes (from a forced dry run's job listing)."""
+    out = wfutil.smk(d, "-n", "-F", "--quiet", "progress").stdout
+    files = set()
+    for block in out.split("\n\n"):
+        for line in block.splitlines():
+            line = line.strip()
+            if line.startswith("output:"):
+                files.update(x.strip() for x in line[len("output:"):].split(","))
+    return files
+
+
+def incomplete(d: Path) -> set[str]:
+    """Outputs Snakemake marks incomplete (.snakemake/incomplete/<base64 of the path>)."""
+    out = set()
+    folder = d / ".snakemake" / "incomplete"
+    for p in folder.rglob("*") if folder.is_dir() else []:
+        if p.is_file():
+            try:
+                out.add(base64.urlsafe_b64decode(p.name + "=" * (-len(p.name) % 4)).decode())
+            except (ValueError, UnicodeDecodeError):
+                pass
+    return out
+
+
+def snapshot(d: Path, outputs: set[str]) -> dict[str, int]:
+    """output -> mtime (ns) for the outputs present and complete."""
+    inc = incomplete(d)
+    return {o: (d / o).stat().st_mtime_ns for o in outputs if (d / o).exists() and o not in inc}
+
+
+def run_and_kill(d: Path, sig: int, ready, timeout=240) -> int:
+    """Start a run, wait until ``ready(d)``, send ``sig`` to its process group, wait."""
+    log = open(d / f"run-{sig}.log", "w")
+    proc = subprocess.Popen(wfutil.smk_cmd(d), stdout=log, stderr=subprocess.STDOUT, env=wfutil.env(),
+                            start_new_session=True)
+    t0 = time.time()
+    while not ready(d):
+        assert proc.poll() is None, "the run finished before it could be interrupted"
+        assert time.time() - t0 < timeout
+        time.sleep(0.05)
+    os.killpg(proc.pid, sig)
+    rc = proc.wait(timeout=120)
+    log.close()
+    return rc
+
+
+def count(d: Path, pattern: str) -> int:
+    return len(list((d / "results").glob(pattern)))
+
+
+def resume_exactly_missing(d: Path, outputs: set[str], before: dict[str, int]) -> list[str]:
+    proc = wfutil.smk(d)
+    done = wfutil.finished_jobs(proc.stderr + proc.stdout)
+    missing = {o for o in outputs if o not in before}
+    after = {o: (d / o).stat().st_mtime_ns for o in outputs}
+    # every finished output untouched, every missing one made
+    assert {o for o in before if after[o] != before[o]} == set(), "a finished output was re-made"
+    assert all((d / o).exists() for o in outputs)
+    # as many jobs as there were jobs with a missing output (+ the 'all' target)
+    return done, missing
+
+
+def test_interrupt_and_resume(tmp_path_factory):
+    clean = wfutil.clean_run(tmp_path_factory)
+    d = tmp_path_factory.mktemp("resume")
+    wfutil.copy_workflow(d, wfutil.small_config())
+    outputs = outputs_of_dag(d)
+    assert len(outputs) > 40
+
+    # 1. Ctrl-C once a few simulations exist
+    rc = run_and_kill(d, signal.SIGINT, lambda d: count(d, "sims/*.h5") >= 3)
+    assert rc != 0
+    before = snapshot(d, outputs)
+    assert 0 < len(before) < len(outputs)
+    planned = wfutil.dry_run_jobs(wfutil.smk(d, "-n").stdout)
+
+    # 2. resume, and SIGKILL that run once some figures exist
+    rc = run_and_kill(d, signal.SIGKILL, lambda d: count(d, "figures/*.png") >= 2)
+    assert rc == -signal.SIGKILL
+    # SIGKILL leaves Snakemake's lock behind: the one manual step
+    wfutil.smk(d, "--unlock")
+    before2 = snapshot(d, outputs)
+    assert len(before) <= len(before2) < len(outputs)
+    planned2 = wfutil.dry_run_jobs(wfutil.smk(d, "-n").stdout)
+    assert sum(planned2.values()) < sum(planned.values())
+
+    # 3. resume to the end: exactly the missing jobs run, nothing finished is re-made
+    done, missing = resume_exactly_missing(d, outputs, before2)
+    assert sorted(done) == sorted(r for r, n in planned2.items() for _ in range(n))
+    made = {o for o in outputs if o not in before2}
+    assert made == missing and len(missing) > 0
+    assert "Nothing to be done" in wfutil.smk(d, "-n").stdout
+    assert not list((d / "results" / "sims").glob(".*.part"))
+
+    # nothing lost: the same numbers as the uninterrupted run
+    for name in wfutil.TABLES:
+        assert wfutil.table_differences(d / "results" / name, clean / "results" / name) == [], name
+    (d / "resume-summary.txt").write_text(
+        f"interrupted 2 runs; outputs {len(outputs)}; present after SIGINT {len(before)}, after SIGKILL "
+        f"{len(before2)}; re-run jobs {len(done)}\n")
