@@ -30,6 +30,7 @@ include: "workflow/rules/figures.smk"
 include: "workflow/rules/benchmark.smk"
 include: "workflow/rules/stress.smk"
 include: "workflow/rules/integrity.smk"
+include: "workflow/rules/sensitivity.smk"
 
 
 rule all:

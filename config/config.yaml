@@ -104,6 +104,44 @@ headline:
 plot:
   dpi: 150               # PNG resolution (every figure is written as PNG and PDF)
 
+# Fidelity study (`snakemake --cores 2 sensitivity`, docs/fidelity.md): every headline case
+# under each reading of the paper (registry: src/geldp/sensitivity.py READINGS, overrides
+# on top of the engine defaults, independent of `overrides` above), and one-parameter scans
+# that say what it would take to reach the numbers no reading reproduces.
+sensitivity:
+  readings: [default, kf0_table, kf0_4e-19_everywhere, mixing_1000, mixing_0, interface_literal,
+             inlet_flux, outlet_outflow, scale_copper, nu_dp_constant, acid_3083, supernatant_fixed,
+             as_printed, mixing_0_scale_copper, mixing_0_inlet_flux, mixing_0_nu_dp_constant,
+             mixing_0_kf0_4e-19_everywhere]
+  conservation_tol: 1.0e-6     # max relative drift of copper / acid (net of inflow)
+  max_wall_time: 3.0           # s per run (a healthy run takes < 0.5 s); beyond: failure "out of time"
+  scans:
+    mixing:                    # NOTES 2, from the engine defaults (4000)
+      option: mixing_prefactor
+      values: [0, 1, 10, 100, 250, 500, 1000, 2000, 4000]
+      targets: [S1c 1M, S1c 5M, S1b 1M, S2a 3R, S3a 5M]
+      base: default
+    nu_dp:                     # the mobility, from the mixing-free reading
+      option: nu_dp
+      values: [900, 1800, 2700, 3600, 5400, 7200, 14400]
+      targets: [S1c 1M, S1c 5M, S2a 3R, S3a 5M]
+      base: mixing_0
+    reaction_rate:             # release time S1a
+      option: reaction_rate
+      values: [12500, 25000, 50000, 100000, 200000, 400000]
+      targets: [S1a 1M, S1a 2M, S1a 5M]
+      base: mixing_0
+    release_threshold:         # release time S1a: the definition of tau_total (analysis only)
+      option: analysis.release_threshold
+      values: [0.002, 0.005, 0.01, 0.02, 0.05, 0.1]
+      targets: [S1a 1M, S1a 2M, S1a 5M]
+      base: mixing_0
+    pressure_drop:             # Scenario 3 rate S3a
+      option: pressure_drop
+      values: [0.05, 0.1, 0.2, 0.5, 1.0]
+      targets: [S3a 5M]
+      base: mixing_0
+
 # Performance study (`snakemake --cores 2 benchmark`, docs/performance.md): work-precision of
 # the headline cases against a converged reference, and the grid convergence index (GCI).
 # Grids are the family of benchmarks/convergence.py: N gel cells, 2N supernatant, first cell 4/N.

@@ -145,6 +145,37 @@ properties:
     additionalProperties: false
     properties:
       dpi: {type: integer, minimum: 30, maximum: 1200, default: 150}
+  sensitivity:
+    description: the fidelity study (docs/fidelity.md); readings are names from geldp.sensitivity.READINGS
+    type: object
+    additionalProperties: false
+    properties:
+      readings:
+        type: array
+        items: {type: string, pattern: "^[A-Za-z0-9_.+-]+$"}
+        minItems: 1
+      conservation_tol: {type: number, exclusiveMinimum: 0, default: 1.0e-6}
+      max_wall_time: {type: number, exclusiveMinimum: 0, default: 4.0}
+      scans:
+        description: "scan name -> one-parameter scan (option: engine option or analysis.<key>)"
+        type: object
+        propertyNames: {pattern: "^[A-Za-z0-9_.+-]+$"}
+        additionalProperties:
+          type: object
+          additionalProperties: false
+          properties:
+            option: {type: string}
+            values:
+              type: array
+              items: {type: number}
+              minItems: 2
+            targets:
+              type: array
+              items: {type: string}
+              minItems: 1
+            base: {type: string, default: default}
+          required: [option, values, targets]
+    required: [readings]
   benchmark:
     description: the work-precision and GCI study (docs/performance.md); read by workflow/rules/benchmark.smk
     type: object
