@@ -114,6 +114,10 @@ def test_verify_result_detects_truncation_and_missing_data(tmp_path):
         del f["series/bound_copper"]
     with pytest.raises(CorruptResultError, match="bound_copper"):
         verify_result(partial)
+    model1 = tmp_path / "model1.h5"
+    assert main(["simulate", "model1_alpha20", "--set", "t_end=0.1", "--set", "profiles=none",
+                 "--quiet", "--no-progress", "--out", str(model1)]) == 0
+    assert verify_result(model1)["case"] == "model1_alpha20"  # no bound species in Model I
     garbage = tmp_path / "garbage.h5"
     garbage.write_text("not hdf5")
     with pytest.raises(CorruptResultError):

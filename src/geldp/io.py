@@ -142,7 +142,8 @@ class CorruptResultError(ValueError):
     """A result file that cannot be trusted (truncated, incomplete, inconsistent)."""
 
 
-REQUIRED_DATASETS = ("t", "h", "series/bound_copper", "series/copper_total", "profiles/Z")
+REQUIRED_DATASETS = ("t", "h", "series/copper_total", "profiles/Z")
+REQUIRED_MODEL_II = ("series/bound_copper", "series/acid_total")
 
 
 def verify_result(path: str | os.PathLike) -> dict[str, Any]:
@@ -167,7 +168,10 @@ def verify_result(path: str | os.PathLike) -> dict[str, Any]:
             for key in ("params", "solver_stats", "code_version", "case"):
                 if key not in attrs:
                     raise CorruptResultError(f"{path}: attribute {key!r} missing")
-            for name in REQUIRED_DATASETS:
+            required = REQUIRED_DATASETS
+            if isinstance(attrs["params"], dict) and attrs["params"].get("model") == "II":
+                required = required + REQUIRED_MODEL_II
+            for name in required:
                 if name not in f:
                     raise CorruptResultError(f"{path}: dataset {name!r} missing")
             n = f["t"].shape[0]
