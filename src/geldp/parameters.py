@@ -40,10 +40,8 @@ class Option:
             if self.default is None:
                 return None
             raise ParameterError(f"{self.key}: a value is required")
-        if isinstance(value, str) and value.strip().lower() in ("auto", "none"):
-            if self.default is None:
-                return None
-            raise ParameterError(f"{self.key}: 'auto' is not allowed (default {self.default!r})")
+        if self.default is None and isinstance(value, str) and value.strip().lower() in ("auto", "none"):
+            return None  # estimated ('auto') options
         kind = self.kind
         try:
             if kind is bool:
