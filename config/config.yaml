@@ -156,7 +156,7 @@ benchmark:
   dense_max_n_gel: 32           # plain scipy BDF (dense FD Jacobian) only up to this grid
   max_wall_time: 30             # seconds per run (the run fails cleanly beyond)
   repeats: 2                    # best of, for runs under 2 s
-  explicit: {window: 1.0e-3, dt_start: 1.0e-6, dt_min: 1.0e-9, accept: 1.0e-4}
+  explicit: {window: 1.0e-3, dt_start: 1.0e-4, dt_min: 1.0e-9, accept: 1.0e-4}
   gci: {n_gel: [64, 128, 256], rtol: 1.0e-9}
 
 # Stability stress map (`snakemake --cores 2 stress`): blocks of option sweeps (cartesian

@@ -176,10 +176,12 @@ def test_run_case_writes_verified_result_and_failure_marker(tmp_path):
     assert "timing {" in log and "integrator_s" in log
     with h5py.File(out) as f:
         assert list(f["profiles"]) == ["J", "Z"] and "data" not in f
-    # Model I results lack series/bound_copper; the read-back must still accept them
+    # Model I results (no bound species) pass the read-back; profiles=none stores only Z
     s1 = sim.run_case("model1_alpha20", str(tmp_path / "m1.h5"), ["n_gel=8", "n_supernatant=16", "n_output=11",
-                                                                   "t_end=0.1", "profiles=J"])
+                                                                   "t_end=0.1", "profiles=none"])
     assert s1["status"] == "ok"
+    with h5py.File(tmp_path / "m1.h5") as f:
+        assert list(f["profiles"]) == ["Z"]
     # a run out of its wall-clock budget -> failure marker with the category
     bad = tmp_path / "bad.h5"
     s2 = sim.run_case("s3_5M", str(bad), ["solver=scipy_bdf", "max_wall_time=0.05", "profiles=J"], str(tmp_path / "bad.log"))

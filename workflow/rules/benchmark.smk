@@ -3,6 +3,14 @@
 # one process. Settings: config `benchmark`. See docs/performance.md.
 BENCH = config["benchmark"]
 BENCH_DIR = "results/benchmark"
+# the settings each kind of job reads (params: a change re-runs only the jobs that read it)
+_BENCH_KEYS = {
+    "reference": ["reference", "atol_ratio", "max_wall_time"],
+    "sweep": ["n_gel", "rtol", "solvers", "dense_max_n_gel", "repeats", "atol_ratio", "max_wall_time"],
+    "explicit": ["explicit"],
+    "gci": ["gci", "reference", "atol_ratio", "max_wall_time"],
+}
+BENCH_CFG = {mode: {k: BENCH[k] for k in keys} for mode, keys in _BENCH_KEYS.items()}
 
 
 wildcard_constraints:
@@ -16,7 +24,7 @@ rule benchmark_reference:
     output:
         f"{BENCH_DIR}/reference/{{bcase}}.json",
     params:
-        cfg=BENCH,
+        cfg=BENCH_CFG["reference"],
         mode="reference",
     log:
         f"{BENCH_DIR}/logs/reference_{{bcase}}.log",
@@ -34,7 +42,7 @@ rule benchmark_sweep:
     output:
         f"{BENCH_DIR}/sweep/{{bcase}}.csv",
     params:
-        cfg=BENCH,
+        cfg=BENCH_CFG["sweep"],
         mode="sweep",
     log:
         f"{BENCH_DIR}/logs/sweep_{{bcase}}.log",
@@ -51,7 +59,7 @@ rule benchmark_explicit:
     output:
         f"{BENCH_DIR}/explicit/{{bcase}}.json",
     params:
-        cfg=BENCH,
+        cfg=BENCH_CFG["explicit"],
         mode="explicit",
     log:
         f"{BENCH_DIR}/logs/explicit_{{bcase}}.log",
@@ -69,7 +77,7 @@ rule benchmark_gci:
     output:
         f"{BENCH_DIR}/gci/{{bcase}}.json",
     params:
-        cfg=BENCH,
+        cfg=BENCH_CFG["gci"],
         mode="gci",
     log:
         f"{BENCH_DIR}/logs/gci_{{bcase}}.log",
@@ -90,6 +98,7 @@ rule benchmark:
         rows=f"{BENCH_DIR}/work_precision.csv",
         summary=f"{BENCH_DIR}/summary.csv",
         summary_md=f"{BENCH_DIR}/summary.md",
+        same_grid=f"{BENCH_DIR}/same_grid.csv",
         summary_html=report(
             f"{BENCH_DIR}/summary.html",
             caption="../report/benchmark_summary.rst",

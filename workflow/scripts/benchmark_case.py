@@ -30,7 +30,7 @@ cfg = dict(smk.params.cfg)
 case = smk.wildcards.bcase
 mode = smk.params.mode
 warnings.simplefilter("ignore")  # scipy's finite-difference Jacobian warns on trial states
-QUIET = {"profiles": "J", "store_trajectory": False}  # J: the engine rejects profiles=none
+QUIET = {"profiles": "none", "store_trajectory": False}
 
 
 def options(n_gel, rtol, **extra):

@@ -61,6 +61,22 @@ with open(smk.log[0], "w") as log:
         row["speedup_vs_explicit_integrator"] = row["explicit_extrapolated_s"] / row["cvode_integrator_s"]
         row["speedup_vs_explicit_total"] = row["explicit_extrapolated_s"] / row["cvode_total_s"]
         summary.append(row)
+    # the same comparison grid by grid ("same equations and grid")
+    same = []
+    for (case, n), grp in rows.groupby(["case", "n_gel"], sort=False):
+        recs = grp.to_dict("records")
+        row = {"case": case, "n_gel": n}
+        for key in ("integrator_s", "total_s"):
+            b = B.fastest_within(recs, tol, time_key=key)
+            for solver in cfg["solvers"]:
+                row[f"{solver}_{key}"] = b[solver][key] if solver in b else np.nan
+                if key == "integrator_s":
+                    row[f"{solver}_rtol"] = b[solver]["rtol"] if solver in b else np.nan
+            for solver in cfg["solvers"][1:]:
+                row[f"ratio_{solver}_{key}"] = row[f"{solver}_{key}"] / row[f"cvode_{key}"]
+        same.append(row)
+    same_df = pd.DataFrame(same)
+    same_df.to_csv(smk.output.same_grid, index=False)
     summ = pd.DataFrame(summary)
     summ.to_csv(smk.output.summary, index=False)
     cols = ["case", "cvode_integrator_s", "cvode_total_s", "cvode_setting", "scipy_bdf_integrator_s", "scipy_bdf_total_s",
@@ -74,8 +90,12 @@ with open(smk.log[0], "w") as log:
     with open(smk.output.summary_md, "w") as f:
         f.write("# Work-precision summary\n\n" + head + "\n\n")
         f.write(summ[cols].to_markdown(index=False, floatfmt=".3g") + "\n")
+        f.write("\n## Grid by grid (same equations and grid)\n\n")
+        f.write(same_df.to_markdown(index=False, floatfmt=".3g") + "\n")
     with open(smk.output.summary_html, "w") as f:
-        f.write(html_page("Work-precision summary", f"<p>{head}</p>\n" + summ[cols].to_html(index=False, float_format=lambda x: f"{x:.3g}")))
+        f.write(html_page("Work-precision summary", f"<p>{head}</p>\n" + summ[cols].to_html(index=False, float_format=lambda x: f"{x:.3g}")
+                          + "<h3>Grid by grid (same equations and grid)</h3>\n"
+                          + same_df.to_html(index=False, float_format=lambda x: f"{x:.3g}")))
 
     # --- GCI ----------------------------------------------------------------------------------
     grows = []

@@ -122,9 +122,6 @@ def consumer_needs(config: dict, figure_cases: dict, all_cases: list) -> dict:
     return needs
 
 
-# Workaround: the engine rejects profiles=none (Option.parse reads "none" as "auto"), so
-# "no profiles" is the smallest one, J (one nt x N array). Use "none" once that is fixed.
-NO_PROFILES = "J"
 
 
 def simulation_sets(case: str, needs: dict, user_sets: list) -> list:
@@ -136,7 +133,7 @@ def simulation_sets(case: str, needs: dict, user_sets: list) -> list:
     need = needs.get(case)
     if need is not None:
         names = [p for p in PROFILE_NAMES if p in need["profiles"]]
-        merged["profiles"] = ",".join(names) if names else NO_PROFILES
+        merged["profiles"] = ",".join(names) if names else "none"
         merged["store_trajectory"] = "true" if need["trajectory"] else "false"
         if need["t_end"] != case_window(case):
             merged["t_end"] = repr(need["t_end"])
@@ -221,7 +218,7 @@ def _run_case(case: str, out: str, sets: list[str], log: str | None = None, *, w
                     eng["write_result"](f, result, case, extra={"overrides": overrides, "command": command})
                 timing["write_s"] = time.perf_counter() - t0
                 t0 = time.perf_counter()
-                verify(tmp, params.model)  # CorruptResultError fails the job before the rename
+                eng["verify_result"](tmp)  # CorruptResultError fails the job before the rename
                 timing["verify_s"] = time.perf_counter() - t0
             else:
                 raise _NoWrite
@@ -269,30 +266,6 @@ def stress_job(run_id: str, case: str, sets: list[str], meta: dict, out: str, lo
     tmp.write_text(json.dumps(row, indent=1, default=str))
     tmp.replace(out)
     return row
-
-
-_VERIFY_LOCK = threading.Lock()
-
-
-def verify(path, model: str) -> dict:
-    """:func:`geldp.io.verify_result`, tolerating the one dataset Model I never writes.
-
-    Workaround: ``geldp.io.REQUIRED_DATASETS`` lists ``series/bound_copper``, which
-    Model I results do not have (no bound species), so every Model I file would be
-    rejected. For Model I the check runs with that entry removed (under a lock: the
-    list is module-global and jobs run in threads). Remove once the engine fixes it.
-    """
-    import geldp.io as gio
-
-    if model != "I" or "series/bound_copper" not in gio.REQUIRED_DATASETS:
-        return gio.verify_result(path)
-    with _VERIFY_LOCK:
-        saved = gio.REQUIRED_DATASETS
-        gio.REQUIRED_DATASETS = tuple(d for d in saved if d != "series/bound_copper")
-        try:
-            return gio.verify_result(path)
-        finally:
-            gio.REQUIRED_DATASETS = saved
 
 
 class _NoWrite(Exception):
