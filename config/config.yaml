@@ -15,7 +15,11 @@ failed_runs: marker
 
 # Options applied to every simulation (and to the parameter estimation).
 # Empty = the engine's defaults (its choices for the paper's ambiguous points, NOTES sec. 2).
-overrides: {}
+# mixing_prefactor 0: the reading the fidelity study supports best (docs/fidelity.md; most
+# headline rows reproduced among the mass-conserving readings: S1c 1 M 0.444 vs 0.44; the
+# engine default kB T/(v_c pbar) = 4000 gives 0.048). The literal text: config/as_printed.yaml.
+overrides:
+  mixing_prefactor: 0.0
 
 # Per-case options on top of `overrides`. Changing one case's entry re-runs only that
 # case (and the figures/tables that read it). Example:
@@ -119,12 +123,12 @@ sensitivity:
     mixing:                    # NOTES 2, from the engine defaults (4000)
       option: mixing_prefactor
       values: [0, 1, 10, 100, 250, 500, 1000, 2000, 4000]
-      targets: [S1c 1M, S1c 5M, S1b 1M, S2a 3R, S3a 5M]
+      targets: [S1c 1M, S1c 5M, S1c ratio, S1b 1M, S2a 3R, S2a ratio, S3a 5M]
       base: default
     nu_dp:                     # the mobility, from the mixing-free reading
       option: nu_dp
       values: [900, 1800, 2700, 3600, 5400, 7200, 14400]
-      targets: [S1c 1M, S1c 5M, S2a 3R, S3a 5M]
+      targets: [S1c 1M, S1c 5M, S1c ratio, S2a 3R, S2a ratio, S3a 5M, S3a ratio]
       base: mixing_0
     reaction_rate:             # release time S1a
       option: reaction_rate

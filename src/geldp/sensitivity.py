@@ -219,6 +219,7 @@ HEADLINE_NUMBERS: list[tuple[str, str, str]] = [
     ("S1a 2M", "S1a", "tau_total, 2 M"),
     ("S1a 5M", "S1a", "tau_total, 5 M"),
     ("S1b 1M", "S1b", "h_max - h0, 1 M"),
+    ("S1b 2M", "S1b", "h_max - h0, 2 M"),
     ("S1b 5M", "S1b", "h_max - h0, 5 M"),
     ("S1c 1M", "S1c", "s, 1 M"),
     ("S1c 5M", "S1c", "s, 5 M"),
@@ -315,7 +316,7 @@ def table_rows(summaries: Sequence[Mapping[str, Any]], active: str | None = None
 
 def paper_row() -> dict[str, Any]:
     row: dict[str, Any] = {"reading": "PAPER", "label": "published value", "notes": ""}
-    paper = {"S1a 1M": 0.27, "S1a 2M": 0.18, "S1a 5M": 0.12, "S1b 1M": 0.1, "S1b 5M": 0.1, "S1c 1M": 0.44,
+    paper = {"S1a 1M": 0.27, "S1a 2M": 0.18, "S1a 5M": 0.12, "S1b 1M": 0.1, "S1b 2M": 0.1, "S1b 5M": 0.1, "S1c 1M": 0.44,
              "S1c 5M": 2.02, "S1c ratio": 2.02 / 0.44, "S2a 3R": 10.89, "S2a ratio": 25.0, "S3a 5M": 19.30,
              "S3a ratio": 19.30 / 0.44, "S3c U": 0.1, "S3c Pe": 1e-3, "E1": 0.4}
     for key, _, _ in HEADLINE_NUMBERS:
@@ -356,6 +357,18 @@ SCAN_METRICS: dict[str, tuple[str, str]] = {
     "S2a 3R": ("s2_R3.00", "s"),
     "S3a 5M": ("s3_5M", "s"),
 }
+# ratios of two cases' metrics: target -> ((case, key) numerator, (case, key) denominator)
+SCAN_RATIOS: dict[str, tuple[tuple[str, str], tuple[str, str]]] = {
+    "S1c ratio": (("s1_5M", "s"), ("s1_1M", "s")),
+    "S2a ratio": (("s2_R3.00", "s"), ("s2_R1.00", "s")),
+    "S3a ratio": (("s3_5M", "s"), ("s1_1M", "s")),
+}
+
+
+def scan_cases(target: str) -> list[str]:
+    if target in SCAN_RATIOS:
+        return [SCAN_RATIOS[target][0][0], SCAN_RATIOS[target][1][0]]
+    return [SCAN_METRICS[target][0]]
 
 
 def scan(option: str, values: Sequence[Any], targets: Sequence[str], base: Mapping[str, Any] | None,
@@ -370,7 +383,7 @@ def scan(option: str, values: Sequence[Any], targets: Sequence[str], base: Mappi
     """
     from .parameters import Parameters
 
-    cases = sorted({SCAN_METRICS[t][0] for t in targets})
+    cases = sorted({c for t in targets for c in scan_cases(t)})
     analysis_key = option.split(".", 1)[1] if option.startswith("analysis.") else None
     if analysis_key:
         base_value = analysis_cfg.get(analysis_key)
@@ -384,16 +397,24 @@ def scan(option: str, values: Sequence[Any], targets: Sequence[str], base: Mappi
         else:
             res, cfg = {c: run_case(c, {**dict(base or {}), option: v}, max_wall_time) for c in cases}, analysis_cfg
         for t in targets:
-            c, key = SCAN_METRICS[t]
-            r = res[c]
-            row = {"option": option, "value": v, "base_value": base_value, "target": t, "case": c,
+            need = scan_cases(t)
+            row = {"option": option, "value": v, "base_value": base_value, "target": t, "case": "/".join(need),
                    "paper": PAPER_VALUES[t]}
-            if A.is_ok(r):
-                m = A.case_metrics(r, cfg)
-                val = (m["h_max"] - m["h0"]) if key == "strain_abs" else m.get(key)
-                row.update(metric=_float(val), status="ok", reason="", copper_drift=mass_drift(r)["copper"])
+            bad = [res[c] for c in need if not A.is_ok(res[c])]
+            if bad:
+                row.update(metric=float("nan"), status="failed", reason="; ".join(f"{b['case']}: {b['reason']}" for b in bad),
+                           copper_drift=float("nan"))
             else:
-                row.update(metric=float("nan"), status="failed", reason=r["reason"], copper_drift=float("nan"))
+                mets = {c: A.case_metrics(res[c], cfg) for c in need}
+                if t in SCAN_RATIOS:
+                    (cn, kn), (cd, kd) = SCAN_RATIOS[t]
+                    val = mets[cn][kn] / mets[cd][kd] if A.finite(mets[cd][kd]) and mets[cd][kd] else float("nan")
+                else:
+                    c, key = SCAN_METRICS[t]
+                    m = mets[c]
+                    val = (m["h_max"] - m["h0"]) if key == "strain_abs" else m.get(key)
+                row.update(metric=_float(val), status="ok", reason="",
+                           copper_drift=max(mass_drift(res[c])["copper"] for c in need))
             rows.append(row)
     return rows
 
@@ -489,19 +510,22 @@ def recommend(summaries: Sequence[Mapping[str, Any]], tol: float = CONSERVATION_
 # Short, physics-level notes on the likely cause, per claim; the numbers next to them are
 # computed (readings, scans). Keys: headline-number / check keys of the study.
 CAUSE_NOTES: dict[str, str] = {
-    "S1a": "the paper gives no definition of tau_total (release threshold) and no reaction-rate sensitivity; "
-           "release is set by the acid supply (xi_+, r) and the threshold",
-    "S1b": "the spike height is set by the stress the bound species and the mixing term exert (NOTES 2)",
-    "S1c": "the strain rate is set by nu_DP against the stiffness; the mixing term kB T/(v_c pbar) = 4000 (NOTES 2) "
-           "dominates the stiffness and lowers s about tenfold",
-    "S2a": "s(3R) is set by nu_DP (R_e/R)^2 against the stiffness; Stokes-Einstein scaling (NOTES 5) and a larger "
-           "nu_DP both raise it",
-    "S3a": "the Scenario 3 transient is limited by how fast acid enters at Z = 0 (NOTES 4) and by nu_DP",
-    "S3b": "with the mixing term the 0 M flow compression is below the 0.005 H threshold",
+    "S1a": "the paper does not define tau_total; the release time scales with the release threshold and "
+           "the reaction rate r (scans), and no single value of either fits 1, 2 and 5 M at once",
+    "S1b": "the paper gives one '~0.1 H' for every molarity; without the mixing stress the spike grows with "
+           "molarity, with it (prefactor 250-1000, mixing scan) the spike is ~0.1 H but s(1 M) falls",
+    "S1c": "s(5 M)/s(1 M) = 4.6 needs the mixing stress (prefactor ~1900, mixing scan), s(1 M) = 0.44 needs it "
+           "absent (<= ~10); nu_DP scales both rates alike, so no single parameter gives both",
+    "S2a": "s(3R) needs a ~8x larger nu_DP (nu_dp scan), the ratio 25 needs the mixing stress (21.7 at 4000); "
+           "Stokes-Einstein scaling of xi_Cu (NOTES 5) raises s(3R) only to ~5",
+    "S3a": "the rate is limited by the acid supply at Z = 0 (NOTES 4): no scanned parameter reaches 19.3; "
+           "a fixed-fraction inlet is already the fastest reading (the text's flux inlet gives 0.002-0.02)",
+    "S3b": "with the mixing stress the 1-5 M and 0 M end heights lie within 0.005 H of each other",
     "S3c": "U = k_f,min dp with dp = 0.1 is set by the permeability a, b (NOTES 1)",
     "E1": "the same strain rate as S1c (1 M)",
-    "S1d": "t_max vs tau_total depends on the release threshold and on how long the swelling lasts (NOTES 2)",
-    "S2c": "without the mixing term f_el can change sign after t_max (f_DP no longer opposes it everywhere)",
+    "S1d": "with the mixing stress the swelling peaks before the threshold-based tau_total",
+    "S2c": "without the mixing stress f_DP turns negative after t_max at R_e = 2R and 3R; with it "
+           "(prefactor 4000) the check passes",
     "M1": "", "M2": "", "A1": "", "S2b": "", "S2a lin": "",
     "P3": "a, b follow from k_f0 (NOTES 1): the printed values need 4e-19, the Table says 1e-19",
     "P1": "", "P2": "", "P4": "",
@@ -544,7 +568,9 @@ def differences(headline_rows: Sequence[Mapping[str, Any]], summaries: Sequence[
                         conserving_repro.append(s["reading"])
         acc = [a for a in accounts if a["target"] == key]
         acc_text = "; ".join(f"scan of {a['option']} (from reading {a.get('base', '?')}): {a['account']}" for a in acc)
-        if conserving_repro:
+        if key is None:
+            cause = "not tabulated by the study"
+        elif conserving_repro:
             cause = "reproduced under reading(s) " + ", ".join(conserving_repro) + " (mass-conserving)"
         elif reproducing:
             cause = "reproduced only under non-conserving reading(s) " + ", ".join(reproducing)
