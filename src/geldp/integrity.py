@@ -170,11 +170,14 @@ def check_case(case: str, path, policy: str, out, log, config=None) -> dict[str,
     return record
 
 
-def startup_pass(sims="results/sims", quarantine="results/quarantine", locks=".snakemake/locks", out=None) -> int:
-    """Before the workflow plans anything: quarantine corrupt result files (so Snakemake
-    re-makes them and everything that reads them) and, when no Snakemake holds this
-    directory, remove temporary files of killed runs. Prints one line per file; returns
-    the number of files moved."""
+def startup_pass(sims="results/sims", quarantine="results/quarantine", locks=".snakemake/locks", out=None,
+                 checks="results/checks") -> int:
+    """Before the workflow plans anything: quarantine corrupt result files and remove their
+    check records (``checks/{case}.json``, which the default target needs, so Snakemake
+    re-makes the file and then, by modification time, everything that reads it; Snakemake
+    does not re-make a missing intermediate file on its own) and, when no Snakemake holds
+    this directory, remove temporary files of killed runs. Prints one line per file;
+    returns the number of files moved."""
     import sys
 
     out = out or sys.stderr
@@ -182,8 +185,10 @@ def startup_pass(sims="results/sims", quarantine="results/quarantine", locks=".s
     if not sims.is_dir():
         return 0
     moved = quarantine_corrupt(sims, quarantine)
-    for _src, dest, why in moved:
+    for src, dest, why in moved:
         print(f"integrity: {why}; moved to {dest}, it will be re-made", file=out)
+        if checks is not None:
+            (Path(checks) / f"{src.stem}.json").unlink(missing_ok=True)
     lockdir = Path(locks)
     if not (lockdir.is_dir() and any(lockdir.iterdir())):
         for tmp in remove_stale_parts(sims):

@@ -1,0 +1,67 @@
+"""Corrupt and truncated result files: detected before planning, moved to
+results/quarantine/, re-made with everything that reads them, never plotted; the loaders
+(geldp.analysis.load_result) refuse them too."""
+
+import shutil
+
+import pytest
+
+import wfutil
+from geldp import analysis
+from geldp.integrity import classify, startup_pass
+from geldp.io import CorruptResultError
+
+pytestmark = pytest.mark.skipif(not wfutil.HAVE_GELDP, reason="geldp CLI not installed")
+
+
+def test_loaders_refuse_truncated_files(tmp_path_factory, tmp_path):
+    clean = wfutil.clean_run(tmp_path_factory)
+    for case in ("s1_5M", "model1_alpha20"):
+        good = clean / "results" / "sims" / f"{case}.h5"
+        assert classify(good) == "result"
+        data = good.read_bytes()
+        for n, cut in enumerate((len(data) // 2, len(data) - 64, 1000)):
+            bad = tmp_path / f"{case}-{n}.h5"
+            bad.write_bytes(data[:cut])
+            with pytest.raises((CorruptResultError, OSError)):
+                analysis.load_result(bad)
+            with pytest.raises(CorruptResultError):
+                classify(bad)
+
+
+def test_corrupt_results_are_remade(tmp_path_factory, tmp_path):
+    # in place on the shared clean run (a copy elsewhere would change the absolute paths of
+    # its library inputs and re-run everything); its tables are kept to compare with
+    d = wfutil.clean_run(tmp_path_factory)
+    clean = tmp_path / "before"
+    for name in wfutil.TABLES:
+        (clean / "results" / name).parent.mkdir(parents=True, exist_ok=True)
+        shutil.copy2(d / "results" / name, clean / "results" / name)
+    sims = d / "results" / "sims"
+    data = (sims / "s1_5M.h5").read_bytes()
+    (sims / "s1_5M.h5").write_bytes(data[: len(data) // 3])  # truncated
+    (sims / "s2_R1.00.h5").write_bytes(b"\x89HDF\r\n\x1a\n" + b"\0" * 100)  # garbage with an HDF5 magic
+    (sims / ".s3_0M.h5.abc123.part").write_bytes(b"partial")  # a killed run's temporary file
+    proc = wfutil.smk(d, "-n")
+    err = proc.stderr
+    assert err.count("integrity:") == 3, err
+    assert "s1_5M.h5" in err and "s2_R1.00.h5" in err and "stale temporary" in err
+    assert len(list((d / "results" / "quarantine").iterdir())) == 2
+    stats = wfutil.dry_run_jobs(proc.stdout)
+    assert stats["simulate"] == 2 and stats["check_simulation"] == 2
+    # exactly the figures that show the two cases (and the tables), nothing else
+    figs = {r for r in stats if r.startswith("fig_")}
+    need = {f"fig_{f}" for f, cases in wfutil.SMALL_FIGURES.items() if {"s1_5M", "s2_R1.00"} & set(cases)}
+    assert figs == need, stats
+    wfutil.smk(d)
+    for name in wfutil.TABLES:
+        assert wfutil.table_differences(d / "results" / name, clean / "results" / name) == [], name
+    assert "Nothing to be done" in wfutil.smk(d, "-n").stdout
+
+
+def test_startup_pass_keeps_markers_and_results(tmp_path_factory, tmp_path):
+    faults, _ = wfutil.faults_run(tmp_path_factory)
+    sims = tmp_path / "sims"
+    shutil.copytree(faults / "results" / "sims", sims)
+    assert startup_pass(sims, tmp_path / "q", tmp_path / "locks", checks=tmp_path / "checks") == 0
+    assert sorted(p.name for p in sims.glob("*.h5")) == sorted(p.name for p in (faults / "results" / "sims").glob("*.h5"))
