@@ -179,6 +179,7 @@ properties:
   benchmark:
     description: the work-precision and GCI study (docs/performance.md); read by workflow/rules/benchmark.smk
     type: object
+    additionalProperties: false
     properties:
       cases: {$ref: "#/definitions/case_list"}
       target_error: {type: number, exclusiveMinimum: 0}
@@ -189,11 +190,36 @@ properties:
       n_gel: {type: array, items: {type: integer, minimum: 4}, minItems: 1}
       rtol: {type: array, items: {type: number, exclusiveMinimum: 0}, minItems: 1}
       max_wall_time: {type: number, exclusiveMinimum: 0}
+      reference:
+        type: object
+        additionalProperties: false
+        properties:
+          n_gel: {type: integer, minimum: 4}
+          rtol: {type: number, exclusiveMinimum: 0}
+        required: [n_gel, rtol]
+      atol_ratio: {type: number, exclusiveMinimum: 0}
+      dense_max_n_gel: {type: integer, minimum: 4}
+      repeats: {type: integer, minimum: 1}
+      explicit:
+        type: object
+        additionalProperties: false
+        properties:
+          window: {type: number, exclusiveMinimum: 0}
+          dt_start: {type: number, exclusiveMinimum: 0}
+          dt_min: {type: number, exclusiveMinimum: 0}
+          accept: {type: number, exclusiveMinimum: 0}
+      gci:
+        type: object
+        additionalProperties: false
+        properties:
+          n_gel: {type: array, items: {type: integer, minimum: 4}, minItems: 1}
+          rtol: {type: number, exclusiveMinimum: 0}
     required: [cases, target_error, reference, atol_ratio, solvers, n_gel, rtol, dense_max_n_gel, max_wall_time,
                repeats, explicit, gci]
   stress:
     description: the stability stress map (docs/performance.md); read by workflow/rules/stress.smk
     type: object
+    additionalProperties: false
     properties:
       max_wall_time: {type: number, exclusiveMinimum: 0}
       blocks:
