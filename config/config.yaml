@@ -117,12 +117,16 @@ sensitivity:
              inlet_flux, outlet_outflow, scale_copper, nu_dp_constant, acid_3083, supernatant_fixed,
              as_printed, mixing_0_scale_copper, mixing_0_inlet_flux, mixing_0_nu_dp_constant,
              mixing_0_kf0_4e-19_everywhere]
+  # the cases each reading runs: the headline cases with 5 of the 9 Scenario 2 radii and 3
+  # of the 5 Model I alphas (keeps `snakemake --cores 2 sensitivity` well under 3 minutes)
+  cases: [model1_alpha10, model1_alpha20, model1_alpha770, s1_1M, s1_2M, s1_5M, s2_R1.00, s2_R1.50,
+          s2_R2.00, s2_R2.50, s2_R3.00, s3_0M, s3_1M, s3_2M, s3_5M]
   conservation_tol: 1.0e-6     # max relative drift of copper / acid (net of inflow)
-  max_wall_time: 3.0           # s per run (a healthy run takes < 0.5 s); beyond: failure "out of time"
+  max_wall_time: 2.0           # s per run (a healthy run takes < 0.5 s); beyond: failure "out of time"
   scans:
     mixing:                    # NOTES 2, from the engine defaults (4000)
       option: mixing_prefactor
-      values: [0, 1, 10, 100, 250, 500, 1000, 2000, 4000]
+      values: [0, 10, 100, 250, 1000, 2000, 4000]
       targets: [S1c 1M, S1c 5M, S1c ratio, S1b 1M, S2a 3R, S2a ratio, S3a 5M]
       base: default
     nu_dp:                     # the mobility, from the mixing-free reading

@@ -27,6 +27,9 @@ def test_config_readings_and_scans_exist():
     cfg = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())["sensitivity"]
     for name in cfg["readings"]:
         assert name in S.READINGS
+    from geldp.cases import CASES
+
+    assert set(cfg["cases"]) <= set(CASES)
     for spec in cfg["scans"].values():
         assert spec.get("base", "default") in S.READINGS
         for target in spec["targets"]:

@@ -11,11 +11,17 @@ SENS = config.get("sensitivity", {}) or {}
 SENS_READINGS = list(SENS.get("readings", []))
 SENS_SCANS = dict(SENS.get("scans", {}) or {})
 SENS_LIB = [str(ROOT / "src" / "geldp" / "sensitivity.py"), *REPORT_LIB]
-# the headline cases (every case a figure shows, incl. the Model I profile case)
-SENS_CASES = list(dict.fromkeys(
+# the headline cases (every case a figure shows, incl. the Model I profile case), or the
+# subset in config sensitivity.cases (each figure's list is cut to it)
+_SENS_ALL = list(dict.fromkeys(
     [c for fig in FIGURES for c in figure_cases(fig)]
     + [config["figures"][f]["profile_case"] for f in FIGURES if "profile_case" in config["figures"][f]]
 ))
+SENS_CASES = [c for c in _SENS_ALL if c in SENS.get("cases", _SENS_ALL)]
+SENS_FIGURES = {
+    fig: {**spec, "cases": [c for c in spec["cases"] if c in SENS_CASES] or list(spec["cases"])}
+    for fig, spec in config["figures"].items()
+}
 SENSITIVITY_OUTPUTS = [
     "results/tables/sensitivity.csv",
     "results/tables/sensitivity.md",
@@ -42,8 +48,8 @@ rule sensitivity_reading:
         "results/sensitivity/readings/{reading}.json",
     params:
         cases=SENS_CASES,
-        max_wall_time=SENS.get("max_wall_time", 4.0),
-        figures=config["figures"],
+        max_wall_time=SENS.get("max_wall_time", 2.0),
+        figures=SENS_FIGURES,
         analysis=config["analysis"],
         headline=config["headline"],
     log:
@@ -63,7 +69,7 @@ rule sensitivity_scan:
         "results/sensitivity/scans/{scan}.csv",
     params:
         spec=lambda wc: SENS_SCANS[wc.scan],
-        max_wall_time=SENS.get("max_wall_time", 4.0),
+        max_wall_time=SENS.get("max_wall_time", 2.0),
         analysis=config["analysis"],
     log:
         "results/logs/sensitivity/scan_{scan}.log",

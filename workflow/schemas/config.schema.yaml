@@ -154,8 +154,9 @@ properties:
         type: array
         items: {type: string, pattern: "^[A-Za-z0-9_.+-]+$"}
         minItems: 1
+      cases: {$ref: "#/definitions/case_list"}
       conservation_tol: {type: number, exclusiveMinimum: 0, default: 1.0e-6}
-      max_wall_time: {type: number, exclusiveMinimum: 0, default: 4.0}
+      max_wall_time: {type: number, exclusiveMinimum: 0, default: 2.0}
       scans:
         description: "scan name -> one-parameter scan (option: engine option or analysis.<key>)"
         type: object
