@@ -189,7 +189,8 @@ def test_bad_input_fails_the_rule(workdir):
     proc = smk(workdir, "results/sims/s3_1M.h5", "--configfile", str(path), check=False)
     assert proc.returncode != 0
     assert not (workdir / "results" / "sims" / "s3_1M.h5").exists()
-    assert "n_gel" in (workdir / "results" / "logs" / "simulate" / "s3_1M.log").read_text()
+    # caught by the config check before any job (docs/reliability.md), in one line
+    assert "config case_overrides.s3_1M.n_gel: 1 is out of range" in proc.stderr
 
 
 def test_lint_and_report(workdir):
