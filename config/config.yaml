@@ -15,11 +15,10 @@ failed_runs: marker
 
 # Options applied to every simulation (and to the parameter estimation).
 # Empty = the engine's defaults (its choices for the paper's ambiguous points, NOTES sec. 2).
-# mixing_prefactor 0: the reading the fidelity study supports best (docs/fidelity.md; most
-# headline rows reproduced among the mass-conserving readings: S1c 1 M 0.444 vs 0.44; the
-# engine default kB T/(v_c pbar) = 4000 gives 0.048). The literal text: config/as_printed.yaml.
-overrides:
-  mixing_prefactor: 0.0
+# The engine defaults are the reading the fidelity study supports best (docs/fidelity.md;
+# e.g. mixing_prefactor 0: S1c 1 M 0.444 vs the paper's 0.44, where the Table's units,
+# kB T/(v_c pbar) = 4000, give 0.048). The literal text: config/as_printed.yaml.
+overrides: {}
 
 # Per-case options on top of `overrides`. Changing one case's entry re-runs only that
 # case (and the figures/tables that read it). Example:
@@ -113,10 +112,9 @@ plot:
 # on top of the engine defaults, independent of `overrides` above), and one-parameter scans
 # that say what it would take to reach the numbers no reading reproduces.
 sensitivity:
-  readings: [default, kf0_table, kf0_4e-19_everywhere, mixing_1000, mixing_0, interface_literal,
-             inlet_flux, outlet_outflow, scale_copper, nu_dp_constant, acid_3083, supernatant_fixed,
-             as_printed, mixing_0_scale_copper, mixing_0_inlet_flux, mixing_0_nu_dp_constant,
-             mixing_0_kf0_4e-19_everywhere]
+  readings: [default, kf0_table, kf0_4e-19_everywhere, mixing_1000, mixing_table_units,
+             interface_literal, inlet_flux, outlet_outflow, scale_copper, nu_dp_constant, acid_3083,
+             supernatant_fixed, as_printed]
   # the cases each reading runs: the headline cases with 5 of the 9 Scenario 2 radii and 3
   # of the 5 Model I alphas (keeps `snakemake --cores 2 sensitivity` well under 3 minutes)
   cases: [model1_alpha10, model1_alpha20, model1_alpha770, s1_1M, s1_2M, s1_5M, s2_R1.00, s2_R1.50,
@@ -124,31 +122,31 @@ sensitivity:
   conservation_tol: 1.0e-6     # max relative drift of copper / acid (net of inflow)
   max_wall_time: 2.0           # s per run (a healthy run takes < 0.5 s); beyond: failure "out of time"
   scans:
-    mixing:                    # NOTES 2, from the engine defaults (4000)
+    mixing:                    # NOTES 2 (engine default 0; the Table's units give 4000)
       option: mixing_prefactor
       values: [0, 10, 100, 250, 1000, 2000, 4000]
       targets: [S1c 1M, S1c 5M, S1c ratio, S1b 1M, S2a 3R, S2a ratio, S3a 5M]
       base: default
-    nu_dp:                     # the mobility, from the mixing-free reading
+    nu_dp:                     # the mobility
       option: nu_dp
       values: [900, 1800, 2700, 3600, 5400, 7200, 14400]
       targets: [S1c 1M, S1c 5M, S1c ratio, S2a 3R, S2a ratio, S3a 5M, S3a ratio]
-      base: mixing_0
+      base: default
     reaction_rate:             # release time S1a
       option: reaction_rate
       values: [12500, 25000, 50000, 100000, 200000, 400000]
       targets: [S1a 1M, S1a 2M, S1a 5M]
-      base: mixing_0
+      base: default
     release_threshold:         # release time S1a: the definition of tau_total (analysis only)
       option: analysis.release_threshold
       values: [0.002, 0.005, 0.01, 0.02, 0.05, 0.1]
       targets: [S1a 1M, S1a 2M, S1a 5M]
-      base: mixing_0
+      base: default
     pressure_drop:             # Scenario 3 rate S3a
       option: pressure_drop
       values: [0.05, 0.1, 0.2, 0.5, 1.0]
       targets: [S3a 5M]
-      base: mixing_0
+      base: default
 
 # Performance study (`snakemake --cores 2 benchmark`, docs/performance.md): work-precision of
 # the headline cases against a converged reference, and the grid convergence index (GCI).

@@ -41,7 +41,7 @@ def test_as_printed_config_is_the_as_printed_reading():
     assert cfg["overrides"] == S.AS_PRINTED
     assert S.matching_reading(cfg["overrides"]) == "as_printed"
     assert S.matching_reading({}) == "default"
-    assert S.matching_reading({"mixing_prefactor": "auto"}) == "default"
+    assert S.matching_reading({"mixing_prefactor": "auto"}) == "mixing_table_units"
 
 
 def _series_result(copper, acid=None, inflow=None, **params):
@@ -96,14 +96,14 @@ def test_reading_summary_uses_the_headline_logic():
     cfg = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
     cases = ["s1_1M", "s1_5M"]
     results = {c: S.run_case(c, {**COARSE, "mixing_prefactor": 0.0}) for c in cases}
-    summ = S.reading_summary("mixing_0", results, S.estimates({}), cfg["figures"], cfg["headline"], cfg["analysis"])
+    summ = S.reading_summary("mixing_table_units", results, S.estimates({}), cfg["figures"], cfg["headline"], cfg["analysis"])
     ids = {r["id"] for r in summ["rows"]}
     assert {"P1", "S1a", "S1c", "S3a"} <= ids
     assert summ["numbers"]["S1c 1M"]["verdict"] in (R.REPRODUCED, R.DIFFERS)
     assert summ["numbers"]["S2a 3R"]["verdict"] == R.NOT_COMPUTED  # not simulated here
     assert summ["max_copper_drift"] < 1e-6
-    (row,) = S.table_rows([summ], active="mixing_0")
-    assert row["reading"] == "mixing_0 (active config)"
+    (row,) = S.table_rows([summ], active="mixing_table_units")
+    assert row["reading"] == "mixing_table_units (active config)"
     assert row["conservation"].startswith("conserved")
     diff = S.differences(summ["rows"], [summ], [], 1e-6)
     assert all(d["verdict"] not in (R.REPRODUCED, R.PASSED) for d in diff)
@@ -119,10 +119,10 @@ def test_analysis_scan_reuses_one_run():
 def test_recommend_skips_non_conserving_and_failing():
     base = {"failures": {}, "max_copper_drift": 0.0, "max_acid_drift": 0.0}
     a = {**base, "reading": "default", "n_reproduced": 10}
-    b = {**base, "reading": "mixing_0", "n_reproduced": 12}
+    b = {**base, "reading": "mixing_table_units", "n_reproduced": 12}
     c = {**base, "reading": "interface_literal", "n_reproduced": 20, "max_copper_drift": 1.0}
     d = {**base, "reading": "nu_dp_constant", "n_reproduced": 30, "failures": {"x": {}}}
-    assert S.recommend([a, b, c, d]) == "mixing_0"
+    assert S.recommend([a, b, c, d]) == "mixing_table_units"
 
 
 def test_sensitivity_target_dry_run(tmp_path):

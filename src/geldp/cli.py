@@ -40,6 +40,7 @@ def _cmd_estimate(args) -> int:
     values = {
         "gamma": params.gamma, "chi": params.chi, "perm_a": params.perm_a,
         "perm_b": params.perm_b, "mixing_prefactor": params.mixing_prefactor,
+        "mixing_prefactor_table_units": params.mixing_prefactor_table_units,
         "initial_height": params.initial_height,
     }
     if args.json:

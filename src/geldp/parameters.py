@@ -33,6 +33,7 @@ class Option:
     choices: tuple | None = None
     low_open: bool = False  # True: value must be > low
     group: str = "model"
+    auto: bool = False  # the string 'auto' asks for the estimated value
 
     def parse(self, value: Any) -> Any:
         """Convert ``value`` (possibly a string from the command line) and check it."""
@@ -40,7 +41,7 @@ class Option:
             if self.default is None:
                 return None
             raise ParameterError(f"{self.key}: a value is required")
-        if self.default is None and isinstance(value, str) and value.strip().lower() in ("auto", "none"):
+        if (self.default is None or self.auto) and isinstance(value, str) and value.strip().lower() == "auto":
             return None  # estimated ('auto') options
         kind = self.kind
         try:
@@ -107,7 +108,7 @@ _OPTION_LIST = [
     _opt("thermal_energy_J", 4e-21, float, "k_B T [J] (Table)", low=0.0, low_open=True, group="estimation"),
     _opt("molecular_volume_m3", 1e-29, float, "v_c [m^3] (Table)", low=0.0, low_open=True, group="estimation"),
     _opt("pressure_scale_Pa", 1e5, float, "pbar = 2 mu [Pa] (Table)", low=0.0, low_open=True, group="estimation"),
-    _opt("mixing_prefactor", None, float, "unitless k_B T/(v_c pbar) in front of the mixing-entropy stress. NOTES 2: no unitless value is given; 'auto' computes it from the Table's real units (= 4000)", low=0.0, group="estimation"),
+    _opt("mixing_prefactor", 0.0, float, "unitless k_B T/(v_c pbar) in front of the mixing-entropy stress. NOTES 2: no unitless value is given. Default 0: the reading the fidelity study supports best (docs/fidelity.md: s(1 M) = 0.444 vs the paper's 0.44); 'auto' computes it from the Table's real units (= 4000, strains ~10x smaller than the paper's)", low=0.0, group="estimation", auto=True),
     # --- gel ------------------------------------------------------------------------
     _opt("polymer_fraction", 0.04, float, "nominal polymer volume fraction Phi_p0 (Table)", low=0.0, high=0.5, low_open=True),
     _opt("carboxylate_fraction", 0.036, float, "nominal COO- fraction Phi* (Table)", low=0.0, high=0.5),
@@ -146,7 +147,7 @@ _OPTION_LIST = [
     _opt("supernatant_domain", "moving", str, "NOTES 9: 'moving' follows the true supernatant [h(t), 1 + alpha] (exact conservation); 'fixed' uses the paper's approximation [1, 2]", choices=("moving", "fixed")),
     # --- numerics -------------------------------------------------------------------
     _opt("n_gel", 32, int, "finite-volume cells in the gel", low=4, high=4096, group="numerics"),
-    _opt("n_supernatant", 64, int, "finite-volume cells in the supernatant (geometrically graded)", low=4, high=8192, group="numerics"),
+    _opt("n_supernatant", 96, int, "finite-volume cells in the supernatant (geometrically graded)", low=4, high=8192, group="numerics"),
     _opt("supernatant_first_cell", 0.125, float, "width of the supernatant cell at the interface, in units of H", low=0.0, low_open=True, group="numerics"),
     _opt("rtol", 1e-5, float, "relative tolerance of the time integrator", low=1e-13, high=1e-2, group="numerics"),
     _opt("atol", 1e-9, float, "absolute tolerance of the time integrator", low=1e-16, high=1e-3, group="numerics"),
@@ -157,6 +158,7 @@ _OPTION_LIST = [
     _opt("store_trajectory", True, bool, "also write the raw py-pde trajectory (datasets times/data, read with pde.FileStorage)", group="output"),
     _opt("solver", "cvode", str, "time integrator: 'cvode' (SUNDIALS BDF, banded Newton), 'scipy_bdf' (scipy BDF, sparse Jacobian), 'scipy_bdf_dense' (plain scipy BDF), 'explicit' (py-pde Euler)", choices=("cvode", "scipy_bdf", "scipy_bdf_dense", "explicit"), group="numerics"),
     _opt("bdf_max_order", 5, int, "highest BDF order of the CVODE integrator (Model I cases use 3: orders 4-5 are not A-stable and hit a stability limit there, 10596 vs 379 steps at rtol 1e-7)", low=1, high=5, group="numerics"),
+    _opt("max_volume_change", 10.0, float, "stop with 'unphysical state' when J = 1 + du/dZ exceeds this anywhere (a local swelling runaway; the paper's strains stay below 1.3)", low=1.0, low_open=True, group="numerics"),
     _opt("check_parabolicity", True, bool, "stop with an error when the (J, Phi^(0)) system loses parabolicity (dp/dJ at fixed true copper fraction <= 0); off leaves only the J > 0, Phi_f > 0, grid-scale and step-size checks", group="numerics"),
     _opt("max_wall_time", 600.0, float, "wall-clock budget of one run in seconds; the run fails cleanly (cause 'out-of-time') when it is used up", low=0.0, low_open=True, group="numerics"),
     _opt("max_steps", 200000, int, "maximum number of integrator steps in total", low=10, group="numerics"),
@@ -231,13 +233,19 @@ class Parameters:
             if values["perm_b"] is None:
                 values["perm_b"] = b
                 self.estimated.append("perm_b")
-        if values["mixing_prefactor"] is None:
+        if values["mixing_prefactor"] is None:  # 'auto'
             values["mixing_prefactor"] = values["thermal_energy_J"] / (
                 values["molecular_volume_m3"] * values["pressure_scale_Pa"]
             )
             self.estimated.append("mixing_prefactor")
         self._values = values
         self._check_consistency()
+
+    @property
+    def mixing_prefactor_table_units(self) -> float:
+        """k_B T/(v_c pbar) from the Table's real units (4000), whatever is used."""
+        v = self._values
+        return v["thermal_energy_J"] / (v["molecular_volume_m3"] * v["pressure_scale_Pa"])
 
     def _check_consistency(self) -> None:
         v = self._values

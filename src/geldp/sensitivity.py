@@ -69,7 +69,7 @@ AS_PRINTED = {
 
 _READINGS = [
     Reading("default", "engine defaults", "-", {},
-            "k_f0 = 4e-19 for a, b only; mixing kB T/(v_c pbar) = 4000; physical interface flux; "
+            "k_f0 = 4e-19 for a, b only; no mixing-entropy stress (mixing_prefactor 0); physical interface flux; "
             "fixed-fraction inlet, no-flux outlet; unscaled xi_Cu; local-permeability nu_DP; "
             "D^(a)_+/D = 3000; moving supernatant"),
     Reading("kf0_table", "k_f0 = 1e-19 (Table) for a, b", "1", {"bare_permeability_m2": 1e-19},
@@ -78,8 +78,8 @@ _READINGS = [
             "alternative B: every unitless rate of the Table divided by 4 (nu_DP = 900 unchanged)"),
     Reading("mixing_1000", "mixing prefactor 1000", "2", {"mixing_prefactor": 1000.0},
             "nu_DP/eta_DP with the caption's eta_DP = 0.9"),
-    Reading("mixing_0", "mixing prefactor 0", "2", {"mixing_prefactor": 0.0},
-            "no mixing-entropy stress"),
+    Reading("mixing_table_units", "mixing prefactor 4000 (Table units)", "2", {"mixing_prefactor": 4000.0},
+            "kB T/(v_c pbar) from the Table's real units"),
     Reading("interface_literal", "interface flux literal", "3", {"interface_flux_scaling": "literal"},
             "Eq. ch2_dless_bc as printed (no factor alpha)"),
     Reading("inlet_flux", "S3 inlet: flux Q = phi_f U", "4", {"inlet_condition": "flux"},
@@ -96,15 +96,6 @@ _READINGS = [
             "the paper's approximation of the supernatant domain"),
     Reading("as_printed", "as printed (literal text everywhere)", "1-9", dict(AS_PRINTED),
             "config/as_printed.yaml"),
-    # the alternatives again on top of the mixing-free reading (the one the scans single out)
-    Reading("mixing_0_scale_copper", "mixing 0 + xi_Cu scaled by R/R_e", "2, 5",
-            {"mixing_prefactor": 0.0, "scale_copper_diffusivity": True}),
-    Reading("mixing_0_inlet_flux", "mixing 0 + S3 inlet flux", "2, 4",
-            {"mixing_prefactor": 0.0, "inlet_condition": "flux"}),
-    Reading("mixing_0_nu_dp_constant", "mixing 0 + nu_DP constant", "2, 6",
-            {"mixing_prefactor": 0.0, "nu_dp_mode": "constant"}),
-    Reading("mixing_0_kf0_4e-19_everywhere", "mixing 0 + k_f0 = 4e-19 everywhere", "1, 2",
-            {"mixing_prefactor": 0.0, **_KF0_EVERYWHERE}),
 ]
 READINGS: dict[str, Reading] = {r.name: r for r in _READINGS}
 
