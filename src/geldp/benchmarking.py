@@ -3,9 +3,9 @@
 Pure library (no Snakemake): the benchmark and stress rules (``workflow/rules/
 {benchmark,stress}.smk``) call it, the tests exercise it on synthetic inputs.
 
-* grids and the reference: :func:`grid_options` is the family of
-  ``benchmarks/convergence.py`` (N gel cells, 2N supernatant cells, first supernatant
-  cell 4/N); the reference is the finest grid at the tightest tolerances;
+* grids and the reference: :func:`grid_options` refines gel and supernatant together
+  through the engine's default grid (as ``benchmarks/convergence.py``); the reference
+  is the finest grid at the tightest tolerances;
 * :func:`max_error` is max_t |h - h_ref| on the common output times;
 * :func:`fastest_within` / :func:`speedups`: the fastest run of each solver whose error
   meets a target, and the ratios between solvers at that equal error;
@@ -32,9 +32,17 @@ CLASSES = ("ok", "ill-posed", "step-size collapse", "unphysical state", "out of 
 
 # ----------------------------------------------------------------------------- grids, errors
 def grid_options(n_gel: int) -> dict[str, Any]:
-    """Options of the N-cell grid of the convergence family (benchmarks/convergence.py)."""
+    """Options of the N-cell grid of the refinement family through the engine's default grid.
+
+    Gel and supernatant are refined together (as in benchmarks/convergence.py): the
+    supernatant cell count and the first supernatant cell scale with N so that N =
+    the default n_gel gives exactly the default grid."""
+    from .parameters import OPTIONS
+
     n = int(n_gel)
-    return {"n_gel": n, "n_supernatant": 2 * n, "supernatant_first_cell": 4.0 / n}
+    n0 = OPTIONS["n_gel"].default
+    return {"n_gel": n, "n_supernatant": max(4, round(n * OPTIONS["n_supernatant"].default / n0)),
+            "supernatant_first_cell": OPTIONS["supernatant_first_cell"].default * n0 / n}
 
 
 def tolerance_options(rtol: float, atol_ratio: float = 1e-4) -> dict[str, Any]:
