@@ -36,6 +36,7 @@ import numpy as np
 import pde
 from pde.pdes.base import PDEBase
 
+from .kernel import margin_kernel, rhs_kernel
 from .parameters import Parameters
 
 GEL_FIELDS_II = ("J", "free_copper", "free_acid", "bound_copper", "bound_acid")
@@ -117,6 +118,7 @@ class GelDiffusiophoresisPDE(PDEBase):
         self.i_sup = self.i_height + 1
         self.size = self.i_sup + M * self.nvs + self.n_out
         self.diagnostics = {}
+        self._prm, self._flg = self._kernel_arrays()
 
     # ------------------------------------------------------------------ constitutive
     def permeability(self, solid_true: np.ndarray) -> np.ndarray:
@@ -238,162 +240,45 @@ class GelDiffusiophoresisPDE(PDEBase):
             return 0.0
         return float(self.rhs(0.0, y, detail=True)[1]["U"])
 
+    def _kernel_arrays(self):
+        """Parameters and flags of :func:`geldp.kernel.rhs_kernel` (see its docstring)."""
+        p = self.params
+        prm = np.array([
+            p.polymer_fraction, p.chi, p.gamma, p.carboxylate_fraction, p.reaction_rate, self.mobility,
+            self.cmix, p.perm_a, p.perm_b, p.pressure_drop, p.top_stress, self.flux_factor, p.alpha,
+            self.xi_gel[0], self.xi_gel[-1], self.D_sup[0], self.D_sup[-1], p.agent_inlet_fraction,
+            p.agent_outlet_fraction, p.acid_fraction,
+        ])
+        flg = np.array([
+            self.model2, self.has_flow, self.moving, self.local_nu, p.permeability_model == "constant",
+            p.inlet_condition == "flux", p.outlet_condition == "outflow", self.n_in, self.n_out,
+            self.N, self.M,
+        ], dtype=np.int64)
+        return prm, flg
+
     def rhs(self, t: float, y: np.ndarray, detail: bool = False, flow: float | None = None,
             mesh: tuple[float, float] | None = None):
-        """d y / d t for the compact state vector ``y``.
+        """d y / d t for the compact state vector ``y`` (compiled: :mod:`geldp.kernel`).
 
         ``flow`` freezes the Scenario 3 speed U and ``mesh`` the supernatant length
         and mesh speed (L, h_t).  Jacobians use both: every balance law holds for any
         U, L and h_t, so a Jacobian taken with them frozen keeps the balances exact
         while every remaining coupling is local (banded).
         """
-        with np.errstate(invalid="ignore", divide="ignore"):  # trial states may leave the domain
-            return self._rhs(y, detail, flow, mesh)
-
-    def _rhs(self, y, detail, flow, mesh):
-        p = self.params
-        N, dZ = self.N, self.dZ
-        gel, mass, _ = self.split(y)
-        J = gel[:, 0]
-        copper = gel[:, 1]
-        # h is carried as a state (h' = u_t(1)); sum(J) dZ - h is a linear invariant,
-        # and keeping h local keeps every coupling inside the Jacobian band
-        h = y[self.i_height]
-        L = self.length(h) if mesh is None else mesh[0]
-        sup = mass / (L * self.dzeta)[:, None]  # true fractions in the supernatant
-        if self.model2:
-            acid, bcu, bac = gel[:, 2], gel[:, 3], gel[:, 4]
-            solid = p.polymer_fraction + bcu + bac
-            g = p.chi * bac + p.gamma * bcu
-            bcu_t = 1.5 * bcu[-1] - 0.5 * bcu[-2]  # linear extrapolation to Z = 1
-            bac_t = 1.5 * bac[-1] - 0.5 * bac[-2]
-            g_t = max(p.chi * bac_t + p.gamma * bcu_t, -0.45)
-            solid_t = p.polymer_fraction + bcu_t + bac_t
-        else:
-            solid = np.full(N, p.polymer_fraction)
-            g = 0.0
-            g_t = 0.0
-            solid_t = p.polymer_fraction
-        phis = solid / J
-        kperm = self.permeability(phis)
-        nu = self.nu(kperm)
-        press = 0.5 * (J - 1.0 / J) + J * g - nu * copper + self._mixing(phis)
-
-        J_t = float(self.top_J(g_t))
-        phis_t = solid_t / J_t
-        k_t = float(self.permeability(np.array([phis_t]))[0])
-        nu_t = self.mobility / k_t if self.local_nu else self.mobility
-        if flow is not None:
-            U = flow
-        else:
-            U = p.pressure_drop * min(kperm.min(), k_t) if self.has_flow else 0.0  # Eq. flow
-
-        # supernatant length and interface coefficients
-        lam = self.flux_factor
-        mov = 1.0 if self.moving else 0.0
-        Jhalf = 0.5 * (J[-1] + J_t)
-        Khalf = 0.5 * (kperm[-1] / J[-1] + k_t / J_t)
-        beta_t = 1.0 / (1.0 - phis_t)
-
-        mobile_gel = [copper] + ([acid] if self.model2 else [])
-        phi_last = [m[-1] / J[-1] for m in mobile_gel]
-        gI = [2.0 * xi / (Jhalf * dZ) for xi in self.xi_gel]
-        sD = [D / (L * self.zeta[0]) for D in self.D_sup]
-
-        def interface_fraction(s, v):
-            # flux matching (linear in phi_I), v = U - h_t
-            num = lam * gI[s] * phi_last[s] + sD[s] * sup[0, s]
-            den = lam * gI[s] + sD[s] + lam * v * (1.0 - beta_t)
-            return num / den
-
-        def top_velocity(phi_cu):
-            press_t = p.top_stress - nu_t * J_t * phi_cu + float(self._mixing(phis_t))
-            return Khalf * (press_t - press[-1]) / (0.5 * dZ)
-
-        phi_I0 = interface_fraction(0, 0.0)
-        w_top = top_velocity(phi_I0)
-        v = -w_top  # U - h_t
-        phi_I = [interface_fraction(s, v) for s in range(self.nvs)]
-        w_top = top_velocity(phi_I[0])
-        h_t = U + w_top
-
-        # gel: Darcy velocity w = (k/J) dp/dZ on faces, u_t = U + w
-        w = np.empty(N + 1)
-        Kf = 0.5 * (kperm[1:] / J[1:] + kperm[:-1] / J[:-1])
-        w[1:-1] = Kf * np.diff(press) / dZ
-        w[0] = -U  # u = 0 at Z = 0
-        w[-1] = w_top
-        dy_gel = np.empty_like(gel)
-        dy_gel[:, 0] = np.diff(w) / dZ
-
-        Jf = 0.5 * (J[1:] + J[:-1])
-        adv = 1.0 / (1.0 - phis)  # Phi/Phi_f = phi/(1 - phi_s)
-        fluxes_top = []
-        for s, (mob, xi) in enumerate(zip(mobile_gel, self.xi_gel, strict=True)):
-            phi = mob / J
-            Q = np.empty(N + 1)
-            beta_f = 0.5 * (phi[1:] * adv[1:] + phi[:-1] * adv[:-1])
-            Q[1:-1] = -beta_f * w[1:-1] - xi / Jf * np.diff(phi) / dZ
-            # bottom boundary
-            if not self.model2:
-                Q[0] = -xi / J[0] * (phi[0] - p.agent_inlet_fraction) * 2.0 / dZ
-            elif s == 1 and self.has_flow:
-                feed = p.acid_fraction
-                if p.inlet_condition == "flux":
-                    Q[0] = feed * U
-                else:
-                    Q[0] = feed * adv[0] * U - xi / J[0] * (phi[0] - feed) * 2.0 / dZ
-            else:
-                Q[0] = 0.0
-            # top: gel-side flux at the interface
-            Q[-1] = phi_I[s] * v * beta_t - gI[s] * (phi_I[s] - phi_last[s])
-            fluxes_top.append(Q[-1])
-            dy_gel[:, 1 + s] = -np.diff(Q) / dZ
-            if s == 1:
-                acid_inflow = Q[0]
-
-        if self.model2:
-            r = p.reaction_rate
-            free_sites = p.carboxylate_fraction - 2.0 * bcu - bac
-            R_cu = r / J * (acid * bcu - copper * free_sites)  # Eq. ch2_free_copper_gel
-            R_plus = r / J * acid * (p.carboxylate_fraction - bac)  # Eq. ch2_free_acid_gel
-            dy_gel[:, 1] += R_cu
-            dy_gel[:, 2] -= R_plus
-            dy_gel[:, 3] = -R_cu
-            dy_gel[:, 4] = R_plus
-
-        # supernatant: ALE finite volumes on the amounts m_k; fluxes are relative to
-        # the mesh, which moves with speed h_t (1 - zeta) (zero when fixed)
-        dy_sup = np.empty_like(sup)
-        h_t_mesh = (h_t if mesh is None else mesh[1]) * mov
-        mesh_v = h_t_mesh * (1.0 - self.zeta_faces[1:-1])
-        gaps = L * self.zeta_gap
-        top_out = []
-        for s, D in enumerate(self.D_sup):
-            c = sup[:, s]
-            F = np.empty(self.M + 1)
-            cf = 0.5 * (c[1:] + c[:-1])
-            F[1:-1] = cf * (lam * U - mesh_v) - D * np.diff(c) / gaps
-            F[0] = lam * (fluxes_top[s] + (1.0 - mov) * phi_I[s] * h_t)
-            if not self.model2:
-                F[-1] = -D * (p.agent_outlet_fraction - c[-1]) / (L * (1.0 - self.zeta[-1]))
-            elif self.has_flow and p.outlet_condition == "outflow":
-                F[-1] = lam * U * c[-1]
-            else:
-                F[-1] = 0.0
-            top_out.append(F[-1])
-            dy_sup[:, s] = -np.diff(F)
-
-        parts = [dy_gel.ravel(), [h_t], dy_sup.ravel()]
-        if self.n_in:
-            parts.insert(0, [acid_inflow])
-        if self.n_out:
-            parts.append([top_out[1]])
-        dy = np.concatenate(parts)
+        N = self.N
+        dy = np.empty(self.size)
+        press, w, kperm, nu = np.empty(N), np.empty(N + 1), np.empty(N), np.empty(N)
+        scal = np.empty(6)
+        rhs_kernel(
+            np.asarray(y, dtype=float), self._prm, self._flg, self.zeta_faces, self.zeta, self.zeta_gap,
+            self.dzeta, flow is not None, 0.0 if flow is None else float(flow), mesh is not None,
+            0.0 if mesh is None else float(mesh[0]), 0.0 if mesh is None else float(mesh[1]),
+            dy, press, w, kperm, nu, scal,
+        )
         if detail:
             return dy, {
-                "U": U, "h_t": h_t, "L": L, "J_top": J_t, "pressure": press, "w": w,
-                "interface_fraction": phi_I, "permeability": kperm, "nu": nu,
+                "U": scal[0], "h_t": scal[1], "L": scal[2], "J_top": scal[3], "pressure": press, "w": w,
+                "interface_fraction": list(scal[4 : 4 + self.nvs]), "permeability": kperm, "nu": nu,
             }
         return dy
 
@@ -431,38 +316,31 @@ class GelDiffusiophoresisPDE(PDEBase):
             out["copper_total"] = out["free_copper_gel"] + out["copper_supernatant"]
         return out
 
-    def well_posedness(self, y: np.ndarray) -> dict[str, float]:
-        """Local checks: J > 0, Phi_f > 0, and parabolicity of the (J, Phi^(0)) block.
+    def parabolicity_margin(self, gel: np.ndarray) -> np.ndarray:
+        """dp/dJ at fixed true copper fraction per cell; ``gel`` has shape (..., N, n_vars).
 
         The principal part of the J and free-copper equations has determinant
-        proportional to dp/dJ at fixed *true* copper fraction, p_J - nu phi^(0); a
-        negative value (or a negative trace) means backward diffusion: the model is
-        ill-posed there and grid-scale modes grow.
+        proportional to p_J - nu phi^(0) (this quantity); a negative value means
+        backward diffusion: the model is ill-posed there and grid-scale modes grow.
         """
+        rows = np.ascontiguousarray(gel, dtype=float).reshape(-1, self.nvg)
+        out = np.empty(rows.shape[0])
+        margin_kernel(rows, self._prm, self._flg, out)
+        return out.reshape(gel.shape[:-1])
+
+    def well_posedness(self, y: np.ndarray) -> dict[str, float]:
+        """Local checks: J > 0, Phi_f > 0, J bounded, and the parabolicity margin."""
         p = self.params
-        gel, _, _ = self.split(y)
-        J, copper = gel[:, 0], gel[:, 1]
-        if self.model2:
-            bcu, bac = gel[:, 3], gel[:, 4]
-        else:
-            bcu = bac = np.zeros_like(J)
-        solid = p.polymer_fraction + bcu + bac
-        fluid = J - solid
-        out = {"min_J": float(J.min()), "min_fluid": float(fluid.min())}
+        gel = self.split(y)[0]
+        J = gel[:, 0]
+        solid = p.polymer_fraction + (gel[:, 3] + gel[:, 4] if self.model2 else 0.0)
+        out = {"min_J": float(J.min()), "max_J": float(J.max()), "min_fluid": float((J - solid).min())}
         if out["min_J"] <= 0 or out["min_fluid"] <= 0:
             out.update(margin=float("nan"), margin_Z=float("nan"))
             return out
-        dJ = 1e-6 * J
-        phi = copper / J
-
-        def press(Jv):
-            k = self.permeability(solid / Jv)
-            return self.pressure(Jv, phi * Jv, bcu, bac, self.nu(k))
-
-        # dp/dJ with the true copper fraction held fixed
-        dpdJ = (press(J + dJ) - press(J - dJ)) / (2 * dJ)
-        i = int(np.argmin(dpdJ))
-        out.update(margin=float(dpdJ[i]), margin_Z=float(self.Z[i]))
+        margin = self.parabolicity_margin(gel)
+        i = int(np.argmin(margin))
+        out.update(margin=float(margin[i]), margin_Z=float(self.Z[i]))
         return out
 
     def oscillation(self, y: np.ndarray) -> float:

@@ -93,14 +93,15 @@ def simulate(
     states = np.array(rows)
     totals = [model.totals(y) for y in states]
     series = {k: np.array([row[k] for row in totals]) for k in totals[0]}
-    series["parabolicity_margin"] = np.array([model.well_posedness(y)["margin"] for y in states])
+    gels = states[:, model.i_gel : model.i_gel + model.n_gel_state].reshape(len(t), model.N, model.nvg)
+    series["parabolicity_margin"] = model.parabolicity_margin(gels).min(axis=1)
     # Rates come from time differences of the stored states (second order): the
     # right-hand side at an interpolated output state of this stiff system (rates
     # up to ~1e5) amplifies the integrator's tolerance-level error into cell-to-cell
     # noise, so it is used only for algebraic quantities (U, nu_DP).
     details = [model.rhs(0.0, y, detail=True)[1] for y in states]
     series["flow_speed"] = np.array([d["U"] for d in details])  # U of Eq. flow
-    J = np.array([model.split(y)[0][:, 0] for y in states])
+    J = gels[:, :, 0]
     edge = 2 if len(t) > 2 else 1
     series["interface_velocity"] = np.gradient(series["height"], t, edge_order=edge)  # dh/dt
     rates = {
