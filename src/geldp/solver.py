@@ -34,6 +34,7 @@ FAILURE_CLASSES = {
     "step-size": "step-size collapse",
     "J<=0": "unphysical state",
     "Phi_f<=0": "unphysical state",
+    "J>max": "unphysical state",
     "nan": "unphysical state",
     "out-of-time": "out of time",
 }
@@ -71,6 +72,10 @@ class WellPosednessMonitor:
         info = m.well_posedness(y)
         if info["min_J"] <= 0:
             raise SimulationError(f"loss of well-posedness at t = {t:.6g}: J <= 0 (min J = {info['min_J']:.3g})", t, "J<=0")
+        if info["max_J"] > self.model.params.max_volume_change:
+            raise SimulationError(
+                f"unphysical state at t = {t:.6g}: J = {info['max_J']:.3g} > max_volume_change = "
+                f"{self.model.params.max_volume_change:g} (local swelling runaway)", t, "J>max")
         if info["min_fluid"] <= 0:
             raise SimulationError(f"loss of well-posedness at t = {t:.6g}: Phi_f <= 0 (min = {info['min_fluid']:.3g})", t, "Phi_f<=0")
         if info["margin"] < self.min_margin:
