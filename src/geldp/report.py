@@ -403,13 +403,13 @@ def _a1_rows(results, figures, analysis_cfg):
         _, F = A.profile_at(r["t"], r["profiles"]["diffusiophoretic_force"], when)
         _, S = A.profile_at(r["t"], r["profiles"]["strain_rate"], when)
         fmax.append(float(np.max(F)))
-        rmax.append(float(A.gel_integral(r["profiles"]["Z"], S)))  # = dh/dt; robust to grid-scale noise
+        rmax.append(float(A.gel_integral(r["profiles"]["Z"], S)))  # gel average of d eps/dt = dh/dt
     passed = A.is_monotone(fmax) and A.is_monotone(rmax)
     ours = (f"t = {when:g}: max_Z F_DP " + ", ".join(f"{m:g} M {v:.3g}" for m, v in zip(by_m, fmax, strict=False))
             + "; mean_Z d eps/dt " + ", ".join(f"{m:g} M {v:.3g}" for m, v in zip(by_m, rmax, strict=False)))
     return [check_row("A1", "profiles at t = " + ", ".join(f"{x:g}" for x in times), passed, ours,
                       f"max_Z F_DP and the gel average of d eps/dt (= dh/dt) at t = {when:g} increase with molarity",
-                      note="; ".join(bad + ["the stored d eps/dt profiles show grid-scale oscillations near Z = 1; the average is used"]))]
+                      note="; ".join(bad))]
 
 
 # ------------------------------------------------------------------------------ output
