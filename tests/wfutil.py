@@ -39,7 +39,7 @@ def base_config() -> dict:
 def small_config(**case_overrides) -> dict:
     cfg = base_config()
     cfg["track_engine_sources"] = False  # engine files may be edited while the tests run
-    cfg["overrides"] = {"n_gel": 10, "n_supernatant": 20, "n_output": 61}
+    cfg["overrides"] = {"n_gel": 16, "n_supernatant": 32, "n_output": 61}
     cfg["case_overrides"] = dict(case_overrides)
     for fig, cases in SMALL_FIGURES.items():
         cfg["figures"][fig]["cases"] = list(cases)
@@ -178,7 +178,8 @@ def clean_run(factory) -> Path:
 FAULTS = {
     # case: (options, the failure class the engine names)
     "s2_R3.00": ({"nu_dp_mode": "constant"}, "parabolicity"),               # ill-posed
-    "s2_R2.75": ({"nu_dp_mode": "constant", "check_parabolicity": False, "n_gel": 24}, "grid-scale"),
+    "s2_R2.75": ({"nu_dp_mode": "constant", "check_parabolicity": False, "n_gel": 24, "mixing_prefactor": 4000.0,
+                  "max_volume_change": 1e6}, "grid-scale"),  # one-cell runaway, J bound lifted
     "s1_1M": ({"max_wall_time": 0.01, "rtol": 1e-10}, "wall-clock budget"),  # out of time
     "s3_5M": ({"max_steps": 20}, "max_steps"),                              # step budget
 }
