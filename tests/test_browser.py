@@ -16,7 +16,6 @@ import urllib.request
 
 import pytest
 import websocket  # websocket-client: the DevTools protocol client
-
 import wfutil
 
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser") or (

@@ -4,12 +4,11 @@ what is allowed (geldp.validation, included by the Snakefile right after `config
 import copy
 
 import pytest
+import wfutil
 import yaml
 
 from geldp.parameters import OPTIONS
 from geldp.validation import ConfigError, check_config, full_schema
-
-import wfutil
 
 SCHEMA = wfutil.ROOT / "workflow" / "schemas" / "config.schema.yaml"
 

@@ -2,7 +2,6 @@
 (to 1e-12; the solver's wall-clock time is a measurement and is left out)."""
 
 import pytest
-
 import wfutil
 
 pytestmark = pytest.mark.skipif(not wfutil.HAVE_GELDP, reason="geldp CLI not installed")

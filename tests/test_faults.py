@@ -13,8 +13,8 @@ import re
 
 import h5py
 import pytest
-
 import wfutil
+
 from geldp.integrity import CorruptResultError, check_case, classify
 
 pytestmark = pytest.mark.skipif(not wfutil.HAVE_GELDP, reason="geldp CLI not installed")

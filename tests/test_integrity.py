@@ -5,8 +5,8 @@ results/quarantine/, re-made with everything that reads them, never plotted; the
 import shutil
 
 import pytest
-
 import wfutil
+
 from geldp import analysis
 from geldp.integrity import classify, startup_pass
 from geldp.io import CorruptResultError

@@ -6,9 +6,8 @@ executor), so the resources are checked in the planned jobs' listing."""
 import re
 
 import pytest
-import yaml
-
 import wfutil
+import yaml
 
 pytestmark = pytest.mark.skipif(not wfutil.HAVE_GELDP, reason="geldp CLI not installed")
 

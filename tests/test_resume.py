@@ -12,7 +12,6 @@ import time
 from pathlib import Path
 
 import pytest
-
 import wfutil
 
 pytestmark = pytest.mark.skipif(not wfutil.HAVE_GELDP, reason="geldp CLI not installed")

@@ -141,7 +141,7 @@ def table_differences(a: Path, b: Path, tol=1e-12) -> list[str]:
     if len(ra) != len(rb):
         return [f"{a.name}: {len(ra)} rows against {len(rb)}"]
     out = []
-    for i, (x, y) in enumerate(zip(ra, rb)):
+    for i, (x, y) in enumerate(zip(ra, rb, strict=True)):
         fx, fy = dict(_flat(x)), dict(_flat(y))
         if set(fx) != set(fy):
             out.append(f"{a.name} row {i}: columns {sorted(set(fx) ^ set(fy))}")

@@ -1,6 +1,6 @@
 """Read-back checks of simulation files, used before planning and in every loader.
 
-:func:`verify` is :func:`geldp.io.verify_result` for any model (see its note);
+:func:`verify` is :func:`geldp.io.verify_result`;
 :func:`classify` tells a result from a failure marker and raises
 :class:`~geldp.io.CorruptResultError` for anything else; :func:`quarantine_corrupt` moves
 corrupt files out of the way so that the workflow re-makes them (docs/reliability.md).
@@ -15,59 +15,12 @@ import shutil
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
-from .io import REQUIRED_DATASETS, CorruptResultError, verify_result
-
-# Workaround (engine): geldp.io.REQUIRED_DATASETS names series/bound_copper, which Model I
-# results never have (no bound species), so verify_result rejects every Model I file. For
-# those files the remaining checks of verify_result are repeated here, without touching the
-# module-global list (simulation jobs run in threads). Remove once io.py is model-aware.
-_MODEL1_MISSING = "dataset 'series/bound_copper' missing"
-
-
-def _verify_model1(path) -> dict[str, Any]:
-    import h5py
-
-    try:
-        with h5py.File(path, "r") as f:
-            attrs = {}
-            for key, value in f.attrs.items():
-                try:
-                    attrs[key] = json.loads(value)
-                except (TypeError, ValueError):
-                    attrs[key] = value
-            if (attrs.get("params") or {}).get("model") != "I":
-                raise CorruptResultError(f"{path}: {_MODEL1_MISSING}")
-            for name in REQUIRED_DATASETS:
-                if name != "series/bound_copper" and name not in f:
-                    raise CorruptResultError(f"{path}: dataset {name!r} missing")
-            n = f["t"].shape[0]
-            if n < 2 or f["h"].shape != (n,):
-                raise CorruptResultError(f"{path}: t and h have inconsistent lengths")
-            for group in ("series", "profiles"):
-                for name, ds in f[group].items():
-                    if name != "Z" and ds.shape[0] != n:
-                        raise CorruptResultError(f"{path}: {group}/{name} has {ds.shape[0]} rows, t has {n}")
-            if not np.all(np.isfinite(f["h"][()])):
-                raise CorruptResultError(f"{path}: non-finite heights")
-            if np.any(np.diff(f["t"][()]) <= 0):
-                raise CorruptResultError(f"{path}: times not increasing")
-    except CorruptResultError:
-        raise
-    except (OSError, KeyError, ValueError) as err:
-        raise CorruptResultError(f"{path}: unreadable HDF5 file ({err})") from None
-    return attrs
+from .io import CorruptResultError, verify_result
 
 
 def verify(path) -> dict[str, Any]:
-    """:func:`geldp.io.verify_result`, also for Model I files; returns the attributes."""
-    try:
-        return verify_result(path)
-    except CorruptResultError as err:
-        if not str(err).endswith(_MODEL1_MISSING):
-            raise
-    return _verify_model1(path)
+    """:func:`geldp.io.verify_result` (model-aware); returns the decoded attributes."""
+    return verify_result(path)
 
 
 def classify(path) -> str:

@@ -26,7 +26,6 @@ import time
 import numpy as np
 from pde.solvers.base import SolverBase
 
-
 # detector cause -> class of failure (the stability stress map uses these)
 FAILURE_CLASSES = {
     "parabolicity": "ill-posed",

@@ -28,7 +28,7 @@ from typing import Any, Mapping
 import yaml
 
 from .cases import CASES, case_parameters
-from .parameters import OPTIONS, Option, Parameters, ParameterError
+from .parameters import OPTIONS, Option, ParameterError, Parameters
 
 
 class ConfigError(ValueError):
