@@ -14,7 +14,7 @@ ENV = "../../envs/geldp.yaml"
 # local(): source files are never in remote storage (profiles/kubernetes: fs/s3 storage)
 ENGINE_SOURCES = [
     local(str(ROOT / "src" / "geldp" / f"{name}.py"))
-    for name in ("model", "solver", "simulation", "parameters", "cases", "io", "cli")
+    for name in ("kernel", "model", "solver", "simulation", "parameters", "cases", "io", "cli")
     if config.get("track_engine_sources", True)
 ]
 ANALYSIS_LIB = [local(str(ROOT / "src" / "geldp" / "analysis.py"))]
