@@ -160,3 +160,13 @@ def test_snakemake_stops_before_any_job(tmp_path):
         assert lines == [expected] or (len(lines) == 1 and lines[0].startswith(expected)), (label, proc.stderr)
         assert not (tmp_path / "results").exists(), label
         assert "Building DAG" not in proc.stdout + proc.stderr
+
+
+def test_command_line_option_strings_are_parsed_by_the_engine():
+    """`snakemake --config 'case_overrides={...}'` passes nested values as text."""
+    cfg = yaml.safe_load((wfutil.ROOT / "config" / "config.yaml").read_text())
+    cfg["case_overrides"] = {"s1_1M": {"n_gel": "40", "rtol": "1e-6"}}
+    check_config(cfg, SCHEMA)
+    cfg["case_overrides"] = {"s1_1M": {"n_gel": "forty"}}
+    with pytest.raises(ConfigError, match="n_gel"):
+        check_config(cfg, SCHEMA)

@@ -186,12 +186,37 @@ def _plain(config: Mapping[str, Any]) -> dict[str, Any]:
     return {k: v for k, v in dict(config).items() if not str(k).startswith("_")}
 
 
+def _coerce_options(values: Any) -> Any:
+    """Engine option values given as strings (``snakemake --config`` passes nested values
+    as text) parsed with the engine's own parser; what it cannot parse stays as it is,
+    so the schema names the problem."""
+    if not isinstance(values, Mapping):
+        return values
+    out = dict(values)
+    for key, value in out.items():
+        if isinstance(value, str) and key in OPTIONS and OPTIONS[key].kind is not str:
+            try:
+                out[key] = OPTIONS[key].parse(value)
+            except ParameterError:
+                pass
+    return out
+
+
+def _coerced(config: Mapping[str, Any]) -> dict[str, Any]:
+    plain = _plain(config)
+    if "overrides" in plain:
+        plain["overrides"] = _coerce_options(plain["overrides"])
+    if isinstance(plain.get("case_overrides"), Mapping):
+        plain["case_overrides"] = {c: _coerce_options(v) for c, v in plain["case_overrides"].items()}
+    return plain
+
+
 def check_schema(config: Mapping[str, Any], schema_path: str | Path) -> None:
     import jsonschema
 
     root = full_schema(schema_path)
     validator = jsonschema.Draft202012Validator(root)
-    err = _first_error(validator, _plain(config), root)
+    err = _first_error(validator, _coerced(config), root)
     if err is not None:
         raise ConfigError(_message(err, root))
 
