@@ -298,22 +298,31 @@ class GelDiffusiophoresisPDE(PDEBase):
         """True volume fractions in the supernatant cells, shape (M, n_species)."""
         return self.split(y)[1] / self.cell_widths(y[self.i_height])[:, None]
 
-    def totals(self, y: np.ndarray) -> dict[str, float]:
-        """Integrated amounts (units of H times volume fraction)."""
-        gel, mass, extra = self.split(y)
-        out = {"height": float(gel[:, 0].sum() * self.dZ)}
-        out["free_copper_gel"] = float(gel[:, 1].sum() * self.dZ)
-        out["copper_supernatant"] = float(mass[:, 0].sum())
+    def totals(self, y: np.ndarray) -> dict[str, np.ndarray]:
+        """Integrated amounts (units of H times volume fraction) of one state ``y`` or of
+        stacked states (nt, size); values are floats or arrays accordingly."""
+        y = np.asarray(y, dtype=float)
+        Y = np.atleast_2d(y)
+        gel = Y[:, self.i_gel : self.i_gel + self.n_gel_state].reshape(len(Y), self.N, self.nvg)
+        mass = Y[:, self.i_sup : self.i_sup + self.M * self.nvs].reshape(len(Y), self.M, self.nvs)
+        dZ = self.dZ
+        out = {"height": gel[:, :, 0].sum(axis=1) * dZ}
+        out["free_copper_gel"] = gel[:, :, 1].sum(axis=1) * dZ
+        out["copper_supernatant"] = mass[:, :, 0].sum(axis=1)
         if self.model2:
-            out["bound_copper"] = float(gel[:, 3].sum() * self.dZ)
-            out["bound_acid"] = float(gel[:, 4].sum() * self.dZ)
-            out["free_acid_gel"] = float(gel[:, 2].sum() * self.dZ)
-            out["acid_supernatant"] = float(mass[:, 1].sum())
+            out["bound_copper"] = gel[:, :, 3].sum(axis=1) * dZ
+            out["bound_acid"] = gel[:, :, 4].sum(axis=1) * dZ
+            out["free_acid_gel"] = gel[:, :, 2].sum(axis=1) * dZ
+            out["acid_supernatant"] = mass[:, :, 1].sum(axis=1)
             out["copper_total"] = out["free_copper_gel"] + out["bound_copper"] + out["copper_supernatant"]
             out["acid_total"] = out["free_acid_gel"] + out["bound_acid"] + out["acid_supernatant"]
-            out["acid_net_inflow"] = float(extra[0] - extra[1])
+            inflow = Y[:, 0] if self.n_in else 0.0
+            outflow = Y[:, -1] if self.n_out else 0.0
+            out["acid_net_inflow"] = np.broadcast_to(inflow - outflow, (len(Y),)).astype(float)
         else:
             out["copper_total"] = out["free_copper_gel"] + out["copper_supernatant"]
+        if y.ndim == 1:
+            return {k: float(v[0]) for k, v in out.items()}
         return out
 
     def parabolicity_margin(self, gel: np.ndarray) -> np.ndarray:

@@ -91,8 +91,7 @@ def simulate(
 
     t = np.array(rec_t)
     states = np.array(rows)
-    totals = [model.totals(y) for y in states]
-    series = {k: np.array([row[k] for row in totals]) for k in totals[0]}
+    series = dict(model.totals(states))
     gels = states[:, model.i_gel : model.i_gel + model.n_gel_state].reshape(len(t), model.N, model.nvg)
     series["parabolicity_margin"] = model.parabolicity_margin(gels).min(axis=1)
     # Rates come from time differences of the stored states (second order): the
