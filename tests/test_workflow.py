@@ -8,14 +8,13 @@ then dry runs that check what would re-run.
 import csv
 import json
 import os
-import re
 import shutil
-import subprocess
 import sys
 from pathlib import Path
 
 import pytest
 import yaml
+from wfutil import dry_run_jobs, smk
 
 ROOT = Path(__file__).resolve().parents[1]
 SNAKEFILE = ROOT / "Snakefile"
@@ -53,27 +52,7 @@ def copy_workflow(dest: Path) -> None:
         shutil.copy(lib, dest / "src" / "geldp" / lib.name)
 
 
-def smk(workdir, *args, check=True):
-    env_path = str(Path(sys.executable).parent)
-    env = dict(os.environ, PATH=env_path + os.pathsep + os.environ.get("PATH", ""))
-    proc = subprocess.run([*SNAKEMAKE, "-s", str(workdir / "Snakefile"), "--directory", str(workdir), *args], capture_output=True, text=True,
-                          env=env, timeout=300)
-    if check and proc.returncode != 0:
-        raise AssertionError(f"snakemake {' '.join(args)} failed ({proc.returncode}):\n{proc.stdout}\n{proc.stderr}")
-    return proc
-
-
-def jobs_in_dry_run(output: str) -> dict[str, int]:
-    """rule -> count from the 'Job stats' table of a dry run."""
-    stats = {}
-    m = re.search(r"Job stats:\n(.*?)\n\n", output + "\n\n", re.S)
-    if not m:
-        return stats
-    for line in m.group(1).splitlines()[2:]:
-        parts = line.split()
-        if len(parts) == 2 and parts[1].isdigit() and parts[0] != "total":
-            stats[parts[0]] = int(parts[1])
-    return stats
+jobs_in_dry_run = dry_run_jobs
 
 
 @pytest.fixture(scope="module")
