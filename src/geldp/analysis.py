@@ -279,27 +279,8 @@ def relaxation_rate(t: np.ndarray, h: np.ndarray, t_start: float, upper: float =
 
 
 def flow_speed(result: Mapping[str, Any]) -> np.ndarray:
-    """Scenario 3 solvent flow speed U(t) (unitless), zero without flow.
-
-    Uses ``series/flow_speed`` when the engine stores it; otherwise rebuilds
-    U = |dp| min_Z k_f(phi_s) (Eq. flow) from the stored profiles with the engine's
-    own permeability function (the top-face value is not stored, so the minimum is
-    over the cell centres).
-    """
-    series = result["series"]
-    if "flow_speed" in series:
-        return np.asarray(series["flow_speed"], float)
-    params = result["params"]
-    if params.get("model") != "II" or int(params.get("scenario", 1)) != 3:
-        return np.zeros(len(result["t"]))
-    from .model import GelDiffusiophoresisPDE
-    from .parameters import Parameters
-
-    model = GelDiffusiophoresisPDE(Parameters(dict(params)))
-    P = result["profiles"]
-    solid = float(params["polymer_fraction"]) + P["bound_copper"] + P["bound_acid"]
-    k = model.permeability(solid / P["J"])
-    return float(params["pressure_drop"]) * k.min(axis=1)
+    """Scenario 3 solvent flow speed U(t) (unitless; the engine's ``series/flow_speed``)."""
+    return np.asarray(result["series"]["flow_speed"], float)
 
 
 # ----------------------------------------------------------------------------- metrics

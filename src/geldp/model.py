@@ -128,22 +128,6 @@ class GelDiffusiophoresisPDE(PDEBase):
             return np.ones_like(solid_true)
         return p.perm_b * np.tanh(p.perm_a * (1.0 - solid_true) / solid_true)
 
-    def nu(self, kperm: np.ndarray) -> np.ndarray | float:
-        """nu_DP (Eq. ch_2_eta_DP): constant, or scaled by k_f0/k_f(phi_s)."""
-        if self.local_nu:
-            return self.mobility / kperm
-        return self.mobility
-
-    def _mixing(self, x):
-        return self.cmix * (np.log1p(-x) + x)
-
-    def pressure(self, J, free_copper, bound_copper, bound_acid, nu):
-        """Unitless pore pressure p (= the braces of Eq. gel_displacement_model2)."""
-        p = self.params
-        solid = p.polymer_fraction + bound_copper + bound_acid
-        g = p.chi * bound_acid + p.gamma * bound_copper
-        return 0.5 * (J - 1.0 / J) + J * g - nu * free_copper + self._mixing(solid / J)
-
     def top_J(self, g_top):
         """J at Z = 1 from (J - 1/J)/2 + J g = sigma_top (stress balance, Eq. ch2_dless_bc)."""
         s = self.params.top_stress
@@ -291,9 +275,6 @@ class GelDiffusiophoresisPDE(PDEBase):
         return rate
 
     # ------------------------------------------------------------------ diagnostics
-    def height(self, y: np.ndarray) -> float:
-        return float(self.split(y)[0][:, 0].sum() * self.dZ)
-
     def supernatant_fractions(self, y: np.ndarray) -> np.ndarray:
         """True volume fractions in the supernatant cells, shape (M, n_species)."""
         return self.split(y)[1] / self.cell_widths(y[self.i_height])[:, None]
