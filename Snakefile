@@ -33,9 +33,19 @@ include: "workflow/rules/integrity.smk"
 include: "workflow/rules/sensitivity.smk"
 
 
+onstart:
+    # SIGINT, SIGTERM, SIGHUP: the engine's runs in this process (simulate, stress jobs
+    # run in-process) stop inside their current time step, then Snakemake's own handler
+    # shuts the workflow down (docs/reliability.md, "Interruption")
+    from geldp import control as _control
+
+    _control.install_signal_handlers(chain=True)
+
+
 rule all:
     input:
         ALL_FIGURES,
+        ALL_SIMS,
         ALL_TABLES,
         ALL_CHECKS,
         ALL_PROVENANCE,

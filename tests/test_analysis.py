@@ -148,14 +148,24 @@ def test_case_metrics_model2_and_failed():
 
 
 def test_load_result_reads_failure_marker(tmp_path):
+    from geldp.io import CorruptResultError, save_marker
+    from geldp.solver import SimulationError
+
     path = tmp_path / "m.h5"
-    with h5py.File(path, "w") as f:
-        f.attrs["status"] = "failed"
-        f.attrs["reason"] = "loss of parabolicity"
-        f.attrs["case"] = "s2_R3.00"
+    save_marker(path, "s2_R3.00", {"nu_dp_mode": "constant"}, SimulationError("loss of parabolicity", 0.13, "parabolicity"))
     r = A.load_result(path)
     assert r["status"] == "failed" and r["reason"] == "loss of parabolicity" and r["case"] == "s2_R3.00"
+    assert r["category"] == "ill-posed" and r["params"] == {"nu_dp_mode": "constant"}
     assert not A.is_ok(r)
+    # a marker made by hand (no content digest) is not trusted
+    forged = tmp_path / "forged.h5"
+    with h5py.File(forged, "w") as f:
+        f.attrs["status"] = '"failed"'
+        f.attrs["reason"] = '"x"'
+        f.attrs["case"] = '"s2_R3.00"'
+        f.attrs["category"] = '"ill-posed"'
+    with pytest.raises(CorruptResultError, match="digest"):
+        A.load_result(forged)
 
 
 def test_numeric_verdicts():

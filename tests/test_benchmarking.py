@@ -133,14 +133,6 @@ def test_engine_failure_classes_are_the_map_classes():
 
 
 # ----------------------------------------------------------------------------- pipeline helpers
-def test_parse_cli_failure_line():
-    sim = _simulate_module()
-    text = "some warning\ngeldp: simulation failed (ill-posed): s2_R3.00: loss of parabolicity at t = 0.0856: x\n"
-    assert sim.parse_cli_failure(text) == {"category": "ill-posed", "case": "s2_R3.00",
-                                           "message": "loss of parabolicity at t = 0.0856: x"}
-    assert sim.parse_cli_failure("geldp: error: unknown option 'x'") is None
-
-
 def test_consumer_needs_union_window_and_sets():
     sim = _simulate_module()
     config = {
@@ -186,9 +178,12 @@ def test_run_case_writes_verified_result_and_failure_marker(tmp_path):
     bad = tmp_path / "bad.h5"
     s2 = sim.run_case("s3_5M", str(bad), ["solver=scipy_bdf", "max_wall_time=0.05", "profiles=J"], str(tmp_path / "bad.log"))
     assert s2["status"] == "failed" and s2["category"] == "out of time"
-    with h5py.File(bad) as f:
-        assert f.attrs["status"] == "failed" and f.attrs["category"] == "out of time"
-        assert f.attrs["cause"] == "out-of-time" and np.isfinite(f.attrs["t_fail"])
+    from geldp.io import attributes, kind
+
+    a = attributes(bad)
+    assert kind(bad) == "marker"
+    assert a["status"] == "failed" and a["category"] == "out of time"
+    assert a["cause"] == "out-of-time" and np.isfinite(a["t_fail"])
     assert "simulation failed (out of time): s3_5M:" in (tmp_path / "bad.log").read_text()
 
 

@@ -75,11 +75,74 @@ BAD = [
      ["config overrides:", "initial_height", "solid fraction"]),
     ("case-consistency", lambda c: _set(c, "case_overrides", {"s1_1M": {"polymer_fraction": 0.5, "initial_bound_copper": 0.45}}),
      ["config case_overrides.s1_1M:", "solid fraction"]),
+    # non-finite numbers: a JSON schema bound never rejects NaN (NaN compares false)
+    ("nan-threshold", lambda c: _set(c, "analysis.release_threshold", float("nan")),
+     ["analysis.release_threshold", "not a finite number"]),
+    ("nan-tolerance", lambda c: _set(c, "headline.tolerance.relative", float("nan")),
+     ["headline.tolerance.relative", "finite"]),
+    ("inf-profile-time", lambda c: _set(c, "analysis.profile_times", [0.1, float("inf")]),
+     ["analysis.profile_times[1]", "finite"]),
+    ("inf-inset", lambda c: _set(c, "figures.ch2_figure3.inset_t_max", float("inf")), ["inset_t_max", "finite"]),
+    ("nan-rise-fraction", lambda c: _set(c, "analysis.model1_rise_fraction", float("nan")),
+     ["analysis.model1_rise_fraction", "finite"]),
+    ("inf-consumer-window", lambda c: _set(c, "consumers.tables.t_end", float("-inf")), ["consumers.tables.t_end", "finite"]),
+    # checks that used to come only at job time
+    ("consumer-window-above-engine", lambda c: _set(c, "consumers.tables.t_end", 1e7),
+     ["consumers.tables.t_end", "<= 1000000"]),
+    ("unknown-consumer-profile", lambda c: _set(c, "consumers.tables.profiles", ["J", "nope"]),
+     ["consumers.tables.profiles[1]", "nope", "free_copper"]),
+    ("consumer-bad-figure-ref", lambda c: _set(c, "consumers.model1.cases", "figures.nope.cases"),
+     ["consumers.model1.cases", "figures.nope.cases"]),
+    ("profiles-set-by-user", lambda c: _set(c, "overrides.profiles", "none"),
+     ["config overrides.profiles:", "set by the pipeline", "consumers"]),
+    ("trajectory-set-by-user", lambda c: _set(c, "case_overrides", {"s1_1M": {"store_trajectory": True}}),
+     ["case_overrides.s1_1M.store_trajectory", "set by the pipeline"]),
+    ("unknown-stress-case", lambda c: _set(c, "stress.blocks.s1.case", "s9_1M"), ["stress.blocks.s1.case", "s9_1M", "geldp cases"]),
+    ("unknown-stress-option", lambda c: _set(c, "stress.blocks.s1.axes.bogus", [1]),
+     ["stress.blocks.s1.axes", "bogus", "geldp options"]),
+    ("stress-value-out-of-range", lambda c: _set(c, "stress.blocks.s1.axes.n_gel", [20, 2]),
+     ["stress.blocks.s1", "n_gel=2 is outside its range", ">= 4"]),
+    ("unknown-reading", lambda c: _set(c, "sensitivity.readings", ["default", "nonsense"]),
+     ["sensitivity.readings[1]", "nonsense", "as_printed"]),
+    ("unknown-scan-target", lambda c: _set(c, "sensitivity.scans.mixing.targets", ["S9z"]),
+     ["sensitivity.scans.mixing.targets[0]", "S9z", "S1c 1M"]),
+    ("scan-base-unknown", lambda c: _set(c, "sensitivity.scans.mixing.base", "nope"), ["sensitivity.scans.mixing.base", "nope"]),
+    ("scan-value-out-of-range", lambda c: _set(c, "sensitivity.scans.mixing.values", [0, -5]),
+     ["sensitivity.scans.mixing.values", "mixing_prefactor=-5", ">= 0"]),
+    ("threshold-scan-out-of-range", lambda c: _set(c, "sensitivity.scans.release_threshold.values", [0.01, 1.5]),
+     ["sensitivity.scans.release_threshold.values", "1.5", "between 0 and 1"]),
 ]
 
 
-def test_at_least_25_distinct_bad_configs():
-    assert len({b[0] for b in BAD}) == len(BAD) >= 25
+def test_every_bad_config_gets_its_own_message():
+    """Each bad configuration is caught and named differently (a check that caught two of
+    them with the same generic line, or not at all, fails here)."""
+    messages = []
+    for _name, mutate, _ in BAD:
+        cfg = copy.deepcopy(wfutil.base_config())
+        mutate(cfg)
+        with pytest.raises(ConfigError) as info:
+            check_config(cfg, SCHEMA)
+        messages.append(str(info.value))
+    assert len(set(messages)) == len(BAD), [m for m in messages if messages.count(m) > 1]
+
+
+def test_duplicate_yaml_keys_and_non_mapping_files(tmp_path):
+    from geldp.validation import check_yaml_file
+
+    dup = tmp_path / "dup.yaml"
+    dup.write_text("overrides: {}\nfailed_runs: marker\noverrides: {n_gel: 8}\n")
+    with pytest.raises(ConfigError, match=r"line 3: duplicate key 'overrides' \(first at line 1"):
+        check_yaml_file(dup)
+    nested = tmp_path / "nested.yaml"
+    nested.write_text("analysis:\n  release_threshold: 0.01\n  release_threshold: 0.02\n")
+    with pytest.raises(ConfigError, match="duplicate key 'release_threshold'"):
+        check_yaml_file(nested)
+    listed = tmp_path / "list.yaml"
+    listed.write_text("- 1\n- 2\n")
+    with pytest.raises(ConfigError, match="not a mapping"):
+        check_yaml_file(listed)
+    assert check_yaml_file(wfutil.ROOT / "config" / "config.yaml")["failed_runs"] == "marker"
 
 
 def test_default_config_is_valid():
@@ -133,6 +196,7 @@ CLI = {
     "volume fraction": ({"overrides": {"polymer_fraction": 1.5}}, "config overrides.polymer_fraction: 1.5 is out of range"),
     "unknown scenario": ({"overrides": {"scenario": 7}}, "config overrides.scenario: 7 is not allowed (allowed: one of 1, 2, 3)"),
     "empty case list": ({"figures": {"ch2_figure3": {"cases": []}}}, "config figures.ch2_figure3.cases: empty list"),
+    "NaN": ({"analysis": {"release_threshold": float("nan")}}, "config analysis.release_threshold: nan is not a finite number"),
 }
 
 
@@ -160,6 +224,12 @@ def test_snakemake_stops_before_any_job(tmp_path):
         assert lines == [expected] or (len(lines) == 1 and lines[0].startswith(expected)), (label, proc.stderr)
         assert not (tmp_path / "results").exists(), label
         assert "Building DAG" not in proc.stdout + proc.stderr
+    # a duplicate key in the config file (YAML keeps the last value silently)
+    text = (wfutil.ROOT / "config" / "config.yaml").read_text()
+    (tmp_path / "config" / "config.yaml").write_text(text + "\nfailed_runs: fail\n")
+    proc = wfutil.smk(tmp_path, check=False, timeout=120)
+    lines = [ln for ln in proc.stderr.splitlines() if ln.strip() and not ln.startswith("Using workflow specific profile")]
+    assert proc.returncode != 0 and len(lines) == 1 and "duplicate key 'failed_runs'" in lines[0], proc.stderr
 
 
 def test_command_line_option_strings_are_parsed_by_the_engine():

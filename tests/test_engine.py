@@ -52,7 +52,7 @@ def test_estimation_follows_inputs():
     [
         ({"nonsense": 1}, "unknown option 'nonsense'"),
         ({"rtol": 0.5}, "rtol=0.5 is outside its range"),
-        ({"n_gel": "abc"}, "cannot read 'abc' as int"),
+        ({"n_gel": "abc"}, "cannot read 'abc' as an integer"),
         ({"nu_dp_mode": "magic"}, "nu_dp_mode='magic' is not one of"),
         ({"alpha": -3}, "alpha=-3.0 is outside its range"),
         ({"polymer_fraction": 0.5, "initial_height": 0.5}, "solid fraction"),

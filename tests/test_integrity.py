@@ -42,16 +42,25 @@ def test_corrupt_results_are_remade(tmp_path_factory, tmp_path):
     (sims / "s1_5M.h5").write_bytes(data[: len(data) // 3])  # truncated
     (sims / "s2_R1.00.h5").write_bytes(b"\x89HDF\r\n\x1a\n" + b"\0" * 100)  # garbage with an HDF5 magic
     (sims / ".s3_0M.h5.abc123.part").write_bytes(b"partial")  # a killed run's temporary file
+    import h5py
+
+    stamp = (sims / "s1_1M.h5").stat().st_mtime_ns
+    with h5py.File(sims / "s1_1M.h5", "a") as f:  # a finite, plausible, wrong value (was trusted: S1b 0.128 -> 0.79)
+        f["h"][10] = f["h"][10] + 0.5
+    import os
+
+    os.utime(sims / "s1_1M.h5", ns=(stamp, stamp))  # not even newer than its products
     proc = wfutil.smk(d, "-n")
     err = proc.stderr
-    assert err.count("integrity:") == 3, err
+    assert err.count("integrity:") == 4, err
     assert "s1_5M.h5" in err and "s2_R1.00.h5" in err and "stale temporary" in err
-    assert len(list((d / "results" / "quarantine").iterdir())) == 2
+    assert "s1_1M.h5: content does not match its digest" in err
+    assert len(list((d / "results" / "quarantine").iterdir())) == 3
     stats = wfutil.dry_run_jobs(proc.stdout)
-    assert stats["simulate"] == 2 and stats["check_simulation"] == 2
-    # exactly the figures that show the two cases (and the tables), nothing else
-    figs = {r for r in stats if r.startswith("fig_")}
-    need = {f"fig_{f}" for f, cases in wfutil.SMALL_FIGURES.items() if {"s1_5M", "s2_R1.00"} & set(cases)}
+    assert stats["simulate"] == 3 and stats["check_simulation"] == 3
+    # exactly the figures that show the three cases (and the tables), nothing else
+    figs = {r for r in stats if r.startswith("plot_")}
+    need = {f"plot_{f}" for f, cases in wfutil.SMALL_FIGURES.items() if {"s1_5M", "s2_R1.00", "s1_1M"} & set(cases)}
     assert figs == need, stats
     wfutil.smk(d)
     for name in wfutil.TABLES:

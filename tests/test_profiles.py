@@ -22,7 +22,7 @@ def test_profile_parses_and_plugin_installed(name):
     assert cfg["executor"] == name
     importlib.import_module(PROFILES[name])
     rules = {"simulate", "check_simulation", "parameters", "parameter_table", "tables", "headline", "provenance"}
-    rules |= {f"fig_{f}" for f in wfutil.SMALL_FIGURES}
+    rules |= {f"plot_{f}" for f in wfutil.SMALL_FIGURES}
     assert rules <= set(cfg["set-resources"]), rules - set(cfg["set-resources"])
     for rule, res in cfg["set-resources"].items():
         assert res["runtime"] > 0 and res["mem_mb"] > 0, rule
@@ -38,11 +38,11 @@ def test_dry_run_plans_full_dag(name, tmp_path):
     stats = wfutil.dry_run_jobs(out)
     local = wfutil.dry_run_jobs(wfutil.smk(tmp_path, "-n").stdout)
     assert stats == local and stats["simulate"] == 21 and stats["check_simulation"] == 21
-    assert sum(1 for r in stats if r.startswith("fig_")) == 8
+    assert sum(1 for r in stats if r.startswith("plot_")) == 8
     # the profile's per-rule resources reach the jobs
     sim = re.search(r"rule simulate:.*?resources: ([^\n]*)", out, re.S).group(1)
     assert "runtime=15" in sim and "mem_mb=2000" in sim
-    fig = re.search(r"rule fig_model1:.*?resources: ([^\n]*)", out, re.S).group(1)
+    fig = re.search(r"rule plot_model1:.*?resources: ([^\n]*)", out, re.S).group(1)
     assert "mem_mb=3000" in fig
     if name == "kubernetes":
         assert "(send to storage)" in out  # outputs go through the fs storage provider

@@ -2,7 +2,11 @@
 the whole process group; SIGKILL to the group, as a crash or an out-of-memory kill would),
 run it again, and check that it runs exactly the jobs whose outputs were missing or
 incomplete, leaves every finished output untouched, and ends with the same tables as an
-uninterrupted run."""
+uninterrupted run.
+
+Work is guaranteed to be pending when each signal is sent: the test's copy of the workflow
+has one extra target, a *gate* job that waits for a file the test creates only before the
+final run, so neither interrupted run can have finished (the signal is never late)."""
 
 import base64
 import os
@@ -55,7 +59,7 @@ def run_and_kill(d: Path, sig: int, ready, timeout=240) -> int:
                             start_new_session=True)
     t0 = time.time()
     while not ready(d):
-        assert proc.poll() is None, "the run finished before it could be interrupted"
+        assert proc.poll() is None, "the run ended before it could be interrupted (the gate holds it open)"
         assert time.time() - t0 < timeout
         time.sleep(0.05)
     os.killpg(proc.pid, sig)
@@ -80,12 +84,32 @@ def resume_exactly_missing(d: Path, outputs: set[str], before: dict[str, int]) -
     return done, missing
 
 
+GATE = """
+
+rule gate:
+    output:
+        "results/gate.done",
+    shell:
+        "while [ ! -e release ]; do sleep 0.05; done; touch {output}"
+"""
+
+
+def add_gate(d: Path) -> None:
+    """A target that cannot finish before the test creates ``release``."""
+    snakefile = d / "Snakefile"
+    text = snakefile.read_text()
+    assert "        ALL_PROVENANCE,\n" in text
+    text = text.replace("        ALL_PROVENANCE,\n", '        ALL_PROVENANCE,\n        "results/gate.done",\n')
+    snakefile.write_text(text + GATE)
+
+
 def test_interrupt_and_resume(tmp_path_factory):
     clean = wfutil.clean_run(tmp_path_factory)
     d = tmp_path_factory.mktemp("resume")
     wfutil.copy_workflow(d, wfutil.small_config())
+    add_gate(d)
     outputs = outputs_of_dag(d)
-    assert len(outputs) > 40
+    assert len(outputs) > 40 and "results/gate.done" in outputs
 
     # 1. Ctrl-C once a few simulations exist
     rc = run_and_kill(d, signal.SIGINT, lambda d: count(d, "sims/*.h5") >= 3)
@@ -104,13 +128,14 @@ def test_interrupt_and_resume(tmp_path_factory):
     planned2 = wfutil.dry_run_jobs(wfutil.smk(d, "-n").stdout)
     assert sum(planned2.values()) < sum(planned.values())
 
-    # 3. resume to the end: exactly the missing jobs run, nothing finished is re-made
+    # 3. open the gate, resume to the end: exactly the missing jobs run, nothing finished is re-made
+    (d / "release").touch()
     done, missing = resume_exactly_missing(d, outputs, before2)
     assert sorted(done) == sorted(r for r, n in planned2.items() for _ in range(n))
     made = {o for o in outputs if o not in before2}
     assert made == missing and len(missing) > 0
     assert "Nothing to be done" in wfutil.smk(d, "-n").stdout
-    assert not list((d / "results" / "sims").glob(".*.part"))
+    assert not list((d / "results").rglob(".*.part"))
 
     # nothing lost: the same numbers as the uninterrupted run
     for name in wfutil.TABLES:

@@ -70,12 +70,12 @@ def test_full_dry_run_default_config(tmp_path):
     stats = jobs_in_dry_run(out)
     assert stats["simulate"] == 21
     assert stats["headline"] == 1 and stats["parameters"] == 1
-    assert sum(1 for r in stats if r.startswith("fig_")) == 8
+    assert sum(1 for r in stats if r.startswith("plot_")) == 8
     # a single figure target lists only that figure's simulations
     fig = jobs_in_dry_run(smk(tmp_path, "-n", "fig_ch2_figure1").stdout)
-    assert fig == {"simulate": 3, "fig_ch2_figure1": 1}
+    assert fig == {"simulate": 3, "plot_ch2_figure1": 1, "fig_ch2_figure1": 1}
     alias = jobs_in_dry_run(smk(tmp_path, "-n", "fig_scenario3").stdout)
-    assert alias == {"simulate": 4, "fig_ch2_figure3": 1, "fig_scenario3": 1}
+    assert alias == {"simulate": 4, "plot_ch2_figure3": 1, "fig_scenario3": 1}
 
 
 def test_outputs_exist_and_are_sane(workdir):
@@ -111,11 +111,11 @@ def test_outputs_exist_and_are_sane(workdir):
 
 def test_ill_posed_case_is_a_visible_gap(workdir):
     res = workdir / "results"
-    import h5py
+    from geldp.io import attributes
 
-    with h5py.File(res / "sims" / f"{FAILING_CASE}.h5") as f:
-        assert f.attrs["status"] == "failed"
-        reason = str(f.attrs["reason"])
+    a = attributes(res / "sims" / f"{FAILING_CASE}.h5")
+    assert a["status"] == "failed"
+    reason = a["reason"]
     assert "parabolicity" in reason or "ill-posed" in reason
     with open(res / "tables" / "metrics.csv") as f:
         metrics = {r["case"]: r for r in csv.DictReader(f)}
@@ -145,7 +145,7 @@ def test_plotting_change_reruns_no_simulation(workdir):
             os.utime(path, ns=(st.st_atime_ns, st.st_mtime_ns))
         stats = jobs_in_dry_run(out)
         assert "simulate" not in stats and "tables" not in stats and "headline" not in stats, out
-        assert sum(1 for r in stats if r.startswith("fig_")) == 8, out
+        assert sum(1 for r in stats if r.startswith("plot_")) == 8, out
     assert "Nothing to be done" in smk(workdir, "-n").stdout
 
 
@@ -156,8 +156,8 @@ def test_one_case_parameter_reruns_only_that_case(workdir):
     path.write_text(yaml.safe_dump(cfg))
     stats = jobs_in_dry_run(smk(workdir, "-n", "--configfile", str(path)).stdout)
     assert stats["simulate"] == 1
-    assert "fig_model1" not in stats and "fig_ch2_figure3" not in stats
-    assert stats["fig_ch2_figure1"] == 1 and stats["headline"] == 1
+    assert "plot_model1" not in stats and "plot_ch2_figure3" not in stats
+    assert stats["plot_ch2_figure1"] == 1 and stats["headline"] == 1
 
 
 def test_bad_input_fails_the_rule(workdir):

@@ -32,6 +32,16 @@ SMALL_FIGURES = {
 SMALL_CASES = sorted({c for cases in SMALL_FIGURES.values() for c in cases})
 
 
+def simulate_runner():
+    """The pipeline's in-process simulation runner (workflow/scripts/simulate.py) as a module."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("geldp_pipeline_simulate", ROOT / "workflow" / "scripts" / "simulate.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
 def base_config() -> dict:
     return yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
 

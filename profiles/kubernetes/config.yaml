@@ -32,11 +32,11 @@ set-resources:
   parameter_table: {runtime: 5, mem_mb: 1000}
   tables: {runtime: 15, mem_mb: 4000}
   headline: {runtime: 15, mem_mb: 4000}
-  fig_model1: {runtime: 10, mem_mb: 3000}
-  fig_ap_Phi_model1: {runtime: 10, mem_mb: 3000}
-  fig_ch2_figure1: {runtime: 10, mem_mb: 3000}
-  fig_app_figure2: {runtime: 10, mem_mb: 3000}
-  fig_ch2_figure5: {runtime: 10, mem_mb: 3000}
-  fig_ap_phi_varying_R: {runtime: 10, mem_mb: 3000}
-  fig_diffusive_force_vs_diffusiophoretic_force: {runtime: 10, mem_mb: 3000}
-  fig_ch2_figure3: {runtime: 10, mem_mb: 3000}
+  plot_model1: {runtime: 10, mem_mb: 3000}
+  plot_ap_Phi_model1: {runtime: 10, mem_mb: 3000}
+  plot_ch2_figure1: {runtime: 10, mem_mb: 3000}
+  plot_app_figure2: {runtime: 10, mem_mb: 3000}
+  plot_ch2_figure5: {runtime: 10, mem_mb: 3000}
+  plot_ap_phi_varying_R: {runtime: 10, mem_mb: 3000}
+  plot_diffusive_force_vs_diffusiophoretic_force: {runtime: 10, mem_mb: 3000}
+  plot_ch2_figure3: {runtime: 10, mem_mb: 3000}

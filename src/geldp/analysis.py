@@ -21,7 +21,6 @@ Definitions (units: lengths in H, time in tau):
 
 from __future__ import annotations
 
-import json
 import math
 from collections.abc import Iterable, Mapping, Sequence
 from typing import Any
@@ -34,30 +33,12 @@ STATUS_FAILED = "failed"
 
 # ----------------------------------------------------------------------------- loading
 def load_result(path) -> dict[str, Any]:
-    """Read a result file, or a failure marker, into a plain dict with a ``status``.
+    """A verified result file, or a failure marker, as a plain dict with a ``status``
+    (:func:`geldp.io.load`: a truncated, incomplete or altered file raises
+    :class:`~geldp.io.CorruptResultError`, so it is never plotted)."""
+    from .io import load
 
-    A marker (written by the pipeline when ``geldp simulate`` exits with status 3)
-    is an HDF5 file with attributes ``status = "failed"``, ``reason``, ``case`` and
-    no datasets; it loads as ``{"status": "failed", "reason": ..., "case": ...}``.
-    """
-    import h5py
-
-    from .integrity import verify
-    from .io import read_result
-
-    with h5py.File(path, "r") as f:
-        status = str(f.attrs.get("status", STATUS_OK))
-        if status != STATUS_OK:
-            return {
-                "status": status,
-                "case": str(f.attrs.get("case", "")),
-                "reason": str(f.attrs.get("reason", "unknown")),
-                "params": json.loads(f.attrs.get("overrides", "{}")),
-            }
-    verify(path)  # a truncated or incomplete file raises CorruptResultError: never plotted
-    out = read_result(path)
-    out["status"] = STATUS_OK
-    return out
+    return load(path)
 
 
 def load_results(paths: Iterable) -> dict[str, dict[str, Any]]:

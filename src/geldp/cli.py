@@ -5,16 +5,20 @@
     geldp options              every option: key, default, range, meaning
     geldp estimate [--json]    gamma, chi, a, b from the equilibrium conditions
 
-Bad input (unknown case or key, a value outside its range) prints one line naming
-it and exits with status 2 before anything is written; a failed or ill-posed run
-exits with status 3 and leaves no output file.
+Bad input (unknown case or key, a value outside its range, an output path that cannot
+be written) prints one line naming it and exits with status 2 before anything is
+written; a failed or ill-posed run exits with status 3, a result that cannot be
+written (a full disk) with 4, an interrupted run (SIGINT, SIGTERM, SIGHUP) with
+128 + the signal number; none of them leaves an output or temporary file.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
+import threading
 
 from .parameters import OPTIONS, ParameterError, Parameters, parse_assignments
 
@@ -51,32 +55,54 @@ def _cmd_estimate(args) -> int:
     return 0
 
 
-def _cmd_simulate(args) -> int:
-    import h5py
-    import pde
+def _check_out(path: str) -> None:
+    """Refuse an output path that cannot be written, before the run (exit status 2)."""
+    import tempfile
+    from pathlib import Path
 
+    if not path.endswith((".h5", ".hdf5")):
+        raise ParameterError(f"--out must name an .h5 file, got {path!r}")
+    target = Path(path)
+    if target.is_dir():
+        raise ParameterError(f"--out {path}: is a directory (allowed: a file name ending in .h5)")
+    folder = target.parent if str(target.parent) else Path(".")
+    existing = folder
+    while not existing.exists():  # the folder is created when the result is written
+        existing = existing.parent
+    if not existing.is_dir():
+        raise ParameterError(f"--out {path}: {existing} is not a folder")
+    try:
+        fd, probe = tempfile.mkstemp(prefix=".geldp-probe-", dir=existing)
+        os.close(fd)
+        os.unlink(probe)
+    except OSError as err:
+        raise ParameterError(f"--out {path}: cannot write in {existing} ({err.strerror})") from None
+
+
+def _cmd_simulate(args) -> int:
     from .cases import case_parameters
-    from .io import atomic_path, write_result
+    from .io import save_result
     from .simulation import simulate
 
     overrides = parse_assignments(args.set)
     params = case_parameters(args.case, overrides)  # validates before anything is written
-    if not args.out.endswith((".h5", ".hdf5")):
-        raise ParameterError(f"--out must name an .h5 file, got {args.out!r}")
+    _check_out(args.out)
     progress = args.progress if args.progress is not None else sys.stderr.isatty()
-    with atomic_path(args.out) as tmp:
-        storage = pde.FileStorage(str(tmp), write_mode="truncate") if params.store_trajectory else None
-        result = simulate(params, storage=storage, progress=progress)
-        if storage is not None:
-            storage.close()
-        with h5py.File(tmp, "a") as f:
-            write_result(f, result, args.case, extra={"overrides": overrides, "command": " ".join(sys.argv)})
+    result = simulate(params, progress=progress)
+    try:
+        save_result(args.out, result, args.case, extra={"overrides": overrides, "command": " ".join(sys.argv)})
+    except OSError as err:
+        raise OutputError(f"cannot write {args.out}: {err.strerror or err}; nothing written") from None
     if not args.quiet:
         s = result.stats
         print(f"{args.case}: h0 = {result.h[0]:.4f}, h_max = {result.h.max():.4f}, "
               f"steps = {s['steps']}, rhs = {s['rhs_evaluations']}, "
               f"wall = {s['wall_time_s']:.3f} s -> {args.out}", file=sys.stderr)
     return 0
+
+
+class OutputError(RuntimeError):
+    """The result could not be written (a full disk, a vanished folder): exit status 4."""
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -106,23 +132,57 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+EXIT_STATUS = {"ok": 0, "internal error": 1, "bad input": 2, "run failed": 3, "output not written": 4}
+
+
 def main(argv: list[str] | None = None) -> int:
+    """Exit status: 0 done, 2 bad input (nothing written), 3 the run failed or is ill-posed
+    (nothing written), 4 the result could not be written, 128 + N interrupted by signal N
+    (SIGINT 130, SIGTERM 143, SIGHUP 129; nothing written), 1 an internal error."""
+    from . import control
+    from .io import CorruptResultError
     from .solver import SimulationError
 
     parser = build_parser()
     args = parser.parse_args(argv)
+    case = f"{args.case}: " if getattr(args, "case", None) else ""
+    previous = {}
+    if args.command == "simulate" and threading.current_thread() is threading.main_thread():
+        # a signal stops the run inside its current step; a second one stops at once
+        control.clear_stop()
+        previous = control.install_signal_handlers(chain=False, second_interrupt_kills=True)
     try:
         return args.func(args)
     except ParameterError as err:
         print(f"geldp: error: {err}", file=sys.stderr)
-        return 2
+        return EXIT_STATUS["bad input"]
     except SimulationError as err:
-        case = f"{args.case}: " if getattr(args, "case", None) else ""
         print(f"geldp: simulation failed ({err.category}): {case}{err}", file=sys.stderr)
-        return 3
+        return EXIT_STATUS["run failed"]
+    except CorruptResultError as err:
+        print(f"geldp: simulation failed (unphysical state): {case}the result does not verify: {err}", file=sys.stderr)
+        return EXIT_STATUS["run failed"]
+    except MemoryError:
+        print(f"geldp: simulation failed (out of memory): {case}lower n_gel/n_supernatant/n_output or max_memory_gb",
+              file=sys.stderr)
+        return EXIT_STATUS["run failed"]
+    except OutputError as err:
+        print(f"geldp: error: {err}", file=sys.stderr)
+        return EXIT_STATUS["output not written"]
+    except control.RunInterrupted as err:
+        print(f"geldp: {case}{err}; nothing written", file=sys.stderr)
+        return control.exit_status(err.why)
     except BrokenPipeError:  # e.g. 'geldp options | head'
         sys.stderr.close()
         return 0
+    except Exception as err:  # a bug: one line, the traceback on request
+        if os.environ.get("GELDP_DEBUG"):
+            raise
+        print(f"geldp: internal error: {type(err).__name__}: {err} (GELDP_DEBUG=1 shows the traceback)", file=sys.stderr)
+        return EXIT_STATUS["internal error"]
+    finally:
+        control.restore_signal_handlers(previous)
+        control.clear_stop()
 
 
 if __name__ == "__main__":

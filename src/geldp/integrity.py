@@ -15,27 +15,17 @@ import shutil
 from pathlib import Path
 from typing import Any
 
-from .io import CorruptResultError, verify_result
+from .io import CorruptResultError, attributes, kind, verify_result, write_bytes_atomic
 
 
 def verify(path) -> dict[str, Any]:
-    """:func:`geldp.io.verify_result` (model-aware); returns the decoded attributes."""
+    """:func:`geldp.io.verify_result` (model-aware, digest-checked); returns the decoded attributes."""
     return verify_result(path)
 
 
 def classify(path) -> str:
-    """'result' (verified) or 'marker' (a failure marker); raises CorruptResultError."""
-    import h5py
-
-    try:
-        with h5py.File(path, "r") as f:
-            status = str(f.attrs.get("status", "ok")).strip('"')
-    except OSError as err:
-        raise CorruptResultError(f"{path}: unreadable HDF5 file ({err})") from None
-    if status != "ok":
-        return "marker"
-    verify(path)
-    return "result"
+    """'result' or 'marker' (each verified, digest included); raises CorruptResultError."""
+    return kind(path)
 
 
 def quarantine_corrupt(folder, quarantine) -> list[tuple[Path, Path, str]]:
@@ -79,8 +69,6 @@ def check_case(case: str, path, policy: str, out, log, config=None) -> dict[str,
     """
     import hashlib
 
-    import h5py
-
     from . import provenance
 
     path = Path(path)
@@ -93,15 +81,14 @@ def check_case(case: str, path, policy: str, out, log, config=None) -> dict[str,
         Path(log).write_text("\n".join(lines) + "\n")
 
     try:
-        kind = classify(path)
+        what = classify(path)
     except CorruptResultError as err:
         msg = f"check_simulation {case}: corrupt result: {err}; it is re-made on the next run"
         _finish(msg)
         raise CorruptResultError(msg) from None
     record: dict[str, Any] = {"case": case}
-    if kind == "marker":
-        with h5py.File(path, "r") as f:
-            a = {k: str(v).strip('"') for k, v in f.attrs.items()}
+    if what == "marker":
+        a = attributes(path)
         reason = a.get("reason") or "no reason recorded"
         category = a.get("category")
         cause = f"({category}) {reason}" if category else reason
@@ -111,14 +98,13 @@ def check_case(case: str, path, policy: str, out, log, config=None) -> dict[str,
             raise SimulationFailed(msg)
         record.update(status="not computed", reason=cause)
     else:
-        attrs = verify(path)
+        attrs = attributes(path)  # verified by classify() above
         record.update(status="ok", reason="", result_code_version=attrs.get("code_version"),
                       py_pde_version=attrs.get("py_pde_version"))
     data = path.read_bytes()
     record.update(size_bytes=len(data), sha256=hashlib.sha256(data).hexdigest())
     record["provenance"] = provenance.record(config or {})
-    Path(out).parent.mkdir(parents=True, exist_ok=True)
-    Path(out).write_text(json.dumps(record, indent=2, sort_keys=True) + "\n")
+    write_bytes_atomic(out, (json.dumps(record, indent=2, sort_keys=True) + "\n").encode())
     _finish(f"{case}: {record['status']} {record['reason']}".rstrip())
     return record
 

@@ -1,67 +1,165 @@
-"""HDF5 result files.
+"""HDF5 result files and failure markers: the one owner of the file format.
 
-Layout (all arrays float64):
+Layout of a result (all arrays float64):
 
 * ``t`` (nt), ``h`` (nt): time t/tau and gel height h/H = int_0^1 J dZ.
 * ``series/<name>`` (nt): integrated amounts (``bound_copper`` = phi^(b)_total,
-  ``copper_total``, ``acid_total``, ...), the parabolicity margin.
+  ``copper_total``, ``acid_total``, ...), the parabolicity margin,
+  ``flow_speed`` U(t) (Scenario 3, Eq. flow) and ``interface_velocity`` dh/dt.
 * ``profiles/Z`` (N) gel cell centres, ``profiles/z_supernatant`` (nt, M) lab-frame
   heights of the supernatant cell centres (units of H), ``profiles/<field>`` (nt, N)
   for J and the nominal gel fractions, ``profiles/supernatant_<species>`` (nt, M)
   true fractions, ``profiles/strain_rate`` d(eps)/dt = dJ/dt, ``profiles/mobility``
   nu_DP(Z, t), ``profiles/diffusiophoretic_force`` F_DP = -d(nu_DP Phi^(0))/dZ,
   ``profiles/elastic_force`` (1/2) d(J - 1/J)/dZ.
-* ``series/flow_speed`` U(t) (Scenario 3, Eq. flow) and ``series/interface_velocity``
-  dh/dt.
-* ``times`` and ``data``: the raw py-pde FieldCollection trajectory written by
-  ``pde.FileStorage`` (readable with ``pde.FileStorage(path)``).
-* attributes (each a JSON string, as py-pde's FileStorage expects): ``case``,
-  ``params`` (every option), ``estimated``, ``solver_stats`` (steps, RHS
-  evaluations, Jacobians, wall time, ...), ``code_version``, ``py_pde_version``,
-  ``created``, ``overrides``, ``command``.
+* ``times`` and ``data`` (optional): the raw py-pde FieldCollection trajectory in the
+  layout of ``pde.FileStorage`` (readable with ``pde.FileStorage(path)``).
+* attributes, each a JSON string (the convention of ``pde.FileStorage``): ``case``,
+  ``params`` (every option), ``estimated``, ``solver_stats``, ``code_version``,
+  ``py_pde_version``, ``created``, ``overrides``, ``command``, and
+  ``content_sha256``: the digest of every dataset and attribute (see
+  :func:`content_digest`), so an altered file is detected, not only a truncated one.
 
-Files are written to a temporary name in the target folder and renamed at the end,
-so an interrupted or failed run never leaves a partial file under the final name.
+A *failure marker* (a run that failed or lost well-posedness) has no datasets and the
+attributes ``status`` = ``"failed"``, ``category``, ``cause``, ``t_fail``, ``reason``,
+``case``, ``overrides``, ``code_version`` and ``content_sha256``, JSON-encoded like a
+result's.
+
+Writing (:func:`save_result`, :func:`save_marker`) never opens the target with HDF5:
+the file is built in memory (h5py on a :class:`io.BytesIO`), read back and verified from
+those bytes, then written with one ordinary write to a temporary name in the target
+folder, flushed to disk and renamed. No file descriptor holding an HDF5 lock exists at
+any time, so a process forked by another thread (Snakemake's jobs, ``git``) cannot
+inherit one, and a full disk is an ordinary ``OSError`` instead of a crash inside HDF5.
+Result files are write-once; every reader opens them with HDF5's advisory locking off
+(:func:`open_h5`), which only guards a file being written while it is read, something
+this layout never does. See docs/reliability.md, "Concurrency".
 """
 
 from __future__ import annotations
 
-import contextlib
 import datetime
+import hashlib
+import io
 import json
 import os
 import tempfile
 from pathlib import Path
-from typing import Any
+from typing import Any, BinaryIO
 
 import h5py
 import numpy as np
 
 from . import __version__
 
+DIGEST_ATTR = "content_sha256"
+STATUS_OK = "ok"
+STATUS_FAILED = "failed"
+
+
+class CorruptResultError(ValueError):
+    """A result file that cannot be trusted (truncated, incomplete, altered, inconsistent)."""
+
 
 def _json_default(obj):
     if isinstance(obj, np.generic):
         return obj.item()
+    if isinstance(obj, np.ndarray):
+        return obj.tolist()
     return str(obj)
 
 
-@contextlib.contextmanager
-def atomic_path(path: str | os.PathLike):
-    """Yield a temporary path next to ``path``; rename it to ``path`` on success."""
+def _encode(value) -> str:
+    return json.dumps(value, default=_json_default)
+
+
+# ----------------------------------------------------------------------------- low level
+def open_h5(source: str | os.PathLike | BinaryIO, mode: str = "r") -> h5py.File:
+    """Open a result file (a path or a file-like object) for reading, without HDF5 locks."""
+    if isinstance(source, (str, os.PathLike)):
+        return h5py.File(source, mode, locking=False)
+    return h5py.File(source, mode)
+
+
+def read_attrs(f: h5py.File) -> dict[str, Any]:
+    """Root attributes, JSON-decoded (a value that is not JSON is returned as text)."""
+    out: dict[str, Any] = {}
+    for key, value in f.attrs.items():
+        if isinstance(value, bytes):
+            value = value.decode()
+        try:
+            out[key] = json.loads(value)
+        except (TypeError, ValueError):
+            out[key] = value if isinstance(value, str) else str(value)
+    return out
+
+
+def content_digest(f: h5py.File) -> str:
+    """SHA-256 over every dataset (name, dtype, shape, values) and every root attribute
+    except the digest itself, in sorted order."""
+    h = hashlib.sha256()
+    names: list[str] = []
+    f.visititems(lambda name, obj: names.append(name) if isinstance(obj, h5py.Dataset) else None)
+    for name in sorted(names):
+        ds = f[name]
+        data = np.ascontiguousarray(ds[()])
+        h.update(f"{name}|{data.dtype.str}|{data.shape}|".encode())
+        h.update(data.tobytes())
+    for key in sorted(f.attrs):
+        if key == DIGEST_ATTR:
+            continue
+        value = f.attrs[key]
+        h.update(f"@{key}=".encode())
+        h.update(value.encode() if isinstance(value, str) else np.asarray(value).tobytes())
+    return h.hexdigest()
+
+
+def _file_mode() -> int:
+    """0o666 minus the process umask (read without changing it: os.umask is not thread-safe)."""
+    try:
+        for line in Path("/proc/self/status").read_text().splitlines():
+            if line.startswith("Umask:"):
+                return 0o666 & ~int(line.split()[1], 8)
+    except OSError:
+        pass
+    return 0o644
+
+
+def write_bytes_atomic(path: str | os.PathLike, data: bytes) -> None:
+    """Write ``data`` to ``path``: temporary file in the same folder, fsync, rename.
+
+    The descriptor is not inheritable (PEP 446) and holds no lock; on any error
+    (a full disk, an interruption) the temporary file is removed and the target is
+    left as it was.
+    """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".part", dir=path.parent)
-    os.close(fd)
-    os.unlink(tmp)
     try:
-        yield Path(tmp)
+        os.fchmod(fd, _file_mode())
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(data)
+            fh.flush()
+            os.fsync(fh.fileno())
         os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
+    except BaseException:
+        try:
             os.unlink(tmp)
+        except FileNotFoundError:
+            pass
+        raise
 
 
+def _finish(build) -> bytes:
+    """Run ``build(f)`` on an in-memory HDF5 file, add the digest, return the bytes."""
+    buf = io.BytesIO()
+    with h5py.File(buf, "w") as f:
+        build(f)
+        f.attrs[DIGEST_ATTR] = _encode(content_digest(f))
+    return buf.getvalue()
+
+
+# ----------------------------------------------------------------------------- results
 def profiles(result) -> dict[str, np.ndarray]:
     """Named profile arrays (nt, n) of a :class:`~geldp.simulation.Result`."""
     model = result.model
@@ -99,98 +197,210 @@ def write_attrs(f: h5py.File, result, case: str, extra: dict[str, Any] | None = 
     }
     attrs.update(extra or {})
     for key, value in attrs.items():
-        f.attrs[key] = json.dumps(value, default=_json_default)
+        f.attrs[key] = _encode(value)
 
 
-def write_result(path_or_file, result, case: str, extra: dict[str, Any] | None = None) -> None:
-    """Add the named datasets and attributes to an HDF5 file (path or open h5py file)."""
-    if isinstance(path_or_file, h5py.File):
-        f = path_or_file
-    else:
-        f = h5py.File(path_or_file, "a")
+def _write_trajectory(f: h5py.File, trajectory) -> None:
+    """The raw py-pde trajectory (a ``pde.MemoryStorage``) in ``pde.FileStorage``'s layout."""
+    from pde.tools.misc import hdf_write_attributes
+
+    data = np.asarray(trajectory.data)
+    f.create_dataset("times", data=np.asarray(trajectory.times, dtype=float), maxshape=(None,))
+    f.create_dataset("data", data=data, maxshape=(None, *data.shape[1:]), compression="gzip")
+    info = dict(trajectory.info)
+    info["data_length"] = len(data)
+    hdf_write_attributes(f, info)
+
+
+def write_result(f: h5py.File, result, case: str, extra: dict[str, Any] | None = None) -> None:
+    """The datasets and attributes of a result, into an open (in-memory) HDF5 file."""
+    f.create_dataset("t", data=result.t)
+    f.create_dataset("h", data=result.h)
+    g = f.create_group("series")
+    for key, value in result.series.items():
+        g.create_dataset(key, data=value)
+    g = f.create_group("profiles")
+    g.create_dataset("Z", data=result.model.Z)
+    wanted = result.params.profile_names
+    if wanted:
+        for key, value in profiles(result).items():
+            if key in wanted:
+                g.create_dataset(key, data=value, compression="gzip", compression_opts=4)
+    trajectory = getattr(result, "trajectory", None)
+    if trajectory is not None and len(trajectory) > 0:
+        _write_trajectory(f, trajectory)
+    write_attrs(f, result, case, extra)
+
+
+def result_bytes(result, case: str, extra: dict[str, Any] | None = None) -> bytes:
+    """A complete, verified result file as bytes (raises CorruptResultError otherwise)."""
+    data = _finish(lambda f: write_result(f, result, case, extra))
+    verify_result(io.BytesIO(data), name=f"result of {case}")
+    return data
+
+
+def save_result(path: str | os.PathLike, result, case: str, extra: dict[str, Any] | None = None) -> None:
+    """Build, verify and atomically write a result file."""
+    write_bytes_atomic(path, result_bytes(result, case, extra))
+
+
+def marker_bytes(case: str, overrides: dict[str, Any], error) -> bytes:
+    """A failure marker for a run that raised :class:`geldp.solver.SimulationError`."""
+
+    def build(f):
+        attrs = {
+            "status": STATUS_FAILED, "exit_status": 3, "category": error.category, "cause": str(error.cause),
+            "t_fail": None if error.t is None else float(error.t), "reason": str(error), "case": case,
+            "overrides": dict(overrides), "code_version": __version__,
+            "created": datetime.datetime.now(datetime.timezone.utc).isoformat(),
+        }
+        for key, value in attrs.items():
+            f.attrs[key] = _encode(value)
+
+    data = _finish(build)
+    verify_marker(io.BytesIO(data), name=f"marker of {case}")
+    return data
+
+
+def save_marker(path: str | os.PathLike, case: str, overrides: dict[str, Any], error) -> None:
+    write_bytes_atomic(path, marker_bytes(case, overrides, error))
+
+
+# ----------------------------------------------------------------------------- reading
+REQUIRED_DATASETS = ("t", "h", "series/copper_total", "profiles/Z")
+REQUIRED_MODEL_II = ("series/bound_copper", "series/acid_total")
+REQUIRED_ATTRS = ("params", "solver_stats", "code_version", "case")
+MARKER_ATTRS = ("status", "category", "reason", "case")
+
+
+def _check_digest(f: h5py.File, attrs: dict[str, Any], name) -> None:
+    stored = attrs.get(DIGEST_ATTR)
+    if not isinstance(stored, str):
+        raise CorruptResultError(f"{name}: no content digest ({DIGEST_ATTR}); not written by this geldp, cannot be trusted")
+    if content_digest(f) != stored:
+        raise CorruptResultError(f"{name}: content does not match its digest (the file was altered after it was written)")
+
+
+def _open_checked(source, name):
     try:
-        f.create_dataset("t", data=result.t)
-        f.create_dataset("h", data=result.h)
-        g = f.create_group("series")
-        for key, value in result.series.items():
-            g.create_dataset(key, data=value)
-        g = f.create_group("profiles")
-        g.create_dataset("Z", data=result.model.Z)
-        wanted = result.params.profile_names
-        if wanted:
-            for key, value in profiles(result).items():
-                if key in wanted:
-                    g.create_dataset(key, data=value, compression="gzip", compression_opts=4)
-        write_attrs(f, result, case, extra)
-    finally:
-        if f is not path_or_file:
-            f.close()
+        return open_h5(source)
+    except (OSError, ValueError) as err:
+        raise CorruptResultError(f"{name}: unreadable HDF5 file ({err})") from None
+
+
+def _verify(source, name: str | None, check) -> dict[str, Any]:
+    """Open ``source``, run ``check(f, attrs, name)`` on it, compare the digest; any read
+    problem becomes a :class:`CorruptResultError` naming the file."""
+    name = name or str(source)
+    f = _open_checked(source, name)
+    try:
+        with f:
+            attrs = read_attrs(f)
+            check(f, attrs, name)
+            _check_digest(f, attrs, name)
+    except CorruptResultError:
+        raise
+    except (OSError, KeyError, ValueError, TypeError) as err:
+        raise CorruptResultError(f"{name}: unreadable HDF5 file ({err})") from None
+    return attrs
+
+
+def _check_result(f: h5py.File, attrs: dict[str, Any], name) -> None:
+    status = attrs.get("status", STATUS_OK)
+    if status != STATUS_OK:
+        raise CorruptResultError(f"{name}: not a result (status {status!r})")
+    for key in REQUIRED_ATTRS:
+        if key not in attrs:
+            raise CorruptResultError(f"{name}: attribute {key!r} missing")
+    required = REQUIRED_DATASETS
+    if isinstance(attrs["params"], dict) and attrs["params"].get("model") == "II":
+        required = required + REQUIRED_MODEL_II
+    for ds in required:
+        if ds not in f:
+            raise CorruptResultError(f"{name}: dataset {ds!r} missing")
+    n = f["t"].shape[0]
+    if n < 2 or f["h"].shape != (n,):
+        raise CorruptResultError(f"{name}: t and h have inconsistent lengths")
+    for key, ds in f["series"].items():
+        if ds.shape[0] != n:
+            raise CorruptResultError(f"{name}: series/{key} has {ds.shape[0]} rows, t has {n}")
+        if not np.all(np.isfinite(ds[()])):
+            raise CorruptResultError(f"{name}: series/{key} has non-finite values")
+    for key, ds in f["profiles"].items():
+        if key != "Z" and ds.shape[0] != n:
+            raise CorruptResultError(f"{name}: profiles/{key} has {ds.shape[0]} rows, t has {n}")
+    t, h = f["t"][()], f["h"][()]
+    if not (np.all(np.isfinite(h)) and np.all(np.isfinite(t))):
+        raise CorruptResultError(f"{name}: non-finite heights or times")
+    if np.any(np.diff(t) <= 0):
+        raise CorruptResultError(f"{name}: times not increasing")
+
+
+def _check_marker(f: h5py.File, attrs: dict[str, Any], name) -> None:
+    if attrs.get("status") != STATUS_FAILED:
+        raise CorruptResultError(f"{name}: not a failure marker")
+    for key in MARKER_ATTRS:
+        if key not in attrs:
+            raise CorruptResultError(f"{name}: marker attribute {key!r} missing")
+
+
+def verify_result(source: str | os.PathLike | BinaryIO, name: str | None = None) -> dict[str, Any]:
+    """Check that a result file is complete and unaltered; return its decoded attributes.
+
+    Raises :class:`CorruptResultError` naming the problem for an unreadable or
+    truncated file, a missing dataset or attribute, inconsistent lengths, non-finite
+    values, times not increasing, or content that does not match the stored digest.
+    Failure markers (attribute ``status`` other than ``ok``) are rejected too.
+    """
+    return _verify(source, name, _check_result)
+
+
+def verify_marker(source, name: str | None = None) -> dict[str, Any]:
+    """Check a failure marker (its attributes and digest); return its decoded attributes."""
+    return _verify(source, name, _check_marker)
+
+
+def kind(source) -> str:
+    """'result' or 'marker' (either verified); raises :class:`CorruptResultError` otherwise."""
+    found = {}
+
+    def check(f, attrs, name):
+        found["kind"] = "result" if attrs.get("status", STATUS_OK) == STATUS_OK else "marker"
+        (_check_result if found["kind"] == "result" else _check_marker)(f, attrs, name)
+
+    _verify(source, None, check)
+    return found["kind"]
 
 
 def read_result(path: str | os.PathLike) -> dict[str, Any]:
-    """Read a result file into plain numpy arrays and dicts."""
-    with h5py.File(path, "r") as f:
+    """Read a (verified) result file into plain numpy arrays and dicts."""
+    with open_h5(path) as f:
+        attrs = read_attrs(f)
         out: dict[str, Any] = {"t": f["t"][()], "h": f["h"][()]}
         out["series"] = {k: v[()] for k, v in f["series"].items()}
         out["profiles"] = {k: v[()] for k, v in f["profiles"].items()}
-        for key in ("params", "solver_stats", "case", "code_version", "estimated"):
-            out[key] = json.loads(f.attrs[key])
+    for key in ("params", "solver_stats", "case", "code_version", "estimated"):
+        out[key] = attrs.get(key)
+    out["status"] = STATUS_OK
     return out
 
 
-class CorruptResultError(ValueError):
-    """A result file that cannot be trusted (truncated, incomplete, inconsistent)."""
+def load(path: str | os.PathLike) -> dict[str, Any]:
+    """A verified result (``status`` = ``ok``) or failure marker (``status`` = ``failed``,
+    ``case``, ``reason``, ``category``, ``params`` = its overrides) as a plain dict.
 
-
-REQUIRED_DATASETS = ("t", "h", "series/copper_total", "profiles/Z")
-REQUIRED_MODEL_II = ("series/bound_copper", "series/acid_total")
-
-
-def verify_result(path: str | os.PathLike) -> dict[str, Any]:
-    """Open a result file and check it is complete; return its attributes (decoded).
-
-    Raises :class:`CorruptResultError` naming the problem for an unreadable or
-    truncated file, a missing dataset or attribute, inconsistent lengths, or
-    non-finite heights.  Failure markers written by the pipeline (attribute
-    ``status`` other than ``ok``) are not result files and are rejected too.
+    Raises :class:`CorruptResultError` for anything else: a figure or table is never
+    made from a file that does not verify.
     """
-    try:
-        with h5py.File(path, "r") as f:
-            attrs = {}
-            for key, value in f.attrs.items():
-                try:
-                    attrs[key] = json.loads(value)
-                except (TypeError, ValueError):
-                    attrs[key] = value
-            status = attrs.get("status", "ok")
-            if status != "ok":
-                raise CorruptResultError(f"{path}: not a result (status {status!r})")
-            for key in ("params", "solver_stats", "code_version", "case"):
-                if key not in attrs:
-                    raise CorruptResultError(f"{path}: attribute {key!r} missing")
-            required = REQUIRED_DATASETS
-            if isinstance(attrs["params"], dict) and attrs["params"].get("model") == "II":
-                required = required + REQUIRED_MODEL_II
-            for name in required:
-                if name not in f:
-                    raise CorruptResultError(f"{path}: dataset {name!r} missing")
-            n = f["t"].shape[0]
-            if n < 2 or f["h"].shape != (n,):
-                raise CorruptResultError(f"{path}: t and h have inconsistent lengths")
-            for name, ds in f["series"].items():
-                if ds.shape[0] != n:
-                    raise CorruptResultError(f"{path}: series/{name} has {ds.shape[0]} rows, t has {n}")
-            for name, ds in f["profiles"].items():
-                if name != "Z" and ds.shape[0] != n:
-                    raise CorruptResultError(f"{path}: profiles/{name} has {ds.shape[0]} rows, t has {n}")
-            h = f["h"][()]
-            if not np.all(np.isfinite(h)):
-                raise CorruptResultError(f"{path}: non-finite heights")
-            t = f["t"][()]
-            if np.any(np.diff(t) <= 0):
-                raise CorruptResultError(f"{path}: times not increasing")
-    except CorruptResultError:
-        raise
-    except (OSError, KeyError, ValueError) as err:
-        raise CorruptResultError(f"{path}: unreadable HDF5 file ({err})") from None
-    return attrs
+    if kind(path) == "marker":
+        with open_h5(path) as f:
+            a = read_attrs(f)
+        return {"status": STATUS_FAILED, "case": a.get("case", ""), "reason": a.get("reason", "unknown"),
+                "category": a.get("category", ""), "t_fail": a.get("t_fail"), "params": a.get("overrides") or {}}
+    return read_result(path)
+
+
+def attributes(path: str | os.PathLike) -> dict[str, Any]:
+    """The decoded root attributes of a result or marker (no verification)."""
+    with open_h5(path) as f:
+        return read_attrs(f)

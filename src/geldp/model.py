@@ -52,17 +52,24 @@ def graded_faces(n: int, first: float) -> np.ndarray:
     """Faces of ``n`` cells on [0, 1], geometric growth from a first width ``first``."""
     if first * n >= 1.0:
         return np.linspace(0.0, 1.0, n + 1)
+
+    def total(q):  # first (q^n - 1)/(q - 1), the length of n cells growing by q
+        try:
+            return first * (q**n - 1.0) / (q - 1.0)
+        except OverflowError:  # q^n beyond the float range: certainly longer than 1
+            return math.inf
+
     lo, hi = 1.0, 2.0
-    while first * (hi**n - 1.0) / (hi - 1.0) < 1.0:
+    while total(hi) < 1.0:
         hi *= 2.0
     for _ in range(200):  # bisection for the growth ratio q
         q = 0.5 * (lo + hi)
-        if first * (q**n - 1.0) / (q - 1.0) < 1.0:
+        if total(q) < 1.0:
             lo = q
         else:
             hi = q
     q = 0.5 * (lo + hi)
-    faces = first * (q ** np.arange(n + 1) - 1.0) / (q - 1.0)
+    faces = first * (q ** np.arange(n + 1) - 1.0) / (q - 1.0)  # finite: q^n ~ q/first
     faces /= faces[-1]
     return faces
 
@@ -118,6 +125,7 @@ class GelDiffusiophoresisPDE(PDEBase):
         self.i_sup = self.i_height + 1
         self.size = self.i_sup + M * self.nvs + self.n_out
         self.diagnostics = {}
+        self.guard = None  # geldp.control.RunGuard of the run in progress: budget and stop request
         self._prm, self._flg = self._kernel_arrays()
 
     # ------------------------------------------------------------------ constitutive
@@ -249,6 +257,8 @@ class GelDiffusiophoresisPDE(PDEBase):
         U, L and h_t, so a Jacobian taken with them frozen keeps the balances exact
         while every remaining coupling is local (banded).
         """
+        if self.guard is not None:  # every solver calls this many times per step
+            self.guard.check(t)
         N = self.N
         dy = np.empty(self.size)
         press, w, kperm, nu = np.empty(N), np.empty(N + 1), np.empty(N), np.empty(N)

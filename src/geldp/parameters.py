@@ -17,6 +17,8 @@ import math
 from dataclasses import dataclass
 from typing import Any
 
+import numpy as np
+
 
 class ParameterError(ValueError):
     """A bad option: unknown key, wrong type, or value outside its range."""
@@ -57,29 +59,28 @@ class Option:
                 else:
                     value = bool(value)
             elif kind is int:
-                if isinstance(value, float) and not value.is_integer():
-                    raise ValueError(value)
-                value = int(float(value)) if isinstance(value, str) else int(value)
+                value = _integer(value)
             elif kind is float:
+                if isinstance(value, bool):
+                    raise ValueError(value)
                 value = float(value)
                 if not math.isfinite(value):
                     raise ValueError(value)
             else:
                 value = str(value)
-        except (TypeError, ValueError):
+        except (TypeError, ValueError, OverflowError):
             raise ParameterError(
-                f"{self.key}: cannot read {value!r} as {kind.__name__}"
+                f"{self.key}: cannot read {value!r} as {'a finite number' if kind is float else 'an integer' if kind is int else kind.__name__}"
+                f" (allowed: {self.describe_range()})"
             ) from None
         if self.choices is not None and value not in self.choices:
             raise ParameterError(
                 f"{self.key}={value!r} is not one of {', '.join(map(str, self.choices))}"
             )
         if kind in (int, float):
-            if self.low is not None and (value < self.low or (self.low_open and value == self.low)):
-                rel = ">" if self.low_open else ">="
-                raise ParameterError(f"{self.key}={value} is outside its range (must be {rel} {self.low})")
-            if self.high is not None and value > self.high:
-                raise ParameterError(f"{self.key}={value} is outside its range (must be <= {self.high})")
+            if (self.low is not None and (value < self.low or (self.low_open and value == self.low))) or (
+                    self.high is not None and value > self.high):
+                raise ParameterError(f"{self.key}={value} is outside its range (allowed: {self.describe_range()})")
         return value
 
     def describe_range(self) -> str:
@@ -98,16 +99,35 @@ def _opt(*args, **kwargs) -> Option:
     return Option(*args, **kwargs)
 
 
+def _integer(value: Any) -> int:
+    """An integer from an int, an integral finite float or such a string ('32', '32.0', '1e3');
+    '32.9', 'inf' or '1e400' raise ValueError (never truncated)."""
+    if isinstance(value, bool):
+        raise ValueError(value)
+    if isinstance(value, int):
+        return value
+    if isinstance(value, str):
+        text = value.strip()
+        try:
+            return int(text)
+        except ValueError:
+            value = float(text)
+    value = float(value)
+    if not math.isfinite(value) or not value.is_integer():
+        raise ValueError(value)
+    return int(value)
+
+
 _OPTION_LIST = [
     # --- which model -----------------------------------------------------------------
     _opt("model", "II", str, "Model I (external agent gradient) or Model II (acid-triggered copper release)", choices=("I", "II"), group="case"),
     _opt("scenario", 1, int, "Model II scenario: 1 acid from the supernatant, 2 same with varied exclusion radius, 3 acid flow through the gel", choices=(1, 2, 3), group="case"),
     # --- real-unit inputs to the parameter estimation (appendix) ----------------------
-    _opt("gel_height_m", 1e-5, float, "gel height H [m] (Table); sets b = H^2/k_f0", low=0.0, low_open=True, group="estimation"),
-    _opt("bare_permeability_m2", 4e-19, float, "k_f0 [m^2] used to estimate a, b. NOTES 1: the Table says 1e-19, the appendix uses 4e-19 (which gives the printed a, b)", low=0.0, low_open=True, group="estimation"),
-    _opt("thermal_energy_J", 4e-21, float, "k_B T [J] (Table)", low=0.0, low_open=True, group="estimation"),
-    _opt("molecular_volume_m3", 1e-29, float, "v_c [m^3] (Table)", low=0.0, low_open=True, group="estimation"),
-    _opt("pressure_scale_Pa", 1e5, float, "pbar = 2 mu [Pa] (Table)", low=0.0, low_open=True, group="estimation"),
+    _opt("gel_height_m", 1e-5, float, "gel height H [m] (Table); sets b = H^2/k_f0", low=0.0, low_open=True, high=1.0, group="estimation"),
+    _opt("bare_permeability_m2", 4e-19, float, "k_f0 [m^2] used to estimate a, b. NOTES 1: the Table says 1e-19, the appendix uses 4e-19 (which gives the printed a, b)", low=0.0, low_open=True, high=1e-6, group="estimation"),
+    _opt("thermal_energy_J", 4e-21, float, "k_B T [J] (Table)", low=0.0, low_open=True, high=1e-15, group="estimation"),
+    _opt("molecular_volume_m3", 1e-29, float, "v_c [m^3] (Table)", low=1e-40, high=1e-15, group="estimation"),
+    _opt("pressure_scale_Pa", 1e5, float, "pbar = 2 mu [Pa] (Table)", low=1e-3, high=1e12, group="estimation"),
     _opt("mixing_prefactor", 0.0, float, "unitless k_B T/(v_c pbar) in front of the mixing-entropy stress. NOTES 2: no unitless value is given. Default 0: the reading the fidelity study supports best (docs/fidelity.md: s(1 M) = 0.444 vs the paper's 0.44); 'auto' computes it from the Table's real units (= 4000, strains ~10x smaller than the paper's)", low=0.0, group="estimation", auto=True),
     # --- gel ------------------------------------------------------------------------
     _opt("polymer_fraction", 0.04, float, "nominal polymer volume fraction Phi_p0 (Table)", low=0.0, high=0.5, low_open=True),
@@ -148,10 +168,10 @@ _OPTION_LIST = [
     # --- numerics -------------------------------------------------------------------
     _opt("n_gel", 32, int, "finite-volume cells in the gel", low=4, high=4096, group="numerics"),
     _opt("n_supernatant", 96, int, "finite-volume cells in the supernatant (geometrically graded)", low=4, high=8192, group="numerics"),
-    _opt("supernatant_first_cell", 0.125, float, "width of the supernatant cell at the interface, in units of H", low=0.0, low_open=True, group="numerics"),
+    _opt("supernatant_first_cell", 0.125, float, "width of the supernatant cell at the interface, in units of H", low=1e-6, high=1e5, group="numerics"),
     _opt("rtol", 1e-5, float, "relative tolerance of the time integrator", low=1e-13, high=1e-2, group="numerics"),
     _opt("atol", 1e-9, float, "absolute tolerance of the time integrator", low=1e-16, high=1e-3, group="numerics"),
-    _opt("t_end", 2.0, float, "end time t/tau", low=0.0, low_open=True, high=1e6, group="numerics"),
+    _opt("t_end", 2.0, float, "end time t/tau", low=1e-6, high=1e6, group="numerics"),
     _opt("n_output", 201, int, "number of stored output times", low=2, high=100000, group="numerics"),
     _opt("output_spacing", "mixed", str, "output times: 'linear', or 'mixed' (linear plus logarithmic at early times, for semilog insets)", choices=("linear", "mixed"), group="numerics"),
     _opt("profiles", "all", str, "profiles written to the result file: 'all', 'none', or a comma-separated list of names (J, free_copper, free_acid, bound_copper, bound_acid, supernatant_copper, supernatant_acid, z_supernatant, strain_rate, mobility, diffusiophoretic_force, elastic_force)", group="output"),
@@ -160,9 +180,10 @@ _OPTION_LIST = [
     _opt("bdf_max_order", 5, int, "highest BDF order of the CVODE integrator (Model I cases use 3: orders 4-5 are not A-stable and hit a stability limit there, 10596 vs 379 steps at rtol 1e-7)", low=1, high=5, group="numerics"),
     _opt("max_volume_change", 10.0, float, "stop with 'unphysical state' when J = 1 + du/dZ exceeds this anywhere (a local swelling runaway; the paper's strains stay below 1.3)", low=1.0, low_open=True, group="numerics"),
     _opt("check_parabolicity", True, bool, "stop with an error when the (J, Phi^(0)) system loses parabolicity (dp/dJ at fixed true copper fraction <= 0); off leaves only the J > 0, Phi_f > 0, grid-scale and step-size checks", group="numerics"),
-    _opt("max_wall_time", 600.0, float, "wall-clock budget of one run in seconds; the run fails cleanly (cause 'out-of-time') when it is used up", low=0.0, low_open=True, group="numerics"),
-    _opt("max_steps", 200000, int, "maximum number of integrator steps in total", low=10, group="numerics"),
-    _opt("explicit_dt", 1e-8, float, "time step of the 'explicit' solver", low=0.0, low_open=True, group="numerics"),
+    _opt("max_wall_time", 600.0, float, "wall-clock budget of one run in seconds, checked inside every time step (every right-hand-side evaluation); the run fails cleanly (cause 'out-of-time') when it is used up", low=0.0, low_open=True, high=1e7, group="numerics"),
+    _opt("max_steps", 200000, int, "maximum number of integrator steps in total", low=10, high=1_000_000_000, group="numerics"),
+    _opt("explicit_dt", 1e-8, float, "time step of the 'explicit' solver (at most the shortest interval between output times)", low=0.0, low_open=True, high=1.0, group="numerics"),
+    _opt("max_memory_gb", 8.0, float, "refuse, before it starts, a run whose estimated peak memory exceeds this many GiB (the CVODE band solver keeps a dense n x n Jacobian array; n = state size)", low=0.0, low_open=True, high=1e6, group="numerics"),
 ]
 
 OPTIONS: dict[str, Option] = {o.key: o for o in _OPTION_LIST}
@@ -194,9 +215,22 @@ def estimate_permeability_coefficients(
     k_f -> H^2 as phi_s -> 0 gives b = H^2/k_f0; k_f = k_f0 at phi_s = Phi_p0 gives
     b tanh(a (1 - Phi_p0)/Phi_p0) = 1.
     """
-    b = gel_height_m**2 / bare_permeability_m2
+    b = (gel_height_m / bare_permeability_m2) * gel_height_m
+    if not b > 1.0:
+        raise ParameterError(f"gel_height_m={gel_height_m:g}, bare_permeability_m2={bare_permeability_m2:g}: "
+                             f"b = H^2/k_f0 = {b:.3g} must exceed 1 (allowed: k_f0 < H^2)")
     a = math.atanh(1.0 / b) * polymer_fraction / (1.0 - polymer_fraction)
     return a, b
+
+
+def output_times(params) -> np.ndarray:
+    """The stored output times of a run: ``n_output`` linear ones, plus (``mixed``) 41
+    logarithmic ones between 1e-4 and 0.05 t_end for the semilog insets."""
+    t_end, n = params.t_end, params.n_output
+    times = np.linspace(0.0, t_end, n)
+    if params.output_spacing == "mixed":
+        times = np.union1d(times, np.geomspace(t_end * 1e-4, t_end * 0.05, 41))
+    return times
 
 
 class Parameters:
@@ -218,6 +252,9 @@ class Parameters:
             values[key] = opt.parse(overrides[key]) if key in overrides else opt.default
         self.estimated: list[str] = []
         if values["gamma"] is None:
+            if values["initial_bound_copper"] <= 0:
+                raise ParameterError("initial_bound_copper=0: gamma cannot be estimated from zero bound copper "
+                                     "(allowed: initial_bound_copper > 0, or give gamma)")
             values["gamma"] = estimate_gamma(values["initial_height"], values["initial_bound_copper"])
             self.estimated.append("gamma")
         if values["chi"] is None:
@@ -238,6 +275,14 @@ class Parameters:
                 values["molecular_volume_m3"] * values["pressure_scale_Pa"]
             )
             self.estimated.append("mixing_prefactor")
+        for key in ("gamma", "chi", "perm_a", "perm_b", "mixing_prefactor"):
+            if not math.isfinite(values[key]) or (key in ("perm_a", "perm_b") and values[key] <= 0):
+                inputs = {"perm_a": "gel_height_m, bare_permeability_m2, polymer_fraction",
+                          "perm_b": "gel_height_m, bare_permeability_m2",
+                          "mixing_prefactor": "thermal_energy_J, molecular_volume_m3, pressure_scale_Pa"}.get(
+                    key, "initial_height and the bound fractions")
+                raise ParameterError(f"{key} = {values[key]:g} is not a usable value (estimated from {inputs}; "
+                                     f"allowed: a finite number{' > 0' if key.startswith('perm') else ''})")
         self._values = values
         self._check_consistency()
 
@@ -265,6 +310,35 @@ class Parameters:
                 )
         if v["model"] == "I" and v["scenario"] != 1:
             raise ParameterError("scenario applies to Model II only (leave it at 1 for Model I)")
+        if v["solver"] == "explicit":
+            gap = float(np.min(np.diff(output_times(self))))
+            if v["explicit_dt"] > gap:
+                raise ParameterError(f"explicit_dt={v['explicit_dt']:g} is longer than the shortest interval between "
+                                     f"output times ({gap:.3g}; allowed: explicit_dt <= {gap:.3g})")
+        need = self.estimated_memory_gb()
+        if need > v["max_memory_gb"]:
+            raise ParameterError(
+                f"n_gel={v['n_gel']}, n_supernatant={v['n_supernatant']}, n_output={v['n_output']}: the run needs about "
+                f"{need:.3g} GiB ({self.state_size()} unknowns), above max_memory_gb = {v['max_memory_gb']:g} "
+                "(allowed: fewer cells or output times, or a larger max_memory_gb)")
+
+    def state_size(self) -> int:
+        """Length of the compact state vector (geldp.model: gel cells x fields, h, supernatant, flow states)."""
+        v = self._values
+        model2 = v["model"] == "II"
+        extra = (1 + int(v["outlet_condition"] == "outflow")) if (model2 and v["scenario"] == 3) else 0
+        return v["n_gel"] * (5 if model2 else 2) + 1 + v["n_supernatant"] * (2 if model2 else 1) + extra
+
+    def estimated_memory_gb(self) -> float:
+        """Peak memory of one run, estimated: the integrator's Jacobian storage (CVODE: scikit-sundae
+        keeps a dense n x n array for the band Jacobian; scipy dense BDF: a few n x n arrays; scipy
+        sparse BDF: the band) plus the stored states and profiles."""
+        v = self._values
+        n = self.state_size()
+        jac = {"cvode": 1.0 * n * n, "scipy_bdf_dense": 4.0 * n * n}.get(v["solver"], 40.0 * n)
+        n_out = v["n_output"] + (41 if v["output_spacing"] == "mixed" else 0)
+        stored = n_out * (n + 16 * (v["n_gel"] + v["n_supernatant"])) * 3.0
+        return 8.0 * (jac + stored) / 2**30
 
     # mapping interface ---------------------------------------------------------------
     def __getattr__(self, key: str) -> Any:

@@ -8,8 +8,9 @@
 * :func:`package_versions`: the versions of the packages that shape the numbers.
 
 :func:`record` bundles them; :func:`figure_metadata` formats them for matplotlib's
-``savefig(metadata=...)`` (PNG text chunks, PDF info dictionary); :func:`stamp_hdf5`
-adds them to an HDF5 file as JSON attributes without ever leaving a half-written file.
+``savefig(metadata=...)`` (PNG text chunks, PDF info dictionary); result files carry the
+record of the run that made them as the attribute ``provenance`` (written by the pipeline's
+simulate job, :func:`read_hdf5_provenance` reads it back).
 """
 
 from __future__ import annotations
@@ -21,7 +22,6 @@ import os
 import platform
 import shutil
 import subprocess
-import tempfile
 from importlib import metadata
 from pathlib import Path
 from typing import Any, Mapping
@@ -137,36 +137,11 @@ def read_figure_provenance(path: str | os.PathLike) -> dict[str, Any]:
     return json.loads(out.decode())
 
 
-def stamp_hdf5(path: str | os.PathLike, attrs: Mapping[str, Any]) -> None:
-    """Add JSON-encoded root attributes to ``path`` atomically (copy, edit, rename)."""
-    import h5py
-
-    path = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".part", dir=path.parent)
-    os.close(fd)
-    try:
-        shutil.copyfile(path, tmp)
-        with h5py.File(tmp, "a") as f:
-            for key, value in attrs.items():
-                f.attrs[key] = json.dumps(value, default=str)
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-
-
 def read_hdf5_provenance(path: str | os.PathLike) -> dict[str, Any]:
     """Provenance attributes of a result file or failure marker (JSON decoded)."""
-    import h5py
+    from .io import attributes
 
-    out: dict[str, Any] = {}
-    with h5py.File(path, "r") as f:
-        for key in ("status", "case", "reason", "code_version", "py_pde_version", "provenance",
-                    "config_hash", "overrides", "params"):
-            if key in f.attrs:
-                value = f.attrs[key]
-                try:
-                    out[key] = json.loads(value)
-                except (TypeError, ValueError):
-                    out[key] = value if isinstance(value, str) else str(value)
-    return out
+    keys = ("status", "case", "reason", "code_version", "py_pde_version", "provenance", "config_hash",
+            "overrides", "params")
+    a = attributes(path)
+    return {k: a[k] for k in keys if k in a}

@@ -3,23 +3,16 @@
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 import pde
 from pde.trackers.interrupts import FixedInterrupts
 
+from .control import RunGuard, RunInterrupted, stop_reason
 from .model import GelDiffusiophoresisPDE
-from .parameters import Parameters
-from .solver import CVODESolver, ScipyBDFSolver, SimulationError
-
-
-def output_times(params: Parameters) -> np.ndarray:
-    t_end, n = params.t_end, params.n_output
-    times = np.linspace(0.0, t_end, n)
-    if params.output_spacing == "mixed":
-        times = np.union1d(times, np.geomspace(t_end * 1e-4, t_end * 0.05, 41))
-    return times
+from .parameters import Parameters, output_times
+from .solver import CVODESolver, ScipyBDFSolver, SimulationError, WellPosednessMonitor
 
 
 @dataclass
@@ -31,7 +24,7 @@ class Result:
     series: dict[str, np.ndarray]
     rates: dict[str, np.ndarray]
     stats: dict
-    solver_info: dict = field(default_factory=dict)
+    trajectory: pde.MemoryStorage | None = None  # the raw py-pde fields (store_trajectory)
 
     @property
     def h(self) -> np.ndarray:
@@ -40,16 +33,16 @@ class Result:
 
 def make_solver(model: GelDiffusiophoresisPDE, params: Parameters):
     kw = dict(rtol=params.rtol, atol=params.atol, max_steps=params.max_steps,
-              check_parabolicity=params.check_parabolicity, max_wall_time=params.max_wall_time)
+              check_parabolicity=params.check_parabolicity)
     if params.solver == "cvode":
         return CVODESolver(model, max_order=params.bdf_max_order, **kw)
     if params.solver == "scipy_bdf":
         return ScipyBDFSolver(model, sparse=True, **kw)
     if params.solver == "scipy_bdf_dense":
         return ScipyBDFSolver(model, sparse=False, **kw)
-    from pde.solvers import ExplicitSolver
+    from pde.solvers import EulerSolver
 
-    return ExplicitSolver(model, scheme="euler", adaptive=False, backend="numpy")
+    return EulerSolver(model, adaptive=False, backend="numpy")
 
 
 def simulate(
@@ -58,22 +51,39 @@ def simulate(
     storage: pde.storage.StorageBase | None = None,
     progress: bool = False,
 ) -> Result:
-    """Solve one case. Raises :class:`SimulationError` on failure or ill-posedness."""
+    """Solve one case.
+
+    Raises :class:`~geldp.solver.SimulationError` on failure or ill-posedness (also when
+    the wall-clock budget ``max_wall_time`` is used up, checked inside every step) and
+    :class:`~geldp.control.RunInterrupted` when a stop was requested (a signal). With
+    ``store_trajectory`` the raw py-pde fields are kept in memory (``Result.trajectory``)
+    unless a py-pde ``storage`` is given.
+    """
+    guard = RunGuard(params.max_wall_time)
+    guard.check(0.0)
     model = GelDiffusiophoresisPDE(params)
+    model.guard = guard
     state = model.get_initial_state()
     times = output_times(params)
     solver = make_solver(model, params)
     compact = isinstance(solver, (CVODESolver, ScipyBDFSolver))
+    # the explicit solver gets the same well-posedness checks at every output time
+    monitor = None if compact else WellPosednessMonitor(model, check_parabolicity=params.check_parabolicity)
 
     rows: list[np.ndarray] = []
     rec_t: list[float] = []
 
     def record(state, t):
         y = solver.y if compact else model.pack(state.data)
+        if monitor is not None:
+            monitor.check(float(t), y)
         rows.append(np.array(y, copy=True))
         rec_t.append(float(t))
 
     trackers: list = [pde.CallbackTracker(record, interrupts=FixedInterrupts(times))]
+    trajectory = None
+    if storage is None and params.store_trajectory:
+        storage = trajectory = pde.MemoryStorage()
     if storage is not None:
         trackers.append(storage.tracker(interrupts=FixedInterrupts(times)))
     if progress:
@@ -81,13 +91,15 @@ def simulate(
 
     controller = pde.Controller(solver, t_range=(0.0, float(times[-1])), tracker=trackers)
     start = time.perf_counter()
-    if compact:
-        controller.run(state, dt=None if params.solver != "explicit" else params.explicit_dt)
-    else:
-        controller.run(state, dt=params.explicit_dt)
+    controller.run(state, dt=None if compact else params.explicit_dt)
     wall = time.perf_counter() - start
     if not controller.info.get("successful", False):
+        if controller.info.get("stop_reason") == "User interrupted simulation":  # py-pde caught Ctrl-C
+            raise RunInterrupted(stop_reason() or "SIGINT (Ctrl-C)", guard.t)
         raise SimulationError(f"simulation stopped: {controller.info.get('stop_reason')}", None, "step-size")
+    if len(rec_t) < 2:
+        raise SimulationError(f"only {len(rec_t)} output time(s) recorded (time step larger than the window?)",
+                              None, "step-size")
 
     t = np.array(rec_t)
     states = np.array(rows)
@@ -98,6 +110,7 @@ def simulate(
     # right-hand side at an interpolated output state of this stiff system (rates
     # up to ~1e5) amplifies the integrator's tolerance-level error into cell-to-cell
     # noise, so it is used only for algebraic quantities (U, nu_DP).
+    model.guard = None  # post-processing is not part of the run's budget
     details = [model.rhs(0.0, y, detail=True)[1] for y in states]
     series["flow_speed"] = np.array([d["U"] for d in details])  # U of Eq. flow
     J = gels[:, :, 0]
@@ -115,4 +128,4 @@ def simulate(
     stats["controller_wall_time_s"] = wall
     stats["method"] = solver.info.get("method", params.solver)
     return Result(params=params, model=model, t=t, states=states, series=series, rates=rates, stats=stats,
-                  solver_info={k: v for k, v in solver.info.items() if isinstance(v, (int, float, str, bool))})
+                  trajectory=trajectory)

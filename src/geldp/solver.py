@@ -103,26 +103,14 @@ class _CompactSolver(SolverBase):
     """Common part: keep the compact state and statistics, fill the py-pde state."""
 
     def __init__(self, pde, *, rtol=1e-5, atol=1e-9, max_steps=200000, max_order=5, monitor=True,
-                 check_parabolicity=True, max_wall_time=np.inf, backend="numpy"):
+                 check_parabolicity=True, backend="numpy"):
         super().__init__(pde, backend=backend)
         self.rtol, self.atol, self.max_steps, self.max_order = rtol, atol, max_steps, max_order
-        self.max_wall_time = max_wall_time
-        self._clock_start = None
         self.monitor = WellPosednessMonitor(pde, check_parabolicity=check_parabolicity) if monitor else None
         self.y = None  # compact state at the last output time
         self.stats = {"steps": 0, "rhs_evaluations": 0, "jacobian_evaluations": 0, "wall_time_s": 0.0,
                       "min_step": np.inf, "max_step": 0.0}
         self.info["stats"] = self.stats
-
-    def _check_budget(self, t):
-        """Raise when the wall-clock budget of the run is used up."""
-        now = time.perf_counter()
-        if self._clock_start is None:
-            self._clock_start = now
-        elif now - self._clock_start > self.max_wall_time:
-            raise SimulationError(
-                f"wall-clock budget of {self.max_wall_time:g} s used up at t = {t:.6g} "
-                f"after {self.stats['steps']} steps", t, "out-of-time")
 
     def _rhs_counted(self, t, y):
         self.stats["rhs_evaluations"] += 1
@@ -135,6 +123,16 @@ class _CompactSolver(SolverBase):
         self.pde.unpack(y, out=state.data)
         self.info["steps"] = self.stats["steps"]
         return t
+
+    def _fail(self, message, t, y):
+        cause = ""
+        if y is not None and self.monitor is not None:
+            try:
+                self.monitor.check(float(t), np.asarray(y))
+            except SimulationError as err:
+                raise SimulationError(f"{err} (last accepted step; integrator: {message})", err.t, err.cause) from None
+            cause = " (state still well-posed: tighten tolerances or refine the grid)"
+        raise SimulationError(f"time integrator failed at t = {float(t):.6g}: {message}{cause}", float(t), "step-size")
 
     def _initial_vector(self, state):
         y0 = self.pde.pack(state.data)
@@ -222,7 +220,6 @@ class CVODESolver(_CompactSolver):
                 h = res.t - t
                 t = res.t
                 self.stats["steps"] += 1
-                self._check_budget(t)
                 if h > 0:
                     self.stats["min_step"] = min(self.stats["min_step"], h)
                     self.stats["max_step"] = max(self.stats["max_step"], h)
@@ -236,17 +233,6 @@ class CVODESolver(_CompactSolver):
             return self._finish_interval(state, t_end, np.array(res.y))
 
         return stepper
-
-    def _fail(self, message, t, y):
-        cause = ""
-        if y is not None and self.monitor is not None:
-            try:
-                self.monitor.check(float(t), np.asarray(y))
-            except SimulationError as err:
-                raise SimulationError(f"{err} (last accepted step; integrator: {message})", err.t, err.cause) from None
-            cause = " (state still well-posed: tighten tolerances or refine the grid)"
-        raise SimulationError(f"time integrator failed at t = {float(t):.6g}: {message}{cause}", float(t), "step-size")
-
 
 class ScipyBDFSolver(_CompactSolver):
     """scipy's BDF (Newton, variable order) with a banded or a dense Jacobian."""
@@ -274,18 +260,33 @@ class ScipyBDFSolver(_CompactSolver):
         holder = {}
 
         def stepper(state, t_start, t_end):
+            with np.errstate(all="ignore"):  # overflow on trial states is the integrator's business
+                return _stepper(state, t_start, t_end)
+
+        def _stepper(state, t_start, t_end):
             start = time.perf_counter()
             if "bdf" not in holder:
-                holder["bdf"] = BDF(self._rhs_counted, t_start, y0, t_bound=np.inf, rtol=self.rtol,
-                                    atol=self.atol, jac_sparsity=pattern)
+                try:
+                    holder["bdf"] = BDF(self._rhs_counted, t_start, y0, t_bound=np.inf, rtol=self.rtol,
+                                        atol=self.atol, jac_sparsity=pattern)
+                except SimulationError:  # the run's budget, from inside the right-hand side
+                    raise
+                except (RuntimeError, ValueError, ArithmeticError, np.linalg.LinAlgError) as err:
+                    self._fail(f"{type(err).__name__}: {err}", t_start, y0)
             bdf = holder["bdf"]
             while bdf.t < t_end:
                 t_old = bdf.t
-                msg = bdf.step()
+                y_old = bdf.y
+                try:
+                    msg = bdf.step()
+                except SimulationError:
+                    raise
+                except (RuntimeError, ValueError, ArithmeticError, np.linalg.LinAlgError) as err:
+                    # e.g. 'Factor is exactly singular' from the sparse LU on a runaway state
+                    self._fail(f"{type(err).__name__}: {err}", t_old, y_old)
                 if bdf.status == "failed":
-                    raise SimulationError(f"time integrator failed at t = {bdf.t:.6g}: {msg}", bdf.t, "step-size")
+                    self._fail(msg, bdf.t, y_old)
                 self.stats["steps"] += 1
-                self._check_budget(bdf.t)
                 self.stats["min_step"] = min(self.stats["min_step"], bdf.t - t_old)
                 self.stats["max_step"] = max(self.stats["max_step"], bdf.t - t_old)
                 if self.stats["steps"] > self.max_steps:

@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import copy
 import json
+import math
 import sys
 from pathlib import Path
 from typing import Any, Mapping
@@ -28,7 +29,7 @@ from typing import Any, Mapping
 import yaml
 
 from .cases import CASES, case_parameters
-from .parameters import OPTIONS, Option, ParameterError, Parameters
+from .parameters import OPTIONS, PROFILE_NAMES, Option, ParameterError, Parameters
 
 
 class ConfigError(ValueError):
@@ -84,6 +85,18 @@ def full_schema(schema_path: str | Path) -> dict[str, Any]:
         "enum": list(CASES),
         "x-allowed": "a case name (see 'geldp cases --all')",
     }
+    defs["option_name"] = {"type": "string", "enum": list(OPTIONS), "x-allowed": "an engine option (see 'geldp options')"}
+    defs["profile_name"] = {"type": "string", "enum": list(PROFILE_NAMES),
+                            "x-allowed": "one of " + ", ".join(PROFILE_NAMES)}
+    from .sensitivity import READINGS, SCAN_METRICS, SCAN_RATIOS
+
+    defs["reading_name"] = {"type": "string", "enum": list(READINGS),
+                            "x-allowed": "a reading of geldp.sensitivity.READINGS: " + ", ".join(READINGS)}
+    targets = [*SCAN_METRICS, *SCAN_RATIOS]
+    defs["scan_target"] = {"type": "string", "enum": targets, "x-allowed": "one of " + ", ".join(targets)}
+    window = _option_schema(OPTIONS["t_end"])
+    window["description"] = "a time window t/tau (the range of the engine option t_end)"
+    defs["window"] = window
     return schema
 
 
@@ -147,6 +160,9 @@ def _message(err, root) -> str:
         return f"config {name}: required key missing"
     if v in ("minItems",):
         return f"config {where}: empty list (at least {err.validator_value} entry required)"
+    if "anyOf" in schema and "x-allowed" not in schema:  # e.g. a window or null: every branch
+        schema = {"x-allowed": " or ".join(_range_text(_schema_at(root, b)) if "type" in b or "$ref" in b
+                                            else _range_text(b) for b in schema["anyOf"])}
     if v in ("minimum", "maximum", "exclusiveMinimum", "exclusiveMaximum"):
         return f"config {where}: {err.instance!r} is out of range (allowed: {_range_text(schema)})"
     if v == "enum":
@@ -249,10 +265,129 @@ def used_cases(config: Mapping[str, Any]) -> list[str]:
     return list(dict.fromkeys(out))
 
 
+def check_finite(node: Any, path: tuple = ()) -> None:
+    """No NaN or infinity anywhere: JSON schema bounds do not catch them (NaN compares false)."""
+    if isinstance(node, Mapping):
+        for key, value in node.items():
+            if not str(key).startswith("_") or path:
+                check_finite(value, (*path, key))
+    elif isinstance(node, (list, tuple)):
+        for i, value in enumerate(node):
+            check_finite(value, (*path, i))
+    elif isinstance(node, float) and not math.isfinite(node):
+        raise ConfigError(f"config {_key_path(path)}: {node!r} is not a finite number (allowed: a finite number)")
+
+
+# engine options the pipeline sets itself, from `consumers` (what each figure and table reads)
+PIPELINE_OPTIONS = {
+    "profiles": "declare the profiles a figure or table reads in consumers.<name>.profiles",
+    "store_trajectory": "set consumers.<name>.trajectory: true",
+}
+
+
+def check_pipeline_options(config: Mapping[str, Any]) -> None:
+    sets = [("overrides", config.get("overrides") or {})]
+    sets += [(f"case_overrides.{c}", v or {}) for c, v in (config.get("case_overrides") or {}).items()]
+    for where, values in sets:
+        for key, hint in PIPELINE_OPTIONS.items():
+            if key in values:
+                raise ConfigError(f"config {where}.{key}: set by the pipeline from `consumers` ({hint}; "
+                                  f"allowed: any engine option except {', '.join(PIPELINE_OPTIONS)})")
+
+
+def check_consumers(config: Mapping[str, Any]) -> None:
+    figures = config.get("figures") or {}
+    for name, spec in (config.get("consumers") or {}).items():
+        sel = (spec or {}).get("cases")
+        if sel is None and name not in figures:
+            raise ConfigError(f"config consumers.{name}.cases: required unless {name!r} is a figure "
+                              f"(allowed: all, a case list, figures.<figure>.<key>)")
+        if isinstance(sel, str) and sel != "all":
+            _, fig, key = sel.split(".")
+            if fig not in figures or key not in (figures[fig] or {}):
+                raise ConfigError(f"config consumers.{name}.cases: {sel!r} names no figure entry "
+                                  f"(allowed: all, a case list, figures.<figure>.<key> of config figures)")
+
+
+def _resolve(where: str, case: str, options: Mapping[str, Any]) -> None:
+    try:
+        case_parameters(case, dict(options))
+    except ParameterError as err:
+        raise ConfigError(f"config {where}: {err}") from None
+
+
+def check_studies(config: Mapping[str, Any]) -> None:
+    """Every run the stress map and the fidelity scans will make is resolved by the engine now,
+    so a bad value fails here, not at job time."""
+    stress = config.get("stress")
+    if stress:
+        from .benchmarking import stress_runs
+
+        for run_id, run in stress_runs(stress.get("blocks") or {}).items():
+            _resolve(f"stress.blocks.{run['block']} (run {run_id})", run["case"],
+                     {**run["options"], "max_wall_time": stress.get("max_wall_time", 5.0)})
+    sens = config.get("sensitivity")
+    if sens:
+        from .sensitivity import READINGS, scan_cases
+
+        for name, scan in (sens.get("scans") or {}).items():
+            if str(scan["option"]).startswith("analysis."):
+                bad = [v for v in scan["values"] if not 0 < v < 1]
+                if bad:
+                    raise ConfigError(f"config sensitivity.scans.{name}.values: {bad[0]!r} is out of range "
+                                      "(allowed: a release threshold between 0 and 1, exclusive)")
+                continue
+            base = dict(READINGS[scan.get("base", "default")].overrides)
+            cases = sorted({c for t in scan["targets"] for c in scan_cases(t)})
+            for value in scan["values"]:
+                for case in cases:
+                    _resolve(f"sensitivity.scans.{name}.values ({scan['option']}={value!r}, case {case})", case,
+                             {**base, scan["option"]: value})
+
+
+def check_yaml_file(path: str | Path) -> dict[str, Any]:
+    """Load a configuration file strictly: one line for a duplicate key (YAML would keep the
+    last value silently) or a top level that is not a mapping."""
+    text = Path(path).read_text()
+
+    class StrictLoader(yaml.SafeLoader):
+        pass
+
+    def construct_mapping(loader, node, deep=False):
+        seen = {}
+        for key_node, _ in node.value:
+            key = loader.construct_object(key_node, deep=deep)
+            if key in seen:
+                raise ConfigError(f"config file {path}, line {key_node.start_mark.line + 1}: duplicate key {key!r} "
+                                  f"(first at line {seen[key] + 1}; YAML would silently keep the last value)")
+            seen[key] = key_node.start_mark.line
+        return yaml.SafeLoader.construct_mapping(loader, node, deep=deep)
+
+    StrictLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, construct_mapping)
+    try:
+        data = yaml.load(text, Loader=StrictLoader)
+    except yaml.YAMLError as err:
+        mark = getattr(err, "problem_mark", None)
+        where = f", line {mark.line + 1}" if mark is not None else ""
+        raise ConfigError(f"config file {path}{where}: not valid YAML ({getattr(err, 'problem', err)})") from None
+    if data is None:
+        return {}
+    if not isinstance(data, Mapping):
+        raise ConfigError(f"config file {path}: the top level is a {type(data).__name__}, not a mapping of keys "
+                          "(allowed: key: value entries, see config/config.yaml)")
+    return dict(data)
+
+
 def check_config(config: Mapping[str, Any], schema_path: str | Path) -> None:
     """Raise :class:`ConfigError` (one line) for the first problem in ``config``."""
+    if not isinstance(config, Mapping):
+        raise ConfigError(f"config: the top level is a {type(config).__name__}, not a mapping of keys")
+    check_finite(_plain(config))
     check_schema(config, schema_path)
+    check_pipeline_options(config)
+    check_consumers(config)
     check_engine_options(config, used_cases(config))
+    check_studies(config)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -266,8 +401,8 @@ def main(argv: list[str] | None = None) -> int:
     if args.schema:
         print(json.dumps(full_schema(args.schema_file), indent=2))
         return 0
-    config = yaml.safe_load(Path(args.config).read_text()) or {}
     try:
+        config = check_yaml_file(args.config)
         check_config(config, args.schema_file)
     except ConfigError as err:
         print(err, file=sys.stderr)

@@ -14,7 +14,7 @@ ENV = "../../envs/geldp.yaml"
 # local(): source files are never in remote storage (profiles/kubernetes: fs/s3 storage)
 ENGINE_SOURCES = [
     local(str(ROOT / "src" / "geldp" / f"{name}.py"))
-    for name in ("kernel", "model", "solver", "simulation", "parameters", "cases", "io", "cli")
+    for name in ("kernel", "model", "solver", "simulation", "parameters", "cases", "io", "control", "cli")
     if config.get("track_engine_sources", True)
 ]
 ANALYSIS_LIB = [local(str(ROOT / "src" / "geldp" / "analysis.py"))]
@@ -96,6 +96,10 @@ def figure_files(fig):
 
 
 ALL_FIGURES = [f for fig in FIGURES for f in figure_files(fig)]
+# the simulations are targets too: a deleted or quarantined result is re-made (and then,
+# by modification time, everything that reads it); Snakemake does not re-make a missing
+# file that only intermediate jobs need while their outputs exist
+ALL_SIMS = [sim(c) for c in ALL_CASES]
 ALL_TABLES = [
     "results/parameters.json",
     "results/tables/parameters.csv",

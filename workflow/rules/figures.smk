@@ -1,11 +1,13 @@
-# One rule per figure of the paper (the rule name is the target: `snakemake fig_model1`).
-# Figures read the simulation files directly, so a figure target runs only its own
-# simulations, and a change to plotting code re-runs figures, never a simulation.
+# One rule per figure of the paper. `plot_<label>` draws it from the simulation files;
+# `fig_<label>` is the target (`snakemake fig_model1`): the figure and the simulations
+# it shows, so a deleted or quarantined result is re-made (and the figure with it) even
+# when the figure itself still exists. A figure target runs only its own simulations,
+# and a change to plotting code re-runs figures, never a simulation.
 for _fig, _category in FIGURES.items():
 
     rule:
         name:
-            f"fig_{_fig}"
+            f"plot_{_fig}"
         input:
             sims=sims_for(_fig),
             lib=PLOTTING_LIB,
@@ -28,6 +30,14 @@ for _fig, _category in FIGURES.items():
         script:
             "../scripts/figure.py"
 
+    rule:
+        name:
+            f"fig_{_fig}"
+        input:
+            figure_files(_fig),
+            sims_for(_fig),
+        localrule: True
+
 
 for _alias, _fig in FIGURE_ALIASES.items():
 
@@ -36,3 +46,5 @@ for _alias, _fig in FIGURE_ALIASES.items():
             _alias
         input:
             figure_files(_fig),
+            sims_for(_fig),
+        localrule: True

@@ -1,5 +1,7 @@
 import importlib.util
 
+from geldp import provenance as _provenance
+
 
 wildcard_constraints:
     case="|".join(re.escape(c) for c in CASES),
@@ -48,4 +50,11 @@ rule simulate:
     conda:
         ENV
     run:
-        SIMULATE.run_case(wildcards.case, output[0], list(params.sets), log[0])
+        # provenance (config hash, code version) is read here, not a param: no re-run when it changes
+        SIMULATE.run_case(
+            wildcards.case,
+            output[0],
+            list(params.sets),
+            log[0],
+            provenance=_provenance.record(config),
+        )

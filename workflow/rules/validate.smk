@@ -7,9 +7,11 @@
 import sys as _sys
 from pathlib import Path as _Path
 
-from geldp.validation import ConfigError, check_config
+from geldp.validation import ConfigError, check_config, check_yaml_file
 
 try:
+    for _file in workflow.configfiles:  # duplicate keys, a top level that is not a mapping
+        check_yaml_file(_file)
     check_config(config, _Path(workflow.basedir) / "workflow" / "schemas" / "config.schema.yaml")
 except ConfigError as _err:
     _sys.exit(str(_err))

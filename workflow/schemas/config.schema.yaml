@@ -15,6 +15,22 @@ definitions:
   case_name:
     # Placeholder: replaced by an enum of geldp.cases.CASES (`geldp cases --all`).
     type: string
+  option_name:
+    # Placeholder: replaced by an enum of the engine options (geldp.parameters.OPTIONS).
+    type: string
+  profile_name:
+    # Placeholder: replaced by an enum of geldp.parameters.PROFILE_NAMES.
+    type: string
+  reading_name:
+    # Placeholder: replaced by an enum of the fidelity study's readings (geldp.sensitivity.READINGS).
+    type: string
+  scan_target:
+    # Placeholder: replaced by an enum of the scan targets (geldp.sensitivity.SCAN_METRICS, SCAN_RATIOS).
+    type: string
+  window:
+    # Placeholder: replaced by the range of the engine option t_end.
+    type: number
+    exclusiveMinimum: 0
   case_list:
     type: array
     items: {$ref: "#/definitions/case_name"}
@@ -27,7 +43,7 @@ definitions:
     required: [cases]
   times:
     type: array
-    items: {type: number, minimum: 0}
+    items: {type: number, minimum: 0, maximum: 1.0e+6}
     minItems: 1
 properties:
   track_engine_sources:
@@ -82,7 +98,7 @@ properties:
         additionalProperties: false
         properties:
           cases: {$ref: "#/definitions/case_list"}
-          inset_t_max: {type: number, exclusiveMinimum: 0}
+          inset_t_max: {type: number, exclusiveMinimum: 0, maximum: 1.0e+6}
         required: [cases]
     required: [model1, ap_Phi_model1, ch2_figure1, app_figure2, ch2_figure5, ap_phi_varying_R,
                diffusive_force_vs_diffusiophoretic_force, ch2_figure3]
@@ -95,13 +111,16 @@ properties:
       properties:
         cases:
           oneOf:
-            - {type: string}
+            - {type: string, pattern: "^(all|figures\\.[A-Za-z0-9_]+\\.[A-Za-z0-9_]+)$"}
             - {$ref: "#/definitions/case_list"}
         profiles:
           type: array
-          items: {type: string}
+          items: {$ref: "#/definitions/profile_name"}
           default: []
-        t_end: {type: [number, "null"], exclusiveMinimum: 0}
+        t_end:
+          anyOf:
+            - {$ref: "#/definitions/window"}
+            - {type: "null"}
         trajectory: {type: boolean, default: false}
   analysis:
     type: object
@@ -152,7 +171,7 @@ properties:
     properties:
       readings:
         type: array
-        items: {type: string, pattern: "^[A-Za-z0-9_.+-]+$"}
+        items: {$ref: "#/definitions/reading_name"}
         minItems: 1
       cases: {$ref: "#/definitions/case_list"}
       conservation_tol: {type: number, exclusiveMinimum: 0, default: 1.0e-6}
@@ -165,16 +184,19 @@ properties:
           type: object
           additionalProperties: false
           properties:
-            option: {type: string}
+            option:
+              anyOf:
+                - {$ref: "#/definitions/option_name"}
+                - {enum: [analysis.release_threshold]}
             values:
               type: array
               items: {type: number}
               minItems: 2
             targets:
               type: array
-              items: {type: string}
+              items: {$ref: "#/definitions/scan_target"}
               minItems: 1
-            base: {type: string, default: default}
+            base: {$ref: "#/definitions/reading_name"}
           required: [option, values, targets]
     required: [readings]
   benchmark:
@@ -229,10 +251,11 @@ properties:
           type: object
           additionalProperties: false
           properties:
-            case: {type: string}
+            case: {$ref: "#/definitions/case_name"}
             set: {$ref: "#/definitions/option_values"}
             axes:
               type: object
+              propertyNames: {$ref: "#/definitions/option_name"}
               additionalProperties:
                 type: array
                 items: {type: [string, number, boolean]}

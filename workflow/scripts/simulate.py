@@ -7,9 +7,8 @@ run instead of once per job (~0.6 s each against ~0.1 s of solving).
 
 Outcomes, as with ``geldp simulate``:
 
-* success: the result file is written under a temporary name, read back with
-  :func:`geldp.io.verify_result` (a truncated or inconsistent file fails the job)
-  and renamed;
+* success: the result file is built in memory, verified from those bytes
+  (:func:`geldp.io.save_result`) and written with one atomic rename;
 * the run failed or the model is ill-posed there (the CLI's exit status 3): a
   *failure marker* is written instead: an HDF5 file with attributes
   ``status="failed"``, ``category`` (ill-posed, step-size collapse, unphysical state,
@@ -17,7 +16,8 @@ Outcomes, as with ``geldp simulate``:
   one-line message), ``case``, ``overrides`` and no datasets, so tables and figures
   show the gap and its reason;
 * bad input (the CLI's exit status 2: unknown option, value out of range) raises,
-  failing the job.
+  failing the job; so does an interruption (:class:`geldp.control.RunInterrupted`,
+  raised inside the run's current step when Snakemake receives SIGINT/SIGTERM/SIGHUP).
 
 Every job's log ends with one line ``timing {json}``: import, set-up, integrator,
 controller, write and verify seconds (``workflow/scripts/pipeline_timing.py`` sums
@@ -27,7 +27,6 @@ them over a run).
 from __future__ import annotations
 
 import json
-import re
 import shlex
 import threading
 import time
@@ -48,21 +47,18 @@ def _engine():
 def _engine_locked():
     if not _IMPORTED:
         t0 = time.perf_counter()
-        import h5py
-        import pde
-
         from geldp import __version__
         from geldp.cases import case_parameters
-        from geldp.io import CorruptResultError, atomic_path, verify_result, write_result
+        from geldp.control import RunInterrupted
+        from geldp.io import save_marker, save_result
         from geldp.parameters import parse_assignments
         from geldp.simulation import simulate
         from geldp.solver import SimulationError
 
         _IMPORTED.update(
-            h5py=h5py, pde=pde, version=__version__, case_parameters=case_parameters,
-            CorruptResultError=CorruptResultError, atomic_path=atomic_path, verify_result=verify_result,
-            write_result=write_result, parse_assignments=parse_assignments, simulate=simulate,
-            SimulationError=SimulationError,
+            version=__version__, case_parameters=case_parameters, RunInterrupted=RunInterrupted,
+            save_marker=save_marker, save_result=save_result, parse_assignments=parse_assignments,
+            simulate=simulate, SimulationError=SimulationError,
         )
         return _IMPORTED, time.perf_counter() - t0
     return _IMPORTED, 0.0
@@ -141,40 +137,13 @@ def simulation_sets(case: str, needs: dict, user_sets: list) -> list:
     return [f"{k}={v}" for k, v in sorted(merged.items())]
 
 
-# "geldp: simulation failed (<category>): <case>: <message>" (geldp.cli)
-CLI_FAILURE = re.compile(r"simulation failed \((?P<category>[^)]*)\):\s*(?:(?P<case>[^:\s]+):\s*)?(?P<message>.*)")
-
-
-def parse_cli_failure(text: str) -> dict[str, str] | None:
-    """Category, case and message of the CLI's failure line in ``text`` (None if absent)."""
-    for line in reversed(text.splitlines()):
-        m = CLI_FAILURE.search(line)
-        if m:
-            return {"category": m["category"].strip(), "case": (m["case"] or "").strip(), "message": m["message"].strip()}
-    return None
-
-
-def write_marker(path, case: str, sets: dict, error) -> None:
-    """Failure marker for a run that raised :class:`geldp.solver.SimulationError`."""
-    eng, _ = _engine()
-    with eng["atomic_path"](path) as tmp:
-        with eng["h5py"].File(tmp, "w") as f:
-            f.attrs["status"] = "failed"
-            f.attrs["exit_status"] = 3
-            f.attrs["category"] = error.category
-            f.attrs["cause"] = str(error.cause)
-            f.attrs["t_fail"] = float("nan") if error.t is None else float(error.t)
-            f.attrs["reason"] = str(error)
-            f.attrs["case"] = case
-            f.attrs["overrides"] = json.dumps(sets)
-            f.attrs["code_version"] = eng["version"]
-
-
-def run_case(case: str, out: str, sets: list[str], log: str | None = None, *, write: bool = True) -> dict:
-    """See :func:`_run_case`; an exception (bad input, corrupt file) is logged, then re-raised."""
+def run_case(case: str, out: str, sets: list[str], log: str | None = None, *, write: bool = True,
+             provenance: dict | None = None) -> dict:
+    """See :func:`_run_case`; an exception (bad input, an interruption, a full disk) is logged,
+    then re-raised (the job fails; nothing is left under ``out``)."""
     try:
-        return _run_case(case, out, sets, log, write=write)
-    except Exception as err:
+        return _run_case(case, out, sets, log, write=write, provenance=provenance)
+    except BaseException as err:
         if log:
             Path(log).parent.mkdir(parents=True, exist_ok=True)
             with open(log, "a") as f:
@@ -182,13 +151,15 @@ def run_case(case: str, out: str, sets: list[str], log: str | None = None, *, wr
         raise
 
 
-def _run_case(case: str, out: str, sets: list[str], log: str | None = None, *, write: bool = True) -> dict:
+def _run_case(case: str, out: str, sets: list[str], log: str | None = None, *, write: bool = True,
+              provenance: dict | None = None) -> dict:
     """Simulate ``case`` with ``KEY=VALUE`` overrides ``sets`` into ``out``.
 
     Returns a summary dict: ``status`` (``ok`` or ``failed``), ``category``,
     ``cause``, ``t_fail``, ``reason``, ``stats`` (the engine's solver statistics),
-    ``h`` (the height series, successful runs), ``timing``. ``write=False`` skips the
-    result file (markers are still written for failures).
+    ``h`` (the height series, successful runs), ``timing``. ``write=False`` writes
+    nothing (the stress map keeps only the summary). ``provenance`` (code version, config
+    hash, package versions of the workflow run) is stored as the result's attribute.
     """
     t_start = time.perf_counter()
     eng, t_import = _engine()
@@ -200,30 +171,22 @@ def _run_case(case: str, out: str, sets: list[str], log: str | None = None, *, w
     summary = {"case": case, "status": "ok", "category": "ok", "cause": "", "t_fail": float("nan"), "reason": "", "stats": {}}
     timing = {"import_s": t_import, "setup_s": t_setup - t_start - t_import}
     try:
-        with eng["atomic_path"](out) as tmp:
-            storage = eng["pde"].FileStorage(str(tmp), write_mode="truncate") if (write and params.store_trajectory) else None
+        t0 = time.perf_counter()
+        result = eng["simulate"](params)
+        timing["run_s"] = time.perf_counter() - t0
+        timing["integrator_s"] = float(result.stats.get("wall_time_s", float("nan")))
+        timing["controller_s"] = float(result.stats.get("controller_wall_time_s", float("nan")))
+        summary["stats"] = {k: v for k, v in result.stats.items() if isinstance(v, (int, float, str))}
+        summary["h"] = result.h
+        summary["t"] = result.t
+        if write:
             t0 = time.perf_counter()
-            result = eng["simulate"](params, storage=storage)
-            timing["run_s"] = time.perf_counter() - t0
-            timing["integrator_s"] = float(result.stats.get("wall_time_s", float("nan")))
-            timing["controller_s"] = float(result.stats.get("controller_wall_time_s", float("nan")))
-            summary["stats"] = {k: v for k, v in result.stats.items() if isinstance(v, (int, float, str))}
-            summary["h"] = result.h
-            summary["t"] = result.t
-            t0 = time.perf_counter()
-            if write:
-                if storage is not None:
-                    storage.close()
-                with eng["h5py"].File(tmp, "a") as f:
-                    eng["write_result"](f, result, case, extra={"overrides": overrides, "command": command})
-                timing["write_s"] = time.perf_counter() - t0
-                t0 = time.perf_counter()
-                eng["verify_result"](tmp)  # CorruptResultError fails the job before the rename
-                timing["verify_s"] = time.perf_counter() - t0
-            else:
-                raise _NoWrite
-    except _NoWrite:
-        pass
+            # built and verified in memory, then one atomic write (geldp.io): no HDF5 lock is ever held
+            extra = {"overrides": overrides, "command": command}
+            if provenance is not None:
+                extra["provenance"] = provenance
+            eng["save_result"](out, result, case, extra=extra)
+            timing["write_s"] = time.perf_counter() - t0
     except eng["SimulationError"] as err:
         timing.setdefault("run_s", time.perf_counter() - t_setup)
         summary.update(status="failed", category=err.category, cause=str(err.cause),
@@ -231,7 +194,7 @@ def _run_case(case: str, out: str, sets: list[str], log: str | None = None, *, w
                        reason=f"{err}")
         if write:
             t0 = time.perf_counter()
-            write_marker(out, case, dict(s.split("=", 1) for s in sets), err)
+            eng["save_marker"](out, case, dict(s.split("=", 1) for s in sets), err)
             timing["write_s"] = time.perf_counter() - t0
     timing["total_s"] = time.perf_counter() - t_start
     summary["timing"] = timing
@@ -267,6 +230,3 @@ def stress_job(run_id: str, case: str, sets: list[str], meta: dict, out: str, lo
     tmp.replace(out)
     return row
 
-
-class _NoWrite(Exception):
-    """Internal: leave the atomic_path block without renaming a result file."""

@@ -1,0 +1,148 @@
+"""Run control: wall-clock budgets and cancellation, checked inside every time step.
+
+A run must never hang and must stop promptly when the user (or a workflow manager)
+asks it to. Both are checked where the integrators spend their time: in every call of
+the right-hand side and of the Jacobian (CVODE, scipy BDF and py-pde's explicit Euler
+all call back into :class:`geldp.model.GelDiffusiophoresisPDE` many times per step),
+not only between steps, so a single step that never ends is still caught.
+
+* :class:`RunGuard` -- one per run: raises :class:`geldp.solver.SimulationError`
+  (cause ``out-of-time``) when the run's ``max_wall_time`` is used up and
+  :class:`RunInterrupted` when a stop was requested.
+* :func:`request_stop` / :func:`clear_stop` -- a process-wide stop request (a
+  :class:`threading.Event`), set from a signal handler: every run in the process, in
+  any thread, stops at its next right-hand-side call.
+* :func:`install_signal_handlers` -- SIGINT, SIGTERM and SIGHUP request a stop and
+  then call the handler that was installed before (so Snakemake's own graceful exit
+  still happens, but after the engine's runs have already stopped).
+
+Nothing here writes files: the writers (:mod:`geldp.io`) remove their temporary file
+when the exception passes through them.
+"""
+
+from __future__ import annotations
+
+import signal
+import threading
+import time
+
+_STOP = threading.Event()
+_STOP_REASON = {"why": ""}
+
+
+class RunInterrupted(Exception):
+    """The run was stopped on request (a signal); no result was written."""
+
+    def __init__(self, why: str = "", t: float | None = None):
+        super().__init__(f"interrupted ({why or 'stop requested'})" + (f" at t = {t:.6g}" if t is not None else ""))
+        self.why = why
+        self.t = t
+
+
+def request_stop(why: str = "stop requested") -> None:
+    """Ask every run in this process to stop at its next right-hand-side evaluation."""
+    _STOP_REASON["why"] = why
+    _STOP.set()
+
+
+def clear_stop() -> None:
+    """Forget a stop request (tests; a new command in the same process)."""
+    _STOP.clear()
+    _STOP_REASON["why"] = ""
+
+
+def stop_requested() -> bool:
+    return _STOP.is_set()
+
+
+def stop_reason() -> str:
+    return _STOP_REASON["why"]
+
+
+class RunGuard:
+    """The wall-clock budget and the stop request of one run.
+
+    ``check(t)`` is cheap (a clock read and an event test, ~0.1 us) and is called from
+    every right-hand-side and Jacobian evaluation.
+    """
+
+    def __init__(self, max_wall_time: float = float("inf")):
+        self.max_wall_time = float(max_wall_time)
+        self.start = time.perf_counter()
+        self.deadline = self.start + self.max_wall_time
+        self.t = 0.0  # last model time seen
+
+    def elapsed(self) -> float:
+        return time.perf_counter() - self.start
+
+    def check(self, t: float | None = None) -> None:
+        if t is not None and t == t and abs(t) != float("inf"):  # trial times can be NaN
+            self.t = float(t)
+        if _STOP.is_set():
+            raise RunInterrupted(_STOP_REASON["why"], self.t)
+        if time.perf_counter() > self.deadline:
+            from .solver import SimulationError
+
+            raise SimulationError(
+                f"wall-clock budget of {self.max_wall_time:g} s used up at t = {self.t:.6g} "
+                "(checked inside the time step)", self.t, "out-of-time")
+
+
+_SIGNALS = {"SIGINT": "SIGINT (Ctrl-C)", "SIGTERM": "SIGTERM", "SIGHUP": "SIGHUP"}
+
+
+def install_signal_handlers(chain: bool = True, second_interrupt_kills: bool = False) -> dict:
+    """SIGINT/SIGTERM/SIGHUP -> :func:`request_stop`, then the previous handler.
+
+    ``chain``: call the handler that was installed before (Snakemake's graceful exit on
+    SIGTERM, Python's KeyboardInterrupt on SIGINT); SIGHUP, whose default kills the
+    process at once, is chained to the SIGTERM handler instead. Without ``chain`` the
+    handlers only request the stop (the CLI: the run raises :class:`RunInterrupted`).
+    ``second_interrupt_kills``: a second signal restores the default action (so a second
+    Ctrl-C stops at once). Must be called from the main thread; returns the previous
+    handlers by signal name.
+    """
+    previous = {}
+    for name in _SIGNALS:
+        sig = getattr(signal, name, None)
+        if sig is None:
+            continue
+        previous[name] = signal.getsignal(sig)
+
+    def make(name, label):
+        sig = getattr(signal, name)
+        before = previous.get(name)
+        if name == "SIGHUP" and chain:
+            before = previous.get("SIGTERM")
+
+        def handler(signum, frame):
+            first = not _STOP.is_set()
+            request_stop(label)
+            if second_interrupt_kills and not first:
+                signal.signal(sig, signal.SIG_DFL)
+                signal.raise_signal(sig)
+                return
+            if chain and callable(before) and before not in (signal.SIG_IGN, signal.SIG_DFL):
+                before(signum, frame)
+
+        return handler
+
+    for name, label in _SIGNALS.items():
+        if name in previous:
+            signal.signal(getattr(signal, name), make(name, label))
+    return previous
+
+
+def restore_signal_handlers(previous: dict) -> None:
+    """Put back the handlers :func:`install_signal_handlers` returned."""
+    for name, handler in previous.items():
+        if handler is not None:
+            signal.signal(getattr(signal, name), handler)
+
+
+def exit_status(why: str) -> int:
+    """Conventional exit status 128 + signal number for a stop requested by a signal."""
+    for name in _SIGNALS:
+        if why.startswith(name):
+            return 128 + int(getattr(signal, name))
+    return 130
