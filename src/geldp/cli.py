@@ -15,6 +15,7 @@ written (a full disk) with 4, an interrupted run (SIGINT, SIGTERM, SIGHUP) with
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import os
 import sys
@@ -79,6 +80,37 @@ def _check_out(path: str) -> None:
         raise ParameterError(f"--out {path}: cannot write in {existing} ({err.strerror})") from None
 
 
+@contextlib.contextmanager
+def _integrator_messages_aside():
+    """SUNDIALS writes its warnings and errors from C straight to file descriptors 1 and 2;
+    keep them out of the terminal while the run lasts (our one-line messages and the
+    progress bar still reach it, through copies of the original descriptors). The run's
+    own message names the integrator's failure. GELDP_DEBUG=1 lets them through."""
+    if os.environ.get("GELDP_DEBUG") or threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    import tempfile
+
+    streams = {1: "stdout", 2: "stderr"}
+    saved = {}
+    with tempfile.TemporaryFile() as aside:
+        for fd, name in streams.items():
+            getattr(sys, name).flush()
+            saved[fd] = (os.dup(fd), getattr(sys, name))
+            os.dup2(aside.fileno(), fd)
+            setattr(sys, name, os.fdopen(os.dup(saved[fd][0]), "w", buffering=1))
+        try:
+            yield
+        finally:
+            for fd, name in streams.items():
+                copy, original = saved[fd]
+                getattr(sys, name).flush()
+                getattr(sys, name).close()
+                setattr(sys, name, original)
+                os.dup2(copy, fd)
+                os.close(copy)
+
+
 def _cmd_simulate(args) -> int:
     from .cases import case_parameters
     from .io import save_result
@@ -88,7 +120,8 @@ def _cmd_simulate(args) -> int:
     params = case_parameters(args.case, overrides)  # validates before anything is written
     _check_out(args.out)
     progress = args.progress if args.progress is not None else sys.stderr.isatty()
-    result = simulate(params, progress=progress)
+    with _integrator_messages_aside():
+        result = simulate(params, progress=progress)
     try:
         save_result(args.out, result, args.case, extra={"overrides": overrides, "command": " ".join(sys.argv)})
     except OSError as err:
