@@ -1,5 +1,6 @@
-"""Determinism: two runs of the workflow from scratch give the same numbers in every table
-(to 1e-12; the solver's wall-clock time is a measurement and is left out)."""
+"""Determinism: two runs of the workflow from scratch give byte-identical tables (the
+solver's wall-clock times are measurements of the machine and live in their own table,
+results/tables/timings.csv, which is the only one left out)."""
 
 import pytest
 import wfutil
@@ -17,8 +18,11 @@ def test_two_runs_from_scratch_identical_tables(tmp_path_factory, tmp_path):
         a, b = first / "results" / name, second / "results" / name
         assert b.exists(), name
         assert wfutil.table_differences(a, b) == [], name
+        assert a.read_bytes() == b.read_bytes(), f"{name} is not byte-identical"
         compared += len(wfutil.read_table(a))
     assert compared > 500  # rows compared (time series and profiles included)
-    # and the only columns left out are timings
+    # no timing column is left in the results tables: they are in timings.csv
     header = (first / "results" / "tables" / "metrics.csv").read_text().splitlines()[0].split(",")
-    assert [c for c in header if wfutil.TIMING_COLUMNS.search(c)] == ["solver_wall_s"]
+    assert not [c for c in header if wfutil.TIMING_COLUMNS.search(c)], header
+    timing = (first / "results" / "tables" / "timings.csv").read_text().splitlines()[0].split(",")
+    assert "integrator_wall_s" in timing

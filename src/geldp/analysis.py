@@ -300,10 +300,18 @@ def case_metrics(result: Mapping[str, Any], analysis_cfg: Mapping[str, Any]) -> 
         row["stored_fraction"] = (float(h[-1]) - sr["h0"]) / (sr["h_max"] - sr["h0"]) if sr["h_max"] > sr["h0"] else float("nan")
     if "parabolicity_margin" in series:
         row["min_parabolicity_margin"] = float(np.nanmin(series["parabolicity_margin"]))
-    stats = result.get("solver_stats", {})
-    row["solver_wall_s"] = stats.get("wall_time_s")
     row["n_gel"] = params.get("n_gel")
     return row
+
+
+def solver_timing(result: Mapping[str, Any]) -> dict[str, Any]:
+    """The solver's work and wall-clock times of one result: measurements of the machine,
+    kept apart from the metrics so that every results table is deterministic."""
+    stats = result.get("solver_stats") or {} if is_ok(result) else {}
+    return {"case": result.get("case", ""), "status": result.get("status", STATUS_OK),
+            "steps": stats.get("steps"), "rhs_evaluations": stats.get("rhs_evaluations"),
+            "jacobian_evaluations": stats.get("jacobian_evaluations"),
+            "integrator_wall_s": stats.get("wall_time_s"), "controller_wall_s": stats.get("controller_wall_time_s")}
 
 
 def tidy_series(result: Mapping[str, Any]) -> list[dict[str, Any]]:

@@ -106,6 +106,7 @@ ALL_TABLES = [
     "results/tables/metrics.csv",
     "results/tables/timeseries.csv",
     "results/tables/profiles.csv",
+    "results/tables/timings.csv",
     "results/tables/headline.csv",
     "results/tables/headline.md",
     "results/tables/headline.html",

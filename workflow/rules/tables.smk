@@ -30,6 +30,7 @@ rule tables:
         metrics="results/tables/metrics.csv",
         timeseries="results/tables/timeseries.csv",
         profiles="results/tables/profiles.csv",
+        timings="results/tables/timings.csv",
     params:
         analysis=config["analysis"],
     log:
