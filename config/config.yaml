@@ -120,7 +120,10 @@ sensitivity:
   cases: [model1_alpha10, model1_alpha20, model1_alpha770, s1_1M, s1_2M, s1_5M, s2_R1.00, s2_R1.50,
           s2_R2.00, s2_R2.50, s2_R3.00, s3_0M, s3_1M, s3_2M, s3_5M]
   conservation_tol: 1.0e-6     # max relative drift of copper / acid (net of inflow)
-  max_wall_time: 2.0           # s per run (a healthy run takes < 0.5 s); beyond: failure "out of time"
+  limits:                      # engine options that bound each run of the study
+    max_steps: 20000           # a healthy run takes < 1000 steps; a run that crawls without a detector
+                               # firing is a "step-size collapse" here, whatever the machine's speed
+    max_wall_time: 60.0        # s, only a guard against a hang (machine-dependent; a healthy run takes < 1 s)
   scans:
     mixing:                    # NOTES 2 (engine default 0; the Table's units give 4000)
       option: mixing_prefactor

@@ -140,22 +140,23 @@ def result_dict(result, case: str) -> dict[str, Any]:
     }
 
 
-def run_case(case: str, overrides: Mapping[str, Any] | None = None, max_wall_time: float | None = None) -> dict[str, Any]:
+def run_case(case: str, overrides: Mapping[str, Any] | None = None,
+             limits: Mapping[str, Any] | None = None) -> dict[str, Any]:
     """Run one case in this process; a failure comes back as a marker dict.
 
     The marker has ``status = "failed"``, ``category`` (the engine's failure class),
     ``t_fail`` and ``reason`` in the CLI's words: ``<category>: <message>``.
-    ``max_wall_time`` (s) caps one run (engine option ``max_wall_time``; a run whose step
-    size collapses without a detector firing then fails as ``out of time``).
+    ``limits``: engine options that bound one run (config ``sensitivity.limits``): a step
+    budget ``max_steps`` classifies a run that crawls without a detector firing as
+    ``step-size collapse`` whatever the machine's speed, ``max_wall_time`` only guards
+    against a hang.
     """
     from .cases import case_parameters
     from .simulation import simulate
     from .solver import SimulationError
 
     start = time.perf_counter()
-    ov = dict(overrides or {})
-    if max_wall_time is not None:
-        ov["max_wall_time"] = float(max_wall_time)
+    ov = {**dict(overrides or {}), **dict(limits or {})}
     params = case_parameters(case, ov)
     try:
         res = simulate(params)
@@ -169,9 +170,9 @@ def run_case(case: str, overrides: Mapping[str, Any] | None = None, max_wall_tim
 
 
 def run_reading(overrides: Mapping[str, Any], cases: Iterable[str],
-                max_wall_time: float | None = None) -> dict[str, dict[str, Any]]:
+                limits: Mapping[str, Any] | None = None) -> dict[str, dict[str, Any]]:
     """case -> result dict (or failure marker) for every case under one reading."""
-    return {c: run_case(c, overrides, max_wall_time) for c in cases}
+    return {c: run_case(c, overrides, limits) for c in cases}
 
 
 def mass_drift(result: Mapping[str, Any]) -> dict[str, float]:
@@ -363,7 +364,7 @@ def scan_cases(target: str) -> list[str]:
 
 
 def scan(option: str, values: Sequence[Any], targets: Sequence[str], base: Mapping[str, Any] | None,
-         analysis_cfg: Mapping[str, Any], max_wall_time: float | None = None) -> list[dict[str, Any]]:
+         analysis_cfg: Mapping[str, Any], limits: Mapping[str, Any] | None = None) -> list[dict[str, Any]]:
     """One-parameter scan: for each value, the scan metrics of ``targets`` (keys of :data:`SCAN_METRICS`).
 
     ``option`` is an engine option (each needed case runs once per value, on top of the
@@ -378,7 +379,7 @@ def scan(option: str, values: Sequence[Any], targets: Sequence[str], base: Mappi
     analysis_key = option.split(".", 1)[1] if option.startswith("analysis.") else None
     if analysis_key:
         base_value = analysis_cfg.get(analysis_key)
-        fixed = {c: run_case(c, base, max_wall_time) for c in cases}
+        fixed = {c: run_case(c, base, limits) for c in cases}
     else:
         base_value = Parameters(dict(base or {})).as_dict().get(option)
     rows = []
@@ -386,7 +387,7 @@ def scan(option: str, values: Sequence[Any], targets: Sequence[str], base: Mappi
         if analysis_key:
             res, cfg = fixed, {**analysis_cfg, analysis_key: v}
         else:
-            res, cfg = {c: run_case(c, {**dict(base or {}), option: v}, max_wall_time) for c in cases}, analysis_cfg
+            res, cfg = {c: run_case(c, {**dict(base or {}), option: v}, limits) for c in cases}, analysis_cfg
         for t in targets:
             need = scan_cases(t)
             row = {"option": option, "value": v, "base_value": base_value, "target": t, "case": "/".join(need),

@@ -59,11 +59,16 @@ def simulate(
     ``store_trajectory`` the raw py-pde fields are kept in memory (``Result.trajectory``)
     unless a py-pde ``storage`` is given.
     """
+    model = GelDiffusiophoresisPDE(params)
+    state = model.get_initial_state()
+    # the compiled kernels are loaded (or compiled, with a cold numba cache) on their first
+    # call: do that before the run's clock starts, so the budget measures the run itself
+    y0 = model.initial_vector()
+    model.rhs(0.0, y0)
+    model.parabolicity_margin(y0[model.i_gel : model.i_gel + model.n_gel_state].reshape(model.N, model.nvg))
     guard = RunGuard(params.max_wall_time)
     guard.check(0.0)
-    model = GelDiffusiophoresisPDE(params)
     model.guard = guard
-    state = model.get_initial_state()
     times = output_times(params)
     solver = make_solver(model, params)
     compact = isinstance(solver, (CVODESolver, ScipyBDFSolver))

@@ -330,6 +330,10 @@ def check_studies(config: Mapping[str, Any]) -> None:
     if sens:
         from .sensitivity import READINGS, scan_cases
 
+        limits = dict(sens.get("limits") or {})
+        for reading in sens.get("readings") or []:
+            for case in sens.get("cases") or used_cases(config):
+                _resolve(f"sensitivity (reading {reading}, case {case})", case, {**READINGS[reading].overrides, **limits})
         for name, scan in (sens.get("scans") or {}).items():
             if str(scan["option"]).startswith("analysis."):
                 bad = [v for v in scan["values"] if not 0 < v < 1]
@@ -342,7 +346,7 @@ def check_studies(config: Mapping[str, Any]) -> None:
             for value in scan["values"]:
                 for case in cases:
                     _resolve(f"sensitivity.scans.{name}.values ({scan['option']}={value!r}, case {case})", case,
-                             {**base, scan["option"]: value})
+                             {**base, **limits, scan["option"]: value})
 
 
 def check_yaml_file(path: str | Path) -> dict[str, Any]:

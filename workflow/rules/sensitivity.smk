@@ -48,7 +48,7 @@ rule sensitivity_reading:
         "results/sensitivity/readings/{reading}.json",
     params:
         cases=SENS_CASES,
-        max_wall_time=SENS.get("max_wall_time", 2.0),
+        limits=SENS.get("limits", {}),
         figures=SENS_FIGURES,
         analysis=config["analysis"],
         headline=config["headline"],
@@ -69,7 +69,7 @@ rule sensitivity_scan:
         "results/sensitivity/scans/{scan}.csv",
     params:
         spec=lambda wc: SENS_SCANS[wc.scan],
-        max_wall_time=SENS.get("max_wall_time", 2.0),
+        limits=SENS.get("limits", {}),
         analysis=config["analysis"],
     log:
         "results/logs/sensitivity/scan_{scan}.log",

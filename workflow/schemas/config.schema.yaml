@@ -175,7 +175,9 @@ properties:
         minItems: 1
       cases: {$ref: "#/definitions/case_list"}
       conservation_tol: {type: number, exclusiveMinimum: 0, default: 1.0e-6}
-      max_wall_time: {type: number, exclusiveMinimum: 0, default: 2.0}
+      limits:
+        description: engine options that bound each run of the study (max_steps, max_wall_time)
+        $ref: "#/definitions/option_values"
       scans:
         description: "scan name -> one-parameter scan (option: engine option or analysis.<key>)"
         type: object

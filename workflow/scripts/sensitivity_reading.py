@@ -20,7 +20,7 @@ with open(smk.log[0], "w") as log:
     os.dup2(log.fileno(), 2)
     start = time.perf_counter()
     reading = S.get_reading(name)
-    results = S.run_reading(reading.overrides, smk.params.cases, smk.params.max_wall_time)
+    results = S.run_reading(reading.overrides, smk.params.cases, dict(smk.params.limits))
     summary = S.reading_summary(name, results, S.estimates(reading.overrides), smk.params.figures,
                                 smk.params.headline, smk.params.analysis)
     summary["overrides"] = reading.overrides

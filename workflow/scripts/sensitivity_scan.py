@@ -21,7 +21,7 @@ with open(smk.log[0], "w") as log:
     os.dup2(log.fileno(), 2)
     base = S.get_reading(spec.get("base", "default")).overrides
     rows = S.scan(spec["option"], list(spec["values"]), list(spec["targets"]), base, smk.params.analysis,
-                  smk.params.max_wall_time)
+                  dict(smk.params.limits))
     for r in rows:
         print(f"{r['option']}={r['value']}: {r['target']} = {r['metric']:.4g} ({r['status']}) {r['reason']}", file=log)
 pd.DataFrame(rows).assign(scan=smk.wildcards.scan, base=spec.get("base", "default")).to_csv(smk.output[0], index=False)
