@@ -4,8 +4,7 @@
 #   snakemake                      everything (cores etc. from profiles/default)
 #   snakemake fig_ch2_figure1      one figure, only the simulations it needs
 #   snakemake --report results/report.html
-
-from snakemake.utils import min_version, validate
+from snakemake.utils import min_version
 
 min_version("9.0")
 
@@ -13,11 +12,9 @@ min_version("9.0")
 configfile: "config/config.yaml"
 
 
-# one clear line for a bad key or value, before anything is planned (docs/reliability.md)
+# the one configuration check: one clear line for a bad key or value, before anything is
+# planned; it also fills in the schema's defaults (docs/reliability.md)
 include: "workflow/rules/validate.smk"
-
-
-validate(config, "workflow/schemas/config.schema.yaml")
 
 
 report: "workflow/report/workflow.rst"
@@ -25,28 +22,33 @@ report: "workflow/report/workflow.rst"
 
 include: "workflow/rules/common.smk"
 include: "workflow/rules/simulate.smk"
+include: "workflow/rules/integrity.smk"
 include: "workflow/rules/tables.smk"
 include: "workflow/rules/figures.smk"
+include: "workflow/rules/report.smk"
+include: "workflow/rules/fidelity.smk"
 include: "workflow/rules/benchmark.smk"
 include: "workflow/rules/stress.smk"
-include: "workflow/rules/integrity.smk"
-include: "workflow/rules/sensitivity.smk"
 
 
 onstart:
     # SIGINT, SIGTERM, SIGHUP: the engine's runs in this process (simulate, stress jobs
     # run in-process) stop inside their current time step, then Snakemake's own handler
     # shuts the workflow down (docs/reliability.md, "Interruption")
-    from geldp import control as _control
+    from geldp.engine import control as _control
 
     _control.install_signal_handlers(chain=True)
 
 
 rule all:
-    input:
-        ALL_FIGURES,
-        ALL_SIMS,
-        ALL_TABLES,
-        ALL_CHECKS,
-        ALL_PROVENANCE,
     default_target: True
+    input:
+        ALL_SIMS,
+        ALL_CHECKS,
+        ALL_FIGURES,
+        rules.parameters.output,
+        rules.parameter_table.output,
+        rules.tables.output,
+        rules.headline.output,
+        rules.provenance.output,
+        rules.captions.output,

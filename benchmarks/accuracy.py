@@ -15,9 +15,9 @@ from pathlib import Path
 
 import numpy as np
 
-from geldp.cases import CASES, case_parameters
-from geldp.simulation import simulate
-from geldp.solver import SimulationError
+from geldp.engine.cases import CASES, case_parameters
+from geldp.engine.simulation import simulate
+from geldp.engine.solver import SimulationError
 
 
 def refine(params, factor=4, tol_factor=100.0):

@@ -15,8 +15,8 @@ from pathlib import Path
 
 import numpy as np
 
-from geldp.cases import case_parameters
-from geldp.simulation import simulate
+from geldp.engine.cases import case_parameters
+from geldp.engine.simulation import simulate
 
 
 def main(argv=None):

@@ -26,9 +26,9 @@ from pathlib import Path
 
 import numpy as np
 
-from geldp.cases import CASES, case_parameters
-from geldp.simulation import simulate
-from geldp.solver import SimulationError
+from geldp.engine.cases import CASES, case_parameters
+from geldp.engine.simulation import simulate
+from geldp.engine.solver import SimulationError
 
 
 def timed(params):

@@ -23,4 +23,6 @@ dependencies:
       - snakemake-executor-plugin-kubernetes==0.5.1 # profiles/kubernetes
       - snakemake-storage-plugin-fs==1.1.3          # profiles/kubernetes (shared volume)
       - websocket-client==1.9.2                     # tests/test_browser.py (DevTools protocol)
+      - snakefmt==2.1.0                             # CI: snakefmt --check .
+      - ruff==0.17.7                                # CI: ruff check .
       - -e ../

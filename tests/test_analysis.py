@@ -1,4 +1,4 @@
-"""Unit tests of geldp.analysis and geldp.report on synthetic data with known answers."""
+"""Unit tests of geldp.study.analysis and geldp.study.headline on synthetic data with known answers."""
 
 import math
 
@@ -6,8 +6,10 @@ import h5py
 import numpy as np
 import pytest
 
-from geldp import analysis as A
-from geldp import report as R
+from geldp.engine.io import load
+from geldp.study import analysis as A
+from geldp.study import claims as C
+from geldp.study import headline as R
 
 
 def test_peak_refines_parabola_between_samples():
@@ -148,12 +150,12 @@ def test_case_metrics_model2_and_failed():
 
 
 def test_load_result_reads_failure_marker(tmp_path):
-    from geldp.io import CorruptResultError, save_marker
-    from geldp.solver import SimulationError
+    from geldp.engine.io import CorruptResultError, save_marker
+    from geldp.engine.solver import SimulationError
 
     path = tmp_path / "m.h5"
     save_marker(path, "s2_R3.00", {"nu_dp_mode": "constant"}, SimulationError("loss of parabolicity", 0.13, "parabolicity"))
-    r = A.load_result(path)
+    r = load(path)
     assert r["status"] == "failed" and r["reason"] == "loss of parabolicity" and r["case"] == "s2_R3.00"
     assert r["category"] == "ill-posed" and r["params"] == {"nu_dp_mode": "constant"}
     assert not A.is_ok(r)
@@ -165,7 +167,7 @@ def test_load_result_reads_failure_marker(tmp_path):
         f.attrs["case"] = '"s2_R3.00"'
         f.attrs["category"] = '"ill-posed"'
     with pytest.raises(CorruptResultError, match="digest"):
-        A.load_result(forged)
+        load(forged)
 
 
 def test_numeric_verdicts():
@@ -181,14 +183,31 @@ def test_numeric_verdicts():
 
 
 def test_parameter_rows_estimates():
-    from geldp.parameters import Parameters
+    from geldp.engine.parameters import Parameters
 
     rows = {r["symbol"]: r for r in R.parameter_rows(Parameters().as_dict())}
     assert rows["gamma"]["ours"] == pytest.approx(6.08, rel=2e-3)
     assert rows["xi^(a)_Cu"]["ours"] == pytest.approx(100 / 770**2)
 
 
-def test_claims_cover_notes():
-    ids = {"P1", "P2", "P3", "P4", "M1", "M2", "S1a", "S1b", "S1c", "S1d", "S2a", "S2b", "S2c",
-           "S3a", "S3b", "S3c", "A1", "E1"}
-    assert set(R.CLAIMS) == ids
+def _notes_ids():
+    import re
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    for notes in (root.parent / "shared" / "paper" / "NOTES.md", root / "shared" / "paper" / "NOTES.md"):
+        if notes.exists():
+            return list(dict.fromkeys(re.findall(r"^\| ([A-Z]\d[a-d]?) \|", notes.read_text(), flags=re.M)))
+    return None
+
+
+def test_claims_registry_is_the_notes_table():
+    """The registry has exactly the claims of ../shared/paper/NOTES.md, in its order, each with
+    at least one headline row, and every row's claim is registered."""
+    ids = _notes_ids()
+    if ids is None:
+        pytest.skip("../shared/paper/NOTES.md not found next to the repository")
+    assert list(C.CLAIMS) == ids
+    assert {e.claim for e in C.ROWS} == set(ids)
+    keys = [e.key for e in C.ROWS]
+    assert len(keys) == len(set(keys))

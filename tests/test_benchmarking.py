@@ -1,22 +1,20 @@
 """Unit tests of geldp.benchmarking and the pipeline's consumers/run helpers (small, synthetic)."""
 
-import importlib.util
 import math
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from geldp import benchmarking as B
+from geldp.study import benchmarking as B
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
 def _simulate_module():
-    spec = importlib.util.spec_from_file_location("geldp_pipeline_simulate", ROOT / "workflow" / "scripts" / "simulate.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
+    from geldp.pipeline import runner
+
+    return runner
 
 
 # ----------------------------------------------------------------------------- GCI
@@ -60,7 +58,7 @@ def test_max_error_same_and_different_times():
     assert B.max_error(t, 2 * t, t_ref, 2 * t_ref) == pytest.approx(0.0, abs=1e-14)
 
 
-def test_fastest_within_and_speedups():
+def test_fastest_within():
     rows = [
         {"solver": "cvode", "error": 5e-4, "integrator_s": 0.2, "status": "ok"},
         {"solver": "cvode", "error": 2e-3, "integrator_s": 0.05, "status": "ok"},   # misses the target
@@ -73,16 +71,14 @@ def test_fastest_within_and_speedups():
     assert best["cvode"]["integrator_s"] == 0.2
     assert best["scipy_bdf"]["integrator_s"] == 0.9
     assert "dense" not in best
-    assert B.speedups(best, "cvode") == {"scipy_bdf": pytest.approx(4.5)}
 
 
 def test_pareto_and_extrapolate():
-    assert B.pareto_front([(1.0, 1e-3), (2.0, 1e-2), (3.0, 1e-5), (0.5, 1e-1)]) == [(0.5, 1e-1), (1.0, 1e-3), (3.0, 1e-5)]
     assert B.extrapolate(2.0, 1e-3, 2.0) == pytest.approx(4000.0)
 
 
 def test_grid_and_tolerance_options_match_the_defaults():
-    from geldp.parameters import OPTIONS
+    from geldp.engine.parameters import OPTIONS
 
     g = B.grid_options(32)
     assert g["n_gel"] == OPTIONS["n_gel"].default and g["n_supernatant"] == OPTIONS["n_supernatant"].default
@@ -127,7 +123,7 @@ def test_classify():
 
 
 def test_engine_failure_classes_are_the_map_classes():
-    from geldp.solver import FAILURE_CLASSES
+    from geldp.engine.solver import FAILURE_CLASSES
 
     assert set(FAILURE_CLASSES.values()) <= set(B.CLASSES)
 
@@ -152,8 +148,6 @@ def test_consumer_needs_union_window_and_sets():
     assert sets == ["n_gel=12", "profiles=J,z_supernatant,strain_rate", "store_trajectory=false", "t_end=3.0"]
     # the user's overrides win over what the consumers ask for
     assert "profiles=all" in sim.simulation_sets("s1_2M", needs, ["profiles=all"])
-    with pytest.raises(ValueError, match="unknown profile"):
-        sim.consumer_needs({"consumers": {"x": {"cases": "all", "profiles": ["nope"]}}}, {}, ["s1_1M"])
 
 
 def test_run_case_writes_verified_result_and_failure_marker(tmp_path):
@@ -178,7 +172,7 @@ def test_run_case_writes_verified_result_and_failure_marker(tmp_path):
     bad = tmp_path / "bad.h5"
     s2 = sim.run_case("s3_5M", str(bad), ["solver=scipy_bdf", "max_wall_time=0.05", "profiles=J"], str(tmp_path / "bad.log"))
     assert s2["status"] == "failed" and s2["category"] == "out of time"
-    from geldp.io import attributes, kind
+    from geldp.engine.io import attributes, kind
 
     a = attributes(bad)
     assert kind(bad) == "marker"
@@ -188,7 +182,7 @@ def test_run_case_writes_verified_result_and_failure_marker(tmp_path):
 
 
 def test_run_case_bad_input_raises(tmp_path):
-    from geldp.parameters import ParameterError
+    from geldp.engine.parameters import ParameterError
 
     sim = _simulate_module()
     with pytest.raises(ParameterError):

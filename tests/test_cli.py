@@ -11,9 +11,9 @@ import numpy as np
 import pde
 import pytest
 
-from geldp.cases import CASES
 from geldp.cli import main
-from geldp.parameters import OPTIONS
+from geldp.engine.cases import CASES
+from geldp.engine.parameters import OPTIONS
 
 
 def run_cli(*args):
@@ -98,7 +98,7 @@ def test_estimate_json(capsys):
 
 
 def test_verify_result_detects_truncation_and_missing_data(tmp_path):
-    from geldp.io import CorruptResultError, verify_result
+    from geldp.engine.io import CorruptResultError, verify_result
 
     out = tmp_path / "ok.h5"
     assert main(["simulate", "s1_1M", "--set", "t_end=0.2", "--quiet", "--no-progress", "--out", str(out)]) == 0

@@ -1,5 +1,5 @@
 """Bad configurations stop the workflow before any job, with one line naming the key and
-what is allowed (geldp.validation, included by the Snakefile right after `configfile:`)."""
+what is allowed (geldp.pipeline.validation, included by the Snakefile right after `configfile:`)."""
 
 import copy
 
@@ -7,8 +7,8 @@ import pytest
 import wfutil
 import yaml
 
-from geldp.parameters import OPTIONS
-from geldp.validation import ConfigError, check_config, full_schema
+from geldp.engine.parameters import OPTIONS
+from geldp.pipeline.validation import ConfigError, check_config, full_schema
 
 SCHEMA = wfutil.ROOT / "workflow" / "schemas" / "config.schema.yaml"
 
@@ -128,7 +128,7 @@ def test_every_bad_config_gets_its_own_message():
 
 
 def test_duplicate_yaml_keys_and_non_mapping_files(tmp_path):
-    from geldp.validation import check_yaml_file
+    from geldp.pipeline.validation import check_yaml_file
 
     dup = tmp_path / "dup.yaml"
     dup.write_text("overrides: {}\nfailed_runs: marker\noverrides: {n_gel: 8}\n")

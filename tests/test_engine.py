@@ -5,11 +5,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from geldp.cases import CASES, case_parameters
-from geldp.model import GelDiffusiophoresisPDE
-from geldp.parameters import OPTIONS, ParameterError, Parameters
-from geldp.simulation import simulate
-from geldp.solver import SimulationError
+from geldp.engine.cases import CASES, case_parameters
+from geldp.engine.model import GelDiffusiophoresisPDE
+from geldp.engine.parameters import OPTIONS, ParameterError, Parameters
+from geldp.engine.simulation import simulate
+from geldp.engine.solver import SimulationError
 
 
 def poroelastic_series(t: np.ndarray, eps: float, nterms: int = 400) -> np.ndarray:
@@ -173,18 +173,23 @@ def test_ill_posed_reading_is_detected_with_time_and_cause():
 
 
 def test_runaway_caught_by_grid_scale_check_without_parabolicity_check():
-    """With the parabolicity check off, the ill-posed reading runs away in one cell."""
+    """With the parabolicity check off, the ill-posed constant-nu_DP reading (here with the
+    mixing stress, which slows the runaway) grows a one-cell spike that the grid-scale
+    detector names: cause 'oscillation', nothing else."""
     with pytest.raises(SimulationError) as info:
-        simulate(case_parameters("s2_R3.00", {"nu_dp_mode": "constant", "check_parabolicity": False,
-                                              "max_volume_change": 1e6}))
-    assert info.value.cause in ("oscillation", "J<=0", "Phi_f<=0", "step-size")
+        simulate(case_parameters("s2_R2.75", {"nu_dp_mode": "constant", "check_parabolicity": False, "n_gel": 24,
+                                              "mixing_prefactor": 4000.0, "max_volume_change": 1e6}))
+    assert info.value.cause == "oscillation" and info.value.category == "ill-posed"
+    assert "grid-scale structure in J persisting at t =" in str(info.value)
 
 
-def test_runaway_on_coarse_grid_is_unphysical():
-    """On a coarse grid the grid-scale check cannot see the runaway; the J bound does."""
+def test_swelling_runaway_is_an_unphysical_state():
+    """Stokes-Einstein scaling of xi_Cu at R_e = 3R (NOTES 5) swells one cell without bound:
+    the J bound max_volume_change stops it as an unphysical state, nothing else."""
     with pytest.raises(SimulationError) as info:
-        simulate(case_parameters("s2_R3.00", {"nu_dp_mode": "constant", "check_parabolicity": False, "n_gel": 10}))
-    assert info.value.category in ("unphysical state", "ill-posed", "step-size collapse")
+        simulate(case_parameters("s2_R3.00", {"scale_copper_diffusivity": True, "n_gel": 16}))
+    assert info.value.cause == "J>max" and info.value.category == "unphysical state"
+    assert "J = " in str(info.value) and "> max_volume_change = 10" in str(info.value)
 
 
 def test_wall_clock_budget_stops_cleanly():

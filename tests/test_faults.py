@@ -15,7 +15,7 @@ import h5py
 import pytest
 import wfutil
 
-from geldp.integrity import CorruptResultError, check_case, classify
+from geldp.pipeline.integrity import CorruptResultError, check_case, classify
 
 pytestmark = pytest.mark.skipif(not wfutil.HAVE_GELDP, reason="geldp CLI not installed")
 

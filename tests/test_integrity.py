@@ -1,15 +1,14 @@
 """Corrupt and truncated result files: detected before planning, moved to
 results/quarantine/, re-made with everything that reads them, never plotted; the loaders
-(geldp.analysis.load_result) refuse them too."""
+(geldp.engine.io.load) refuse them too."""
 
 import shutil
 
 import pytest
 import wfutil
 
-from geldp import analysis
-from geldp.integrity import classify, startup_pass
-from geldp.io import CorruptResultError
+from geldp.engine.io import CorruptResultError, load
+from geldp.pipeline.integrity import classify, startup_pass
 
 pytestmark = pytest.mark.skipif(not wfutil.HAVE_GELDP, reason="geldp CLI not installed")
 
@@ -24,7 +23,7 @@ def test_loaders_refuse_truncated_files(tmp_path_factory, tmp_path):
             bad = tmp_path / f"{case}-{n}.h5"
             bad.write_bytes(data[:cut])
             with pytest.raises((CorruptResultError, OSError)):
-                analysis.load_result(bad)
+                load(bad)
             with pytest.raises(CorruptResultError):
                 classify(bad)
 

@@ -26,11 +26,11 @@ import numpy as np
 import pytest
 import wfutil
 
-from geldp import io as gio
-from geldp.cases import case_parameters
-from geldp.control import RunInterrupted, clear_stop, request_stop
-from geldp.simulation import simulate
-from geldp.solver import SimulationError
+from geldp.engine import io as gio
+from geldp.engine.cases import case_parameters
+from geldp.engine.control import RunInterrupted, clear_stop, request_stop
+from geldp.engine.simulation import simulate
+from geldp.engine.solver import SimulationError
 
 SMALL = {"n_gel": 12, "n_supernatant": 24, "n_output": 21, "store_trajectory": False}
 
@@ -281,7 +281,7 @@ def test_out_problems_found_before_the_run(tmp_path, capsys, monkeypatch):
     def no_run(*a, **k):
         raise AssertionError("the run started before --out was checked")
 
-    monkeypatch.setattr("geldp.simulation.simulate", no_run)  # was: IsADirectoryError after the whole run
+    monkeypatch.setattr("geldp.engine.simulation.simulate", no_run)  # was: IsADirectoryError after the whole run
     (tmp_path / "dir.h5").mkdir()
     assert cli.main(["simulate", "s1_1M", "--out", str(tmp_path / "dir.h5")]) == 2
     assert "is a directory" in one_line(capsys.readouterr().err)
@@ -302,7 +302,7 @@ def test_read_only_target_found_before_the_run(tmp_path):
 def test_validation_cli_on_a_yaml_list(tmp_path):
     path = tmp_path / "list.yaml"
     path.write_text("- a\n- b\n")
-    res = subprocess.run([sys.executable, "-m", "geldp.validation", str(path)], capture_output=True, text=True,
+    res = subprocess.run([sys.executable, "-m", "geldp.pipeline.validation", str(path)], capture_output=True, text=True,
                          cwd=wfutil.ROOT)
     assert res.returncode == 2 and "not a mapping" in one_line(res.stderr)
 
@@ -312,8 +312,8 @@ EXTREMES = [float("nan"), float("inf"), -float("inf"), "1e400", 1e300, -1e300, 1
 
 
 def test_every_option_with_extreme_values_is_refused_or_usable():
-    from geldp.model import GelDiffusiophoresisPDE
-    from geldp.parameters import OPTIONS, ParameterError
+    from geldp.engine.model import GelDiffusiophoresisPDE
+    from geldp.engine.parameters import OPTIONS, ParameterError
 
     refused = usable = 0
     for key in OPTIONS:

@@ -98,8 +98,8 @@ def add_gate(d: Path) -> None:
     """A target that cannot finish before the test creates ``release``."""
     snakefile = d / "Snakefile"
     text = snakefile.read_text()
-    assert "        ALL_PROVENANCE,\n" in text
-    text = text.replace("        ALL_PROVENANCE,\n", '        ALL_PROVENANCE,\n        "results/gate.done",\n')
+    assert "        rules.captions.output,\n" in text
+    text = text.replace("        rules.captions.output,\n", '        rules.captions.output,\n        "results/gate.done",\n')
     snakefile.write_text(text + GATE)
 
 

@@ -13,6 +13,7 @@ import sys
 from pathlib import Path
 
 import pytest
+import wfutil
 import yaml
 from wfutil import dry_run_jobs, smk
 
@@ -44,12 +45,7 @@ def quick_config():
 
 def copy_workflow(dest: Path) -> None:
     """A private copy of the workflow (its library inputs included), so tests may edit it."""
-    shutil.copy(SNAKEFILE, dest / "Snakefile")
-    for sub in ("workflow", "profiles", "config", "envs"):
-        shutil.copytree(ROOT / sub, dest / sub, dirs_exist_ok=True)
-    (dest / "src" / "geldp").mkdir(parents=True, exist_ok=True)
-    for lib in (ROOT / "src" / "geldp").glob("*.py"):
-        shutil.copy(lib, dest / "src" / "geldp" / lib.name)
+    wfutil.copy_workflow(dest)
 
 
 jobs_in_dry_run = dry_run_jobs
@@ -111,7 +107,7 @@ def test_outputs_exist_and_are_sane(workdir):
 
 def test_ill_posed_case_is_a_visible_gap(workdir):
     res = workdir / "results"
-    from geldp.io import attributes
+    from geldp.engine.io import attributes
 
     a = attributes(res / "sims" / f"{FAILING_CASE}.h5")
     assert a["status"] == "failed"

@@ -33,13 +33,10 @@ SMALL_CASES = sorted({c for cases in SMALL_FIGURES.values() for c in cases})
 
 
 def simulate_runner():
-    """The pipeline's in-process simulation runner (workflow/scripts/simulate.py) as a module."""
-    import importlib.util
+    """The pipeline's in-process simulation runner."""
+    from geldp.pipeline import runner
 
-    spec = importlib.util.spec_from_file_location("geldp_pipeline_simulate", ROOT / "workflow" / "scripts" / "simulate.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
+    return runner
 
 
 def base_config() -> dict:
@@ -64,9 +61,9 @@ def copy_workflow(dest: Path, config: dict | None = None) -> Path:
     shutil.copy(ROOT / "Snakefile", dest / "Snakefile")
     for sub in ("workflow", "profiles", "config", "envs"):
         shutil.copytree(ROOT / sub, dest / sub, dirs_exist_ok=True)
-    (dest / "src" / "geldp").mkdir(parents=True, exist_ok=True)
-    for lib in (ROOT / "src" / "geldp").glob("*.py"):
-        shutil.copy(lib, dest / "src" / "geldp" / lib.name)
+    # the library inputs of the rules (the installed package is still the one imported)
+    shutil.copytree(ROOT / "src" / "geldp", dest / "src" / "geldp", dirs_exist_ok=True,
+                    ignore=shutil.ignore_patterns("__pycache__", "*.pyc"))
     if config is not None:
         (dest / "config" / "config.yaml").write_text(yaml.safe_dump(config))
     return dest

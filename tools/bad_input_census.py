@@ -31,11 +31,11 @@ QUICK = {"t_end": 0.05, "n_gel": 12, "n_supernatant": 24, "n_output": 11, "store
 
 
 def attempt(case: str, key: str, value, budget: float) -> tuple[str, str]:
-    from geldp.cases import case_parameters
-    from geldp.io import result_bytes
-    from geldp.parameters import ParameterError
-    from geldp.simulation import simulate
-    from geldp.solver import SimulationError
+    from geldp.engine.cases import case_parameters
+    from geldp.engine.io import result_bytes
+    from geldp.engine.parameters import ParameterError
+    from geldp.engine.simulation import simulate
+    from geldp.engine.solver import SimulationError
 
     options = {**QUICK, "max_wall_time": budget}
     options.pop(key, None)
@@ -71,7 +71,7 @@ def main(argv=None) -> int:
     ap.add_argument("--cases", default="s1_1M,s3_5M,model1_alpha20")
     ap.add_argument("--budget", type=float, default=2.0, help="max_wall_time of each run (s)")
     args = ap.parse_args(argv)
-    from geldp.parameters import OPTIONS
+    from geldp.engine.parameters import OPTIONS
 
     counts: collections.Counter = collections.Counter()
     defects = []

@@ -21,11 +21,11 @@ import os
 import sys
 import threading
 
-from .parameters import OPTIONS, ParameterError, Parameters, parse_assignments
+from .engine.parameters import OPTIONS, ParameterError, Parameters, parse_assignments
 
 
 def _cmd_cases(args) -> int:
-    from .cases import CASES
+    from .engine.cases import CASES
 
     for case in CASES.values():
         if case.group == "paper" or args.all:
@@ -41,13 +41,7 @@ def _cmd_options(args) -> int:
 
 
 def _cmd_estimate(args) -> int:
-    params = Parameters(parse_assignments(args.set))
-    values = {
-        "gamma": params.gamma, "chi": params.chi, "perm_a": params.perm_a,
-        "perm_b": params.perm_b, "mixing_prefactor": params.mixing_prefactor,
-        "mixing_prefactor_table_units": params.mixing_prefactor_table_units,
-        "initial_height": params.initial_height,
-    }
+    values = Parameters(parse_assignments(args.set)).estimates()
     if args.json:
         print(json.dumps(values, indent=2))
     else:
@@ -112,9 +106,9 @@ def _integrator_messages_aside():
 
 
 def _cmd_simulate(args) -> int:
-    from .cases import case_parameters
-    from .io import save_result
-    from .simulation import simulate
+    from .engine.cases import case_parameters
+    from .engine.io import save_result
+    from .engine.simulation import simulate
 
     overrides = parse_assignments(args.set)
     params = case_parameters(args.case, overrides)  # validates before anything is written
@@ -172,9 +166,9 @@ def main(argv: list[str] | None = None) -> int:
     """Exit status: 0 done, 2 bad input (nothing written), 3 the run failed or is ill-posed
     (nothing written), 4 the result could not be written, 128 + N interrupted by signal N
     (SIGINT 130, SIGTERM 143, SIGHUP 129; nothing written), 1 an internal error."""
-    from . import control
-    from .io import CorruptResultError
-    from .solver import SimulationError
+    from .engine import control
+    from .engine.io import CorruptResultError
+    from .engine.solver import SimulationError
 
     parser = build_parser()
     args = parser.parse_args(argv)

@@ -1,4 +1,4 @@
-"""Matplotlib figures of the paper, drawn from loaded results (``analysis.load_result``).
+"""Matplotlib figures of the paper, drawn from loaded results (:func:`geldp.engine.io.load`).
 
 Each ``fig_<label>`` takes ``results`` (case -> result dict or failure marker), the
 figure's config entry (``cases`` and extras) and the analysis config, and returns a
@@ -9,15 +9,15 @@ it is listed in a red note on the figure with the engine's one-line reason.
 from __future__ import annotations
 
 import textwrap
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 import matplotlib.pyplot as plt
 import numpy as np
 
-from . import analysis as A
+from .study import analysis as A
+from .study.claims import MOLAR
 
-MOLAR = 0.006
 plt.rcParams.update({"font.size": 9, "axes.titlesize": 9, "legend.fontsize": 7, "figure.dpi": 100})
 
 
@@ -52,6 +52,13 @@ def note_failures(fig, bad: list[str]) -> None:
     text = "\n".join(textwrap.shorten(b, 150) for b in bad)
     fig.text(0.01, 0.005, "Missing from this figure:\n" + text, color="crimson", fontsize=7, va="bottom", ha="left")
     fig.subplots_adjust(bottom=0.12 + 0.035 * len(bad))
+
+
+def finish(fig, bad: list[str]):
+    """Lay the figure out, list the missing cases on it, return it."""
+    fig.tight_layout()
+    note_failures(fig, bad)
+    return fig
 
 
 def colors(n: int):
@@ -126,9 +133,7 @@ def fig_ap_Phi_model1(results, spec, analysis_cfg):
         _empty(ax)
     ax.set_xlabel("Z (material coordinate)")
     ax.set_ylabel(r"$\Phi^{(0)} = J\phi^{(0)}$ (nominal)")
-    fig.tight_layout()
-    note_failures(fig, badp)
-    return fig
+    return finish(fig, badp)
 
 
 # ----------------------------------------------------------------------------- Scenario 1
@@ -154,9 +159,7 @@ def fig_ch2_figure1(results, spec, analysis_cfg):
     ax2.set_title(rf"dashed: $\tau_{{total}}$ ($\phi^{{(b)}}_{{total}}$ = {thr:g} of its initial value)")
     panel_tag(ax1, "a")
     panel_tag(ax2, "b")
-    fig.tight_layout()
-    note_failures(fig, bad)
-    return fig
+    return finish(fig, bad)
 
 
 def fig_app_figure2(results, spec, analysis_cfg):
@@ -181,9 +184,7 @@ def fig_app_figure2(results, spec, analysis_cfg):
         panel_tag(axes[1, j], tags[n + j])
     if not ok:
         _empty(axes[0, 0])
-    fig.tight_layout()
-    note_failures(fig, bad)
-    return fig
+    return finish(fig, bad)
 
 
 # ----------------------------------------------------------------------------- Scenario 2
@@ -215,9 +216,7 @@ def fig_ch2_figure5(results, spec, analysis_cfg):
         _empty(ax2)
     panel_tag(ax1, "a")
     panel_tag(ax2, "b")
-    fig.tight_layout()
-    note_failures(fig, bad)
-    return fig
+    return finish(fig, bad)
 
 
 def fig_ap_phi_varying_R(results, spec, analysis_cfg):
@@ -230,9 +229,7 @@ def fig_ap_phi_varying_R(results, spec, analysis_cfg):
     ax.set_xlabel(r"$t/\tau$")
     ax.set_ylabel(r"$\phi^{(b)}_{total}$")
     ax.legend(ncol=2)
-    fig.tight_layout()
-    note_failures(fig, bad)
-    return fig
+    return finish(fig, bad)
 
 
 def fig_diffusive_force_vs_diffusiophoretic_force(results, spec, analysis_cfg):
@@ -250,9 +247,7 @@ def fig_diffusive_force_vs_diffusiophoretic_force(results, spec, analysis_cfg):
     ax.set_ylabel("height-averaged body force / f_0")
     ax.set_xscale("symlog", linthresh=0.1)
     ax.legend(ncol=2)
-    fig.tight_layout()
-    note_failures(fig, bad)
-    return fig
+    return finish(fig, bad)
 
 
 # ----------------------------------------------------------------------------- Scenario 3
@@ -286,9 +281,7 @@ def fig_ch2_figure3(results, spec, analysis_cfg):
     axes[1, 1].set_ylabel(r"$\phi^{(b)}_{total}$ (early times)")
     for ax, tag in zip(axes.flat, "abcd", strict=False):
         panel_tag(ax, tag)
-    fig.tight_layout()
-    note_failures(fig, bad)
-    return fig
+    return finish(fig, bad)
 
 
 FIGURE_FUNCTIONS = {
@@ -309,3 +302,128 @@ def make_figure(name: str, results, spec, analysis_cfg):
     except KeyError:
         raise ValueError(f"unknown figure {name!r}; known: {', '.join(FIGURE_FUNCTIONS)}") from None
     return func(results, spec, analysis_cfg)
+
+
+# ------------------------------------------------------------------ fidelity scans
+def plot_scans(scan_rows: Sequence[Mapping[str, Any]], path) -> None:
+    """One panel per scanned option: metric / paper value against the option (1 = the paper)."""
+    options = list(dict.fromkeys(r["option"] for r in scan_rows))
+    n = max(len(options), 1)
+    fig, axes = plt.subplots(1, n, figsize=(4.2 * n, 3.6), squeeze=False)
+    for ax, option in zip(axes[0], options, strict=False):
+        rows = [r for r in scan_rows if r["option"] == option]
+        base = rows[0].get("base_value")
+        for target in dict.fromkeys(r["target"] for r in rows):
+            pts = sorted(((float(r["value"]), float(r["metric"]) / float(r["paper"])) for r in rows
+                          if r["target"] == target), key=lambda p: p[0])
+            x = [p[0] for p in pts]
+            y = [p[1] for p in pts]
+            ax.plot(x, y, "o-", ms=3, label=target)
+            bad = [p[0] for p, r in zip(pts, sorted((r for r in rows if r["target"] == target), key=lambda r: float(r["value"])), strict=False)
+                   if r["status"] != "ok"]
+            for xb in bad:
+                ax.axvline(xb, color="red", lw=0.8, ls=":")
+        ax.axhline(1.0, color="k", lw=0.8)
+        if A.finite(base):
+            ax.axvline(float(base), color="gray", lw=0.8, ls="--")
+        xs = [float(r["value"]) for r in rows]
+        if min(xs) > 0 and max(xs) / min(xs) > 20:
+            ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel(option + " (dashed: base)")
+        ax.set_ylabel("ours / paper")
+        ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+# -------------------------------------------------------------- work-precision (benchmark)
+SOLVER_LABEL = {"cvode": "CVODE BDF, banded Newton (default)", "scipy_bdf": "scipy BDF, banded sparsity",
+                "scipy_bdf_dense": "scipy BDF, dense FD Jacobian", "explicit": "py-pde explicit Euler (extrapolated)"}
+SOLVER_COLOR = {"cvode": "C0", "scipy_bdf": "C1", "scipy_bdf_dense": "C2", "explicit": "C3"}
+
+
+def plot_work_precision(rows, explicit: Mapping[str, Any], cfg: Mapping[str, Any], when: str, path) -> None:
+    """Error of h(t) against integrator time, one panel per case (the benchmark's figure)."""
+    tol = float(cfg["target_error"])
+    LABEL, COLOR = SOLVER_LABEL, SOLVER_COLOR
+    cases = list(dict.fromkeys(rows["case"]))
+    fig, axes = plt.subplots(1, len(cases), figsize=(4.0 * len(cases), 4.2), sharey=True, squeeze=False)
+    markers = {n: m for n, m in zip(sorted(rows["n_gel"].unique()), "osD^v", strict=False)}
+    for ax, case in zip(axes[0], cases, strict=True):
+        grp = rows[(rows["case"] == case) & (rows["status"] == "ok")]
+        for solver in cfg["solvers"]:
+            for n, sub in grp[grp["solver"] == solver].groupby("n_gel"):
+                sub = sub.sort_values("rtol")
+                ax.loglog(sub["integrator_s"], np.maximum(sub["error"], 1e-12), marker=markers.get(n, "o"), ls="-",
+                          color=COLOR[solver], ms=4, lw=0.8, label=f"{LABEL[solver]}, N={n}" if case == cases[0] else None)
+        e = explicit.get(case, {})
+        if np.isfinite(e.get("extrapolated_wall_s", np.nan)):
+            ax.axvline(e["extrapolated_wall_s"], color=COLOR["explicit"], ls="--", lw=1)
+            ax.text(e["extrapolated_wall_s"], 2e-2, f"explicit Euler\n(extrapolated)\ndt={e['stable_dt']:.2g}",
+                    color=COLOR["explicit"], fontsize=7, ha="right", va="top")
+        ax.axhline(tol, color="k", ls=":", lw=0.8)
+        ax.set_title(case)
+        ax.set_xlabel("integrator wall time [s]")
+        ax.grid(True, which="both", lw=0.2)
+    axes[0][0].set_ylabel(r"max$_t$ |h - h$_{ref}$|")
+    fig.legend(loc="lower center", ncol=4, fontsize=7, frameon=False)
+    fig.suptitle(f"Work-precision (grid x tolerance sweep, reference N={cfg['reference']['n_gel']}, rtol={cfg['reference']['rtol']:g}); {when}",
+                 fontsize=9)
+    fig.tight_layout(rect=(0, 0.16, 1, 0.95))
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+
+
+# ----------------------------------------------------------------------------- stress map
+STRESS_COLORS = {"ok": "#4caf50", "ill-posed": "#e53935", "step-size collapse": "#fb8c00", "unphysical state": "#8e24aa",
+                 "out of time": "#546e7a"}
+STRESS_SHORT = {"acid_fraction": "acid", "exclusion_radius_ratio": "R_e/R", "pressure_drop": "dp", "n_gel": "N",
+                "rtol": "rtol", "alpha": "alpha", "nu_dp_mode": "nu_dp", "solver": "solver"}
+
+
+def plot_stress_map(df, cfg: Mapping[str, Any], counts: Mapping[str, int], when: str, path) -> None:
+    """One panel per block of the stress map: columns = its first axis, rows = the others."""
+    from matplotlib.colors import ListedColormap
+    from matplotlib.patches import Patch
+
+    from .study.benchmarking import CLASSES
+
+    COLORS, SHORT = STRESS_COLORS, STRESS_SHORT
+    blocks = list(dict.fromkeys(df["block"]))
+    index = {c: i for i, c in enumerate(CLASSES)}
+    cmap = ListedColormap([COLORS[c] for c in CLASSES])
+    heights = []
+    panels = []
+    for b in blocks:
+        sub = df[df["block"] == b]
+        axes_b = list(cfg["blocks"][b]["axes"])
+        first, rest = axes_b[0], axes_b[1:]
+        xs = list(dict.fromkeys(sub[first]))
+        ys = list(dict.fromkeys(tuple(row[k] for k in rest) for _, row in sub.iterrows())) if rest else [()]
+        panels.append((b, sub, first, rest, xs, ys))
+        heights.append(max(len(ys), 2))
+    fig, axs = plt.subplots(len(panels), 1, figsize=(9, 0.28 * sum(heights) + 1.2 * len(panels) + 1.0),
+                            gridspec_kw={"height_ratios": heights}, squeeze=False)
+    for ax, (b, sub, first, rest, xs, ys) in zip(axs[:, 0], panels, strict=True):
+        grid = np.full((len(ys), len(xs)), np.nan)
+        for _, row in sub.iterrows():
+            i = ys.index(tuple(row[k] for k in rest)) if rest else 0
+            j = xs.index(row[first])
+            grid[i, j] = index.get(row["class"], np.nan)
+            label = "" if row["class"] == "ok" else f"t={row['t_fail']:.2g}" if np.isfinite(row["t_fail"]) else "?"
+            ax.text(j, i, label, ha="center", va="center", fontsize=5.5, color="white")
+        ax.imshow(grid, cmap=cmap, vmin=-0.5, vmax=len(CLASSES) - 0.5, aspect="auto", interpolation="nearest")
+        ax.set_xticks(range(len(xs)), [f"{x:g}" if isinstance(x, float) else str(x) for x in xs], fontsize=7)
+        ax.set_yticks(range(len(ys)), [", ".join(f"{SHORT.get(k, k)}={v:g}" if isinstance(v, float) else f"{SHORT.get(k, k)}={v}"
+                                                 for k, v in zip(rest, y, strict=True)) for y in ys], fontsize=6)
+        case = sub["case"].iloc[0]
+        fixed = cfg["blocks"][b].get("set") or {}
+        ax.set_title(f"{b}: base {case}" + (f", {fixed}" if fixed else "") + f"; columns: {SHORT.get(first, first)}", fontsize=8)
+    fig.legend(handles=[Patch(color=COLORS[c], label=f"{c} ({counts.get(c, 0)})") for c in CLASSES], loc="lower center",
+               ncol=5, fontsize=8, frameon=False)
+    fig.suptitle(f"Stability stress map: {len(df)} runs, budget {cfg['max_wall_time']:g} s/run; {when}", fontsize=9)
+    fig.tight_layout(rect=(0, 0.03, 1, 0.98))
+    fig.savefig(path, dpi=130)
+    plt.close(fig)

@@ -11,6 +11,8 @@ _BENCH_KEYS = {
     "gci": ["gci", "reference", "atol_ratio", "max_wall_time"],
 }
 BENCH_CFG = {mode: {k: BENCH[k] for k in keys} for mode, keys in _BENCH_KEYS.items()}
+# one result file per case and kind of job
+BENCH_RUN = {mode: f"{BENCH_DIR}/{mode}/{{bcase}}.{'csv' if mode == 'sweep' else 'json'}" for mode in _BENCH_KEYS}
 
 
 wildcard_constraints:
@@ -22,14 +24,14 @@ rule benchmark_reference:
     input:
         ENGINE_SOURCES,
     output:
-        f"{BENCH_DIR}/reference/{{bcase}}.json",
-    params:
-        cfg=BENCH_CFG["reference"],
-        mode="reference",
+        BENCH_RUN["reference"],
     log:
         f"{BENCH_DIR}/logs/reference_{{bcase}}.log",
     conda:
         ENV
+    params:
+        cfg=BENCH_CFG["reference"],
+        mode="reference",
     script:
         "../scripts/benchmark_case.py"
 
@@ -38,16 +40,16 @@ rule benchmark_sweep:
     """Every solver x grid x tolerance: error against the reference and wall time."""
     input:
         ENGINE_SOURCES,
-        reference=f"{BENCH_DIR}/reference/{{bcase}}.json",
+        reference=rules.benchmark_reference.output[0],
     output:
-        f"{BENCH_DIR}/sweep/{{bcase}}.csv",
-    params:
-        cfg=BENCH_CFG["sweep"],
-        mode="sweep",
+        BENCH_RUN["sweep"],
     log:
         f"{BENCH_DIR}/logs/sweep_{{bcase}}.log",
     conda:
         ENV
+    params:
+        cfg=BENCH_CFG["sweep"],
+        mode="sweep",
     script:
         "../scripts/benchmark_case.py"
 
@@ -57,14 +59,14 @@ rule benchmark_explicit:
     input:
         ENGINE_SOURCES,
     output:
-        f"{BENCH_DIR}/explicit/{{bcase}}.json",
-    params:
-        cfg=BENCH_CFG["explicit"],
-        mode="explicit",
+        BENCH_RUN["explicit"],
     log:
         f"{BENCH_DIR}/logs/explicit_{{bcase}}.log",
     conda:
         ENV
+    params:
+        cfg=BENCH_CFG["explicit"],
+        mode="explicit",
     script:
         "../scripts/benchmark_case.py"
 
@@ -73,27 +75,27 @@ rule benchmark_gci:
     """Three grids refined by 2 at tight tolerances (the finest is the reference)."""
     input:
         ENGINE_SOURCES,
-        reference=f"{BENCH_DIR}/reference/{{bcase}}.json",
+        reference=rules.benchmark_reference.output[0],
     output:
-        f"{BENCH_DIR}/gci/{{bcase}}.json",
-    params:
-        cfg=BENCH_CFG["gci"],
-        mode="gci",
+        BENCH_RUN["gci"],
     log:
         f"{BENCH_DIR}/logs/gci_{{bcase}}.log",
     conda:
         ENV
+    params:
+        cfg=BENCH_CFG["gci"],
+        mode="gci",
     script:
         "../scripts/benchmark_case.py"
 
 
-rule benchmark:
+rule benchmark_report:
     """Work-precision plot and tables, GCI table (report category 5 Performance)."""
     input:
-        sweeps=expand(f"{BENCH_DIR}/sweep/{{bcase}}.csv", bcase=BENCH["cases"]),
-        explicit=expand(f"{BENCH_DIR}/explicit/{{bcase}}.json", bcase=BENCH["cases"]),
-        gci=expand(f"{BENCH_DIR}/gci/{{bcase}}.json", bcase=BENCH["cases"]),
-        lib=[str(ROOT / "src" / "geldp" / "benchmarking.py")],
+        sweeps=expand(BENCH_RUN["sweep"], bcase=BENCH["cases"]),
+        explicit=expand(BENCH_RUN["explicit"], bcase=BENCH["cases"]),
+        gci=expand(BENCH_RUN["gci"], bcase=BENCH["cases"]),
+        lib=LIB["study"],
     output:
         rows=f"{BENCH_DIR}/work_precision.csv",
         summary=f"{BENCH_DIR}/summary.csv",
@@ -115,11 +117,21 @@ rule benchmark:
             caption="../report/benchmark_work_precision.rst",
             category="5 Performance",
         ),
-    params:
-        cfg=BENCH,
     log:
         f"{BENCH_DIR}/logs/benchmark.log",
     conda:
         ENV
+    params:
+        cfg=BENCH,
     script:
         "../scripts/benchmark_report.py"
+
+
+rule benchmark:
+    """Target: the work-precision study, the GCI and the runs they are made from."""
+    input:
+        rules.benchmark_report.output,
+        rules.benchmark_report.input.sweeps,
+        rules.benchmark_report.input.explicit,
+        rules.benchmark_report.input.gci,
+    localrule: True

@@ -1,40 +1,31 @@
-import importlib.util
-
-from geldp import provenance as _provenance
+# The parameter estimation and one simulation job per case. Both run in this process
+# (run:, with the default profile's force-use-threads), so the engine is imported once per
+# workflow run; the simulate job's runner is geldp.pipeline.runner.
+from geldp.pipeline import jobs as _jobs
+from geldp.pipeline import provenance as _provenance
+from geldp.pipeline import runner as _runner
 
 
 wildcard_constraints:
     case="|".join(re.escape(c) for c in CASES),
 
 
-# --- in-process execution -----------------------------------------------------------------------
-# `run:` jobs normally spawn a fresh `snakemake` process each; with `force-use-threads`
-# (profiles/default) they run in this process, as remote/cluster jobs already do, so the
-# engine is imported once per workflow run. Measured in docs/performance.md.
-_spec = importlib.util.spec_from_file_location("geldp_pipeline_simulate", ROOT / "workflow" / "scripts" / "simulate.py")
-SIMULATE = importlib.util.module_from_spec(_spec)
-_spec.loader.exec_module(SIMULATE)
-
 # what each simulation stores and how long it runs: the config's `consumers` table
-CONSUMER_NEEDS = SIMULATE.consumer_needs(
-    config, {fig: [Path(s).stem for s in sims_for(fig)] for fig in FIGURES}, ALL_CASES
-)
+CONSUMER_NEEDS = _runner.consumer_needs(config, {fig: figure_cases(fig) for fig in FIGURES}, ALL_CASES)
 
 
 rule parameters:
-    """Parameter estimation P1-P3 by the engine (geldp estimate)."""
+    """Parameter estimation P1-P3 by the engine (the values `geldp estimate --json` prints)."""
     input:
         ENGINE_SOURCES,
     output:
         "results/parameters.json",
-    params:
-        set_args=" ".join(f"--set {shlex.quote(s)}" for s in option_sets()),
     log:
         "results/logs/parameters.log",
-    conda:
-        ENV
-    shell:
-        "geldp estimate --json {params.set_args} > {output} 2> {log}"
+    params:
+        sets=option_sets(),
+    run:
+        _jobs.estimates(smk_object(input, output, params, log, wildcards))
 
 
 rule simulate:
@@ -42,16 +33,14 @@ rule simulate:
     input:
         ENGINE_SOURCES,
     output:
-        "results/sims/{case}.h5",
-    params:
-        sets=lambda wc: SIMULATE.simulation_sets(wc.case, CONSUMER_NEEDS, option_sets(wc.case)),
+        sim("{case}"),
     log:
         "results/logs/simulate/{case}.log",
-    conda:
-        ENV
+    params:
+        sets=lambda wc: _runner.simulation_sets(wc.case, CONSUMER_NEEDS, option_sets(wc.case)),
     run:
         # provenance (config hash, code version) is read here, not a param: no re-run when it changes
-        SIMULATE.run_case(
+        _runner.run_case(
             wildcards.case,
             output[0],
             list(params.sets),

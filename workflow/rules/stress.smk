@@ -2,11 +2,12 @@
 # extreme options), executed in-process (run:, force-use-threads) with a wall-clock budget
 # (engine option max_wall_time), classified as ok / ill-posed / step-size collapse /
 # unphysical state / out of time with the detector's evidence. Settings: config `stress`.
-from geldp import benchmarking as _bench
+from geldp.study import benchmarking as _bench
 
 STRESS = config["stress"]
 STRESS_RUNS = _bench.stress_runs(STRESS["blocks"])
 STRESS_DIR = "results/stress"
+STRESS_RUN = f"{STRESS_DIR}/runs/{{srun}}.json"
 
 
 wildcard_constraints:
@@ -18,26 +19,24 @@ rule stress_run:
     input:
         ENGINE_SOURCES,
     output:
-        f"{STRESS_DIR}/runs/{{srun}}.json",
+        STRESS_RUN,
+    log:
+        f"{STRESS_DIR}/logs/{{srun}}.log",
     params:
         case=lambda wc: STRESS_RUNS[wc.srun]["case"],
         sets=lambda wc: _bench.option_sets(
             {**STRESS_RUNS[wc.srun]["options"], "max_wall_time": STRESS["max_wall_time"]}
         ),
         meta=lambda wc: STRESS_RUNS[wc.srun],
-    log:
-        f"{STRESS_DIR}/logs/{{srun}}.log",
-    conda:
-        ENV
     run:
-        SIMULATE.stress_job(wildcards.srun, params.case, list(params.sets), dict(params.meta), output[0], log[0])
+        _runner.stress_job(wildcards.srun, params.case, list(params.sets), dict(params.meta), output[0], log[0])
 
 
-rule stress:
+rule stress_report:
     """The stress map: table (CSV, HTML) and figure (report category 5 Performance)."""
     input:
-        runs=expand(f"{STRESS_DIR}/runs/{{srun}}.json", srun=list(STRESS_RUNS)),
-        lib=[str(ROOT / "src" / "geldp" / "benchmarking.py")],
+        runs=expand(STRESS_RUN, srun=list(STRESS_RUNS)),
+        lib=LIB["study"],
     output:
         csv=f"{STRESS_DIR}/stress_map.csv",
         html=report(
@@ -50,11 +49,19 @@ rule stress:
             caption="../report/stress_map.rst",
             category="5 Performance",
         ),
-    params:
-        cfg=STRESS,
     log:
         f"{STRESS_DIR}/logs/stress.log",
     conda:
         ENV
+    params:
+        cfg=STRESS,
     script:
         "../scripts/stress_report.py"
+
+
+rule stress:
+    """Target: the stress map and the runs it is made from."""
+    input:
+        rules.stress_report.output,
+        rules.stress_report.input.runs,
+    localrule: True

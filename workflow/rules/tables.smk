@@ -1,42 +1,46 @@
+# The tables: the paper's Table next to ours, tidy tables of every case, the headline
+# (every claim of the registry geldp.study.claims, judged).
+
+
 rule parameter_table:
     """The paper's Table values next to ours (resolved options + estimates P1-P3)."""
     input:
-        estimates="results/parameters.json",
-        lib=REPORT_LIB,
+        estimates=rules.parameters.output[0],
+        lib=LIB["headline"],
     output:
         csv="results/tables/parameters.csv",
         md="results/tables/parameters.md",
         html=report(
             "results/tables/parameters.html",
-            caption="../report/parameters.rst",
+            caption=os.path.abspath("results/report/captions/parameters.rst"),
             category="0 Headline",
         ),
-    params:
-        sets=option_sets(),
     log:
         "results/logs/parameter_table.log",
     conda:
         ENV
+    params:
+        sets=option_sets(),
     script:
         "../scripts/parameter_table.py"
 
 
 rule tables:
-    """Tidy tables of every case: scalar metrics, time series, profiles."""
+    """Tidy tables of every case: scalar metrics, time series, profiles; solver timings apart."""
     input:
-        sims=[sim(c) for c in ALL_CASES],
-        lib=ANALYSIS_LIB,
+        sims=ALL_SIMS,
+        lib=LIB["tables"],
     output:
         metrics="results/tables/metrics.csv",
         timeseries="results/tables/timeseries.csv",
         profiles="results/tables/profiles.csv",
         timings="results/tables/timings.csv",
-    params:
-        analysis=config["analysis"],
     log:
         "results/logs/tables.log",
     conda:
         ENV
+    params:
+        analysis=config["analysis"],
     script:
         "../scripts/tables.py"
 
@@ -44,9 +48,9 @@ rule tables:
 rule headline:
     """Every claim of NOTES.md (P1 ... E1): paper, ours, difference, verdict."""
     input:
-        sims=[sim(c) for c in ALL_CASES],
-        estimates="results/parameters.json",
-        lib=REPORT_LIB,
+        sims=ALL_SIMS,
+        estimates=rules.parameters.output[0],
+        lib=LIB["headline"],
     output:
         csv="results/tables/headline.csv",
         md="results/tables/headline.md",
@@ -56,13 +60,13 @@ rule headline:
             caption="../report/headline.rst",
             category="0 Headline",
         ),
-    params:
-        analysis=config["analysis"],
-        headline=config["headline"],
-        figures=config["figures"],
     log:
         "results/logs/headline.log",
     conda:
         ENV
+    params:
+        analysis=config["analysis"],
+        headline=config["headline"],
+        figures=config["figures"],
     script:
         "../scripts/headline.py"

@@ -4,10 +4,10 @@ type: object
 additionalProperties: false
 definitions:
   option_values:
-    # Placeholder: geldp.validation (workflow/rules/validate.smk) replaces it, before any job,
+    # Placeholder: geldp.pipeline.validation (workflow/rules/validate.smk) replaces it, before any job,
     # with one property per engine option generated from geldp.parameters.OPTIONS (type,
     # range, allowed values; no other keys), so the ranges live only in the engine.
-    # `python -m geldp.validation --schema` prints the generated schema.
+    # `python -m geldp.pipeline.validation --schema` prints the generated schema.
     description: geldp option overrides (keys from `geldp options`; ranges from the engine)
     type: object
     additionalProperties:
@@ -198,7 +198,7 @@ properties:
               type: array
               items: {$ref: "#/definitions/scan_target"}
               minItems: 1
-            base: {$ref: "#/definitions/reading_name"}
+            base: {$ref: "#/definitions/reading_name", default: default}
           required: [option, values, targets]
     required: [readings]
   benchmark:

@@ -27,27 +27,7 @@ from typing import Any
 
 import numpy as np
 
-STATUS_OK = "ok"
-STATUS_FAILED = "failed"
-
-
-# ----------------------------------------------------------------------------- loading
-def load_result(path) -> dict[str, Any]:
-    """A verified result file, or a failure marker, as a plain dict with a ``status``
-    (:func:`geldp.io.load`: a truncated, incomplete or altered file raises
-    :class:`~geldp.io.CorruptResultError`, so it is never plotted)."""
-    from .io import load
-
-    return load(path)
-
-
-def load_results(paths: Iterable) -> dict[str, dict[str, Any]]:
-    """case -> result dict (or failure marker) for the given files."""
-    out = {}
-    for path in paths:
-        r = load_result(path)
-        out[r["case"]] = r
-    return out
+from ..engine.io import STATUS_FAILED, STATUS_OK  # noqa: F401  (re-exported for the study)
 
 
 def is_ok(result: Mapping[str, Any] | None) -> bool:

@@ -10,7 +10,7 @@ times, and our stepper advances a persistent integrator between them.
 * :class:`CVODESolver` -- SUNDIALS CVODE (scikit-sundae), BDF orders 1-5, banded
   direct linear solver with a finite-difference banded Jacobian (the compact state
   is cell-interleaved, so every local coupling lies in a band of half width
-  2 n_vars - 1).  Default: fastest by measurement (``benchmarks/solvers.py``).
+  2 n_vars - 1).  Default: fastest by measurement (``snakemake benchmark``, docs/performance.md).
 * :class:`ScipyBDFSolver` -- ``scipy.integrate.BDF`` with the same banded sparsity
   pattern, or a dense finite-difference Jacobian (``sparse=False``, "plain" BDF).
 
@@ -61,8 +61,6 @@ class WellPosednessMonitor:
         self.oscillation_limit = oscillation_limit
         self.check_parabolicity = check_parabolicity
         self.previous_oscillation = 0.0
-        self.min_margin = np.inf
-        self.min_margin_time = np.nan
 
     def check(self, t: float, y: np.ndarray) -> None:
         m = self.model
@@ -77,8 +75,6 @@ class WellPosednessMonitor:
                 f"{self.model.params.max_volume_change:g} (local swelling runaway)", t, "J>max")
         if info["min_fluid"] <= 0:
             raise SimulationError(f"loss of well-posedness at t = {t:.6g}: Phi_f <= 0 (min = {info['min_fluid']:.3g})", t, "Phi_f<=0")
-        if info["margin"] < self.min_margin:
-            self.min_margin, self.min_margin_time = info["margin"], t
         if info["margin"] <= 0 and self.check_parabolicity:
             raise SimulationError(
                 f"loss of parabolicity at t = {t:.6g}: dp/dJ at fixed true copper fraction = "

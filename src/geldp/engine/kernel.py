@@ -1,18 +1,17 @@
 """The right-hand side of the discretised model, compiled with numba.
 
 One function, :func:`rhs_kernel`, evaluates d y/d t for the compact state vector of
-:class:`geldp.model.GelDiffusiophoresisPDE` (layout and discretisation described
-there).  It is compiled once and cached on disk (``cache=True``); the model class
-packs the parameters into the arrays below.
+:class:`geldp.engine.model.GelDiffusiophoresisPDE` (layout and discretisation described
+there).  It is compiled once and cached on disk (``cache=True``).
 
-Float parameters ``prm`` (index: meaning):
- 0 Phi_p0, 1 chi, 2 gamma, 3 Phi*, 4 r, 5 nu_DP (x (R_e/R)^2), 6 c_mix, 7 a, 8 b,
- 9 |dp|, 10 sigma_top, 11 lambda (1 physical, alpha literal), 12 alpha,
- 13/14 xi_Cu/xi_+ in the gel, 15/16 D^(a)/D for copper/acid, 17 phi_in, 18 phi_out,
- 19 acid feed phi_f.
-Integer flags ``flg``:
- 0 Model II, 1 Scenario 3 flow, 2 moving supernatant, 3 local-permeability nu_DP,
- 4 constant permeability, 5 flux inlet, 6 outflow outlet, 7 n_in, 8 n_out, 9 N, 10 M.
+Its parameters arrive as two numpy records built by the model, with fields by name, so
+nothing here depends on positions: ``prm`` holds every option marked ``kernel=True`` in the
+option registry (``geldp.engine.parameters``), under the option's key, plus the derived
+values ``geldp.engine.model.KERNEL_DERIVED`` (mobility, flux_factor, xi_copper_gel,
+xi_acid_gel, d_copper_sup, d_acid_sup); ``flg`` holds the flags
+``geldp.engine.model.KERNEL_FLAGS`` (model2, has_flow, moving, local_nu, perm_const,
+inlet_flux, outflow, n_in, n_out, N, M). The record types are part of the compiled
+signature, so a change of layout compiles anew.
 """
 
 from __future__ import annotations
@@ -39,16 +38,18 @@ def _mixing(x, c):
 def rhs_kernel(y, prm, flg, zeta_faces, zeta, zeta_gap, dzeta,
                flow_frozen, flow_value, mesh_frozen, length_value, mesh_speed_value,
                dy, press, w, kperm, nu, scal):
-    model2, has_flow, moving, local_nu, perm_const = flg[0], flg[1], flg[2], flg[3], flg[4]
-    inlet_flux, outflow, n_in, n_out, N, M = flg[5], flg[6], flg[7], flg[8], flg[9], flg[10]
+    model2, has_flow, moving, local_nu, perm_const = flg.model2, flg.has_flow, flg.moving, flg.local_nu, flg.perm_const
+    inlet_flux, outflow, n_in, n_out, N, M = flg.inlet_flux, flg.outflow, flg.n_in, flg.n_out, flg.N, flg.M
     nvg = 5 if model2 else 2
     nvs = 2 if model2 else 1
     i_gel = n_in
     i_h = i_gel + N * nvg
     i_sup = i_h + 1
     dZ = 1.0 / N
-    phip, chi, gam, cstar, r, mob, cmix = prm[0], prm[1], prm[2], prm[3], prm[4], prm[5], prm[6]
-    pa, pb, dp, sig, lam, alpha = prm[7], prm[8], prm[9], prm[10], prm[11], prm[12]
+    phip, chi, gam, cstar, r = prm.polymer_fraction, prm.chi, prm.gamma, prm.carboxylate_fraction, prm.reaction_rate
+    mob, cmix, pa, pb, dp, sig = prm.mobility, prm.mixing_prefactor, prm.perm_a, prm.perm_b, prm.pressure_drop, prm.top_stress
+    lam, alpha = prm.flux_factor, prm.alpha
+    xi_gel_0, xi_gel_1, d_sup_0, d_sup_1 = prm.xi_copper_gel, prm.xi_acid_gel, prm.d_copper_sup, prm.d_acid_sup
 
     h = y[i_h]
     if mesh_frozen:
@@ -110,8 +111,8 @@ def rhs_kernel(y, prm, flg, zeta_faces, zeta, zeta_gap, dzeta,
     mix_t = _mixing(phis_t, cmix)
 
     # interface fractions: flux matching (linear in phi_I), two passes for v = U - h_t
-    gI0 = 2.0 * prm[13] / (Jhalf * dZ)
-    sD0 = prm[15] / (L * zeta[0])
+    gI0 = 2.0 * xi_gel_0 / (Jhalf * dZ)
+    sD0 = d_sup_0 / (L * zeta[0])
     phil0 = y[last + 1] / J_last
     num0 = lam * gI0 * phil0 + sD0 * y[i_sup] / (L * dzeta[0])
     phiI0 = num0 / (lam * gI0 + sD0)
@@ -122,8 +123,8 @@ def rhs_kernel(y, prm, flg, zeta_faces, zeta, zeta_gap, dzeta,
     phil1 = 0.0
     phiI1 = 0.0
     if model2:
-        gI1 = 2.0 * prm[14] / (Jhalf * dZ)
-        sD1 = prm[16] / (L * zeta[0])
+        gI1 = 2.0 * xi_gel_1 / (Jhalf * dZ)
+        sD1 = d_sup_1 / (L * zeta[0])
         phil1 = y[last + 2] / J_last
         phiI1 = (lam * gI1 * phil1 + sD1 * y[i_sup + 1] / (L * dzeta[0])) / (
             lam * gI1 + sD1 + lam * v * (1.0 - beta_t))
@@ -145,13 +146,13 @@ def rhs_kernel(y, prm, flg, zeta_faces, zeta, zeta_gap, dzeta,
     qtop0 = 0.0
     qtop1 = 0.0
     for s in range(nvs):
-        xi = prm[13 + s]
+        xi = xi_gel_0 if s == 0 else xi_gel_1
         J0 = y[i_gel]
         phi0 = y[i_gel + 1 + s] / J0
         if not model2:
-            q_prev = -xi / J0 * (phi0 - prm[17]) * 2.0 / dZ  # phi = phi_in at Z = 0
+            q_prev = -xi / J0 * (phi0 - prm.agent_inlet_fraction) * 2.0 / dZ  # phi = phi_in at Z = 0
         elif s == 1 and has_flow:
-            feed = prm[19]
+            feed = prm.acid_fraction
             if inlet_flux:
                 q_prev = feed * U
             else:
@@ -203,7 +204,7 @@ def rhs_kernel(y, prm, flg, zeta_faces, zeta, zeta_gap, dzeta,
     mesh_speed = (mesh_speed_value if mesh_frozen else h_t) * mov
     topout = 0.0
     for s in range(nvs):
-        D = prm[15 + s]
+        D = d_sup_0 if s == 0 else d_sup_1
         if s == 0:
             f_prev = lam * (qtop0 + (1.0 - mov) * phiI0 * h_t)
         else:
@@ -215,7 +216,7 @@ def rhs_kernel(y, prm, flg, zeta_faces, zeta, zeta_gap, dzeta,
                 f = 0.5 * (ck + cn) * (lam * U - mesh_speed * (1.0 - zeta_faces[k + 1])) - D * (cn - ck) / (
                     L * zeta_gap[k])
             elif not model2:
-                f = -D * (prm[18] - ck) / (L * (1.0 - zeta[M - 1]))  # phi = phi_out at the top
+                f = -D * (prm.agent_outlet_fraction - ck) / (L * (1.0 - zeta[M - 1]))  # phi = phi_out at the top
             elif has_flow and outflow:
                 f = lam * U * ck
                 topout = f
@@ -243,8 +244,8 @@ def margin_kernel(gel, prm, flg, out):
     principal part of the (J, Phi^(0)) equations has determinant proportional to
     this quantity, so a negative value means backward diffusion (ill-posed).
     """
-    model2, local_nu, perm_const = flg[0], flg[3], flg[4]
-    phip, chi, gam, mob, cmix, pa, pb = prm[0], prm[1], prm[2], prm[5], prm[6], prm[7], prm[8]
+    model2, local_nu, perm_const = flg.model2, flg.local_nu, flg.perm_const
+    phip, chi, gam, mob, cmix, pa, pb = prm.polymer_fraction, prm.chi, prm.gamma, prm.mobility, prm.mixing_prefactor, prm.perm_a, prm.perm_b
     for i in range(gel.shape[0]):
         J = gel[i, 0]
         phi = gel[i, 1] / J

@@ -15,7 +15,7 @@ import shutil
 from pathlib import Path
 from typing import Any
 
-from .io import CorruptResultError, attributes, kind, verify_result, write_bytes_atomic
+from ..engine.io import CorruptResultError, attributes, kind, verify_result, write_bytes_atomic
 
 
 def verify(path) -> dict[str, Any]:

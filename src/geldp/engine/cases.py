@@ -76,7 +76,16 @@ def get_case(name: str) -> Case:
 
 
 def case_parameters(name: str, overrides: dict[str, Any] | None = None) -> Parameters:
-    """Parameters of case ``name`` with extra ``overrides`` (``--set``) on top."""
+    """Parameters of a named case with extra overrides on top.
+
+    Args:
+        name: a case of :data:`CASES` (``geldp cases --all``).
+        overrides: option -> value (values may be text, as ``--set KEY=VALUE`` gives them).
+
+    Raises:
+        ParameterError: an unknown case or option, a value outside its range, or a
+            combination the engine refuses (one line naming it).
+    """
     case = get_case(name)
     merged = dict(case.overrides)
     merged.update(overrides or {})

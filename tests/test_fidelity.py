@@ -1,4 +1,4 @@
-"""The fidelity study library (geldp.sensitivity) and its pipeline targets (fast: coarse grids)."""
+"""The fidelity study (geldp.study.fidelity, geldp.study.scans) and its pipeline targets (fast: coarse grids)."""
 
 from __future__ import annotations
 
@@ -9,9 +9,12 @@ import numpy as np
 import pytest
 import yaml
 
-from geldp import report as R
-from geldp import sensitivity as S
-from geldp.parameters import Parameters
+from geldp.engine.parameters import Parameters
+from geldp.study import claims as C
+from geldp.study import fidelity as F
+from geldp.study import headline as R
+from geldp.study import scans as Sc
+from geldp.study.runs import estimates, run
 
 ROOT = Path(__file__).resolve().parents[1]
 COARSE = {"n_gel": 12, "n_supernatant": 24, "n_output": 81}
@@ -19,29 +22,29 @@ ANALYSIS = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())["analys
 
 
 def test_every_reading_is_valid_engine_input():
-    for reading in S.READINGS.values():
+    for reading in F.READINGS.values():
         Parameters(dict(reading.overrides))  # raises on an unknown key or a value out of range
 
 
 def test_config_readings_and_scans_exist():
     cfg = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())["sensitivity"]
     for name in cfg["readings"]:
-        assert name in S.READINGS
-    from geldp.cases import CASES
+        assert name in F.READINGS
+    from geldp.engine.cases import CASES
 
     assert set(cfg["cases"]) <= set(CASES)
     for spec in cfg["scans"].values():
-        assert spec.get("base", "default") in S.READINGS
+        assert spec.get("base", "default") in F.READINGS
         for target in spec["targets"]:
-            assert target in S.SCAN_METRICS or target in S.SCAN_RATIOS
+            assert target in C.scan_targets()
 
 
 def test_as_printed_config_is_the_as_printed_reading():
     cfg = yaml.safe_load((ROOT / "config" / "as_printed.yaml").read_text())
-    assert cfg["overrides"] == S.AS_PRINTED
-    assert S.matching_reading(cfg["overrides"]) == "as_printed"
-    assert S.matching_reading({}) == "default"
-    assert S.matching_reading({"mixing_prefactor": "auto"}) == "mixing_table_units"
+    assert cfg["overrides"] == F.AS_PRINTED
+    assert F.matching_reading(cfg["overrides"]) == "as_printed"
+    assert F.matching_reading({}) == "default"
+    assert F.matching_reading({"mixing_prefactor": "auto"}) == "mixing_table_units"
 
 
 def _series_result(copper, acid=None, inflow=None, **params):
@@ -53,65 +56,65 @@ def _series_result(copper, acid=None, inflow=None, **params):
 
 
 def test_mass_drift_definitions():
-    d = S.mass_drift(_series_result([1.0, 1.0, 1.1], acid=[2.0, 3.0, 4.0], inflow=[0.0, 1.0, 2.0]))
+    d = F.mass_drift(_series_result([1.0, 1.0, 1.1], acid=[2.0, 3.0, 4.0], inflow=[0.0, 1.0, 2.0]))
     assert d["copper"] == pytest.approx(0.1)
     assert d["acid"] == pytest.approx(0.0)
-    d = S.mass_drift(_series_result([1.0, 1.0], acid=[0.0, 0.0]))  # 0 M: nothing to conserve
+    d = F.mass_drift(_series_result([1.0, 1.0], acid=[0.0, 0.0]))  # 0 M: nothing to conserve
     assert math.isnan(d["acid"])
     # open systems: Model I, Scenario 3 with outflow at the top
-    assert math.isnan(S.mass_drift({**_series_result([1.0, 2.0]), "params": {"model": "I"}})["copper"])
-    assert math.isnan(S.mass_drift(_series_result([1.0, 0.5], scenario=3, outlet_condition="outflow"))["copper"])
+    assert math.isnan(F.mass_drift({**_series_result([1.0, 2.0]), "params": {"model": "I"}})["copper"])
+    assert math.isnan(F.mass_drift(_series_result([1.0, 0.5], scenario=3, outlet_condition="outflow"))["copper"])
 
 
 def test_crossing_and_account():
-    assert S.crossing([0, 1, 2], [0.0, 1.0, 2.0], 1.5) == pytest.approx(1.5)
-    assert S.crossing([0, 1, 2], [0.0, 1.0, 2.0], 5.0) is None
+    assert Sc.crossing([0, 1, 2], [0.0, 1.0, 2.0], 1.5) == pytest.approx(1.5)
+    assert Sc.crossing([0, 1, 2], [0.0, 1.0, 2.0], 5.0) is None
     rows = [{"option": "x", "value": v, "base_value": 1.0, "target": "S1c 1M", "paper": 0.44,
              "metric": m, "status": "ok", "reason": "", "base": "default"}
             for v, m in ((0.0, 0.2), (1.0, 0.3), (2.0, 0.6))]
-    (acc,) = S.closest_account(rows, 0.1)
+    (acc,) = Sc.closest_account(rows, 0.1)
     assert acc["crossing"] == pytest.approx(1.0 + 0.14 / 0.3)
     assert acc["at_default"] == pytest.approx(0.3)
     assert "reproduces" in acc["account"]
     rows[2]["metric"] = 0.4
-    (acc,) = S.closest_account(rows, 0.1)
+    (acc,) = Sc.closest_account(rows, 0.1)
     assert acc["crossing"] is None and acc["best_value"] == 2.0 and "no scanned" in acc["account"]
 
 
 def test_failed_run_is_a_marker_with_the_engine_class():
-    r = S.run_case("s2_R3.00", {**COARSE, "nu_dp_mode": "constant"})
+    r = run("s2_R3.00", {**COARSE, "nu_dp_mode": "constant"}).as_dict()
     assert r["status"] == "failed"
     assert r["category"] == "ill-posed"
     assert r["reason"].startswith("ill-posed: ")
 
 
 def test_literal_interface_does_not_conserve_copper():
-    ok = S.run_case("s1_1M", {**COARSE, "t_end": 0.3})
-    bad = S.run_case("s1_1M", {**COARSE, "t_end": 0.3, "interface_flux_scaling": "literal"})
-    assert S.mass_drift(ok)["copper"] < 1e-8
-    assert S.mass_drift(bad)["copper"] > 1e-3
+    ok = run("s1_1M", {**COARSE, "t_end": 0.3}).as_dict()
+    bad = run("s1_1M", {**COARSE, "t_end": 0.3, "interface_flux_scaling": "literal"}).as_dict()
+    assert F.mass_drift(ok)["copper"] < 1e-8
+    assert F.mass_drift(bad)["copper"] > 1e-3
 
 
 def test_reading_summary_uses_the_headline_logic():
     cfg = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
     cases = ["s1_1M", "s1_5M"]
-    results = {c: S.run_case(c, {**COARSE, "mixing_prefactor": 0.0}) for c in cases}
-    summ = S.reading_summary("mixing_table_units", results, S.estimates({}), cfg["figures"], cfg["headline"], cfg["analysis"])
+    results = {c: run(c, {**COARSE, "mixing_prefactor": 0.0}).as_dict() for c in cases}
+    summ = F.reading_summary("mixing_table_units", results, estimates({}), cfg["figures"], cfg["headline"], cfg["analysis"])
     ids = {r["id"] for r in summ["rows"]}
     assert {"P1", "S1a", "S1c", "S3a"} <= ids
     assert summ["numbers"]["S1c 1M"]["verdict"] in (R.REPRODUCED, R.DIFFERS)
     assert summ["numbers"]["S2a 3R"]["verdict"] == R.NOT_COMPUTED  # not simulated here
     assert summ["max_copper_drift"] < 1e-6
-    (row,) = S.table_rows([summ], active="mixing_table_units")
+    (row,) = F.table_rows([summ], active="mixing_table_units")
     assert row["reading"] == "mixing_table_units (active config)"
     assert row["conservation"].startswith("conserved")
-    diff = S.differences(summ["rows"], [summ], [], 1e-6)
+    diff = F.differences(summ["rows"], [summ], [], 1e-6)
     assert all(d["verdict"] not in (R.REPRODUCED, R.PASSED) for d in diff)
     assert any(d["id"] == "S2a" for d in diff)
 
 
 def test_analysis_scan_reuses_one_run():
-    rows = S.scan("analysis.release_threshold", [0.01, 0.1], ["S1a 1M"], {**COARSE, "t_end": 1.0}, ANALYSIS)
+    rows = Sc.scan("analysis.release_threshold", [0.01, 0.1], ["S1a 1M"], {**COARSE, "t_end": 1.0}, ANALYSIS)
     assert [r["value"] for r in rows] == [0.01, 0.1]
     assert rows[0]["metric"] > rows[1]["metric"] > 0  # a lower threshold is reached later
 
@@ -122,7 +125,7 @@ def test_recommend_skips_non_conserving_and_failing():
     b = {**base, "reading": "mixing_table_units", "n_reproduced": 12}
     c = {**base, "reading": "interface_literal", "n_reproduced": 20, "max_copper_drift": 1.0}
     d = {**base, "reading": "nu_dp_constant", "n_reproduced": 30, "failures": {"x": {}}}
-    assert S.recommend([a, b, c, d]) == "mixing_table_units"
+    assert F.recommend([a, b, c, d]) == "mixing_table_units"
 
 
 def test_sensitivity_target_dry_run(tmp_path):
@@ -131,9 +134,9 @@ def test_sensitivity_target_dry_run(tmp_path):
     copy_workflow(tmp_path)
     cfg = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())["sensitivity"]
     stats = jobs_in_dry_run(smk(tmp_path, "-n", "sensitivity").stdout)
-    assert stats["sensitivity_reading"] == len(cfg["readings"])
-    assert stats["sensitivity_scan"] == len(cfg["scans"])
-    assert stats["sensitivity_table"] == 1 and stats["headline"] == 1
+    assert stats["fidelity_reading"] == len(cfg["readings"])
+    assert stats["fidelity_scan"] == len(cfg["scans"])
+    assert stats["fidelity_table"] == 1 and stats["headline"] == 1
     # the as-printed configuration plans the whole pipeline too
     stats = jobs_in_dry_run(smk(tmp_path, "-n", "--configfile", str(tmp_path / "config" / "as_printed.yaml")).stdout)
     assert stats["simulate"] == 21

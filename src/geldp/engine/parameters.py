@@ -36,6 +36,7 @@ class Option:
     low_open: bool = False  # True: value must be > low
     group: str = "model"
     auto: bool = False  # the string 'auto' asks for the estimated value
+    kernel: bool = False  # a field of the compiled right-hand side's parameter record (geldp.engine.model)
 
     def parse(self, value: Any) -> Any:
         """Convert ``value`` (possibly a string from the command line) and check it."""
@@ -128,38 +129,38 @@ _OPTION_LIST = [
     _opt("thermal_energy_J", 4e-21, float, "k_B T [J] (Table)", low=0.0, low_open=True, high=1e-15, group="estimation"),
     _opt("molecular_volume_m3", 1e-29, float, "v_c [m^3] (Table)", low=1e-40, high=1e-15, group="estimation"),
     _opt("pressure_scale_Pa", 1e5, float, "pbar = 2 mu [Pa] (Table)", low=1e-3, high=1e12, group="estimation"),
-    _opt("mixing_prefactor", 0.0, float, "unitless k_B T/(v_c pbar) in front of the mixing-entropy stress. NOTES 2: no unitless value is given. Default 0: the reading the fidelity study supports best (docs/fidelity.md: s(1 M) = 0.444 vs the paper's 0.44); 'auto' computes it from the Table's real units (= 4000, strains ~10x smaller than the paper's)", low=0.0, group="estimation", auto=True),
+    _opt("mixing_prefactor", 0.0, float, "unitless k_B T/(v_c pbar) in front of the mixing-entropy stress. NOTES 2: no unitless value is given. Default 0: the reading the fidelity study supports best (docs/fidelity.md: s(1 M) = 0.444 vs the paper's 0.44); 'auto' computes it from the Table's real units (= 4000, strains ~10x smaller than the paper's)", low=0.0, group="estimation", auto=True, kernel=True),
     # --- gel ------------------------------------------------------------------------
-    _opt("polymer_fraction", 0.04, float, "nominal polymer volume fraction Phi_p0 (Table)", low=0.0, high=0.5, low_open=True),
-    _opt("carboxylate_fraction", 0.036, float, "nominal COO- fraction Phi* (Table)", low=0.0, high=0.5),
+    _opt("polymer_fraction", 0.04, float, "nominal polymer volume fraction Phi_p0 (Table)", low=0.0, high=0.5, low_open=True, kernel=True),
+    _opt("carboxylate_fraction", 0.036, float, "nominal COO- fraction Phi* (Table)", low=0.0, high=0.5, kernel=True),
     _opt("initial_height", 0.9057, float, "measured copper-laden height h0 = J(t=0) (Eq. ch2_initial_cond)", low=0.1, high=1.0, low_open=False),
     _opt("initial_bound_copper", 0.018, float, "initial bound copper Phi_b(0) = Phi*/2, uniform (Eq. ch2_initial_cond)", low=0.0, high=0.5),
     _opt("final_bound_acid", 0.036, float, "bound acid of the fully acid-complexed gel, used to estimate chi (appendix)", low=0.0, high=0.5, low_open=True, group="estimation"),
-    _opt("gamma", None, float, "copper stress modulus gamma; 'auto' estimates it from h0 and Phi_b(0) (appendix, P1)", low=0.0),
-    _opt("chi", None, float, "acid stress modulus chi; 'auto' estimates it from h0 and the final bound acid (appendix, P2)", low=0.0),
+    _opt("gamma", None, float, "copper stress modulus gamma; 'auto' estimates it from h0 and Phi_b(0) (appendix, P1)", low=0.0, kernel=True),
+    _opt("chi", None, float, "acid stress modulus chi; 'auto' estimates it from h0 and the final bound acid (appendix, P2)", low=0.0, kernel=True),
     _opt("permeability_model", "tanh", str, "k_f(phi_s): 'tanh' is Eq. ch2_permeability; 'constant' keeps k_f = k_f0 (verification only)", choices=("tanh", "constant")),
-    _opt("perm_a", None, float, "permeability coefficient a; 'auto' estimates it (appendix, P3)", low=0.0, low_open=True),
-    _opt("perm_b", None, float, "permeability coefficient b; 'auto' estimates it (appendix, P3)", low=0.0, low_open=True),
+    _opt("perm_a", None, float, "permeability coefficient a; 'auto' estimates it (appendix, P3)", low=0.0, low_open=True, kernel=True),
+    _opt("perm_b", None, float, "permeability coefficient b; 'auto' estimates it (appendix, P3)", low=0.0, low_open=True, kernel=True),
     _opt("nu_dp", 900.0, float, "diffusiophoretic mobility nu_DP at R_e = R and k_f = k_f0 (Table)", low=0.0),
     _opt("nu_dp_mode", "local_permeability", str, "NOTES 6: 'local_permeability' (default, the text after Eq. ch_2_eta_DP) uses eta_DP = R_e^2/(2 k_f(phi_s)), i.e. nu_DP k_f0/k_f(phi_s); 'constant' holds nu_DP fixed, which is ill-posed for Model I and Scenario 2 at R_e >= 2.5 R", choices=("constant", "local_permeability")),
     _opt("exclusion_radius_ratio", 1.0, float, "R_e/R (Scenario 2); nu_DP scales as (R_e/R)^2", low=0.0, low_open=True, high=100.0),
     _opt("scale_copper_diffusivity", False, bool, "NOTES 5: divide the copper diffusivities by R_e/R (Stokes-Einstein, as the text argues for Scenario 2). Default off: the Table gives one xi_Cu, and with scaling the sweep is ill-posed from R_e = 2.5 R"),
-    _opt("reaction_rate", 5e4, float, "unitless reaction rate r = r~ tau (Table)", low=0.0),
+    _opt("reaction_rate", 5e4, float, "unitless reaction rate r = r~ tau (Table)", low=0.0, kernel=True),
     _opt("xi_copper", 60.0, float, "Cu2+ diffusivity in the gel, D_Cu/D (Table)", low=0.0, low_open=True),
     _opt("xi_acid", 3000.0, float, "H+ diffusivity in the gel, D_+/D (Table)", low=0.0, low_open=True),
     _opt("supernatant_copper_diffusivity", 100.0, float, "D^(a)_Cu/D = xi^(a)_Cu alpha^2 (Table: 1e-9 m^2/s; gives xi^(a)_Cu = 1.69e-4 at alpha = 770)", low=0.0, low_open=True),
     _opt("supernatant_acid_diffusivity", 3000.0, float, "D^(a)_+/D = xi^(a)_+ alpha^2. NOTES 8: 3e-8 m^2/s gives 3000 (xi^(a)_+ = 5.06e-3); the Table's 5.2e-3 is 3083", low=0.0, low_open=True),
-    _opt("alpha", 770.0, float, "supernatant height ratio alpha = H^(a)/H (Table)", low=1.0, high=1e5),
-    _opt("acid_fraction", 0.006, float, "acid volume fraction: phi^(a)_{+,i} in the supernatant (Scenarios 1, 2) or the feed phi^(f)_+ (Scenario 3); 1 M = 0.006", low=0.0, high=0.2),
+    _opt("alpha", 770.0, float, "supernatant height ratio alpha = H^(a)/H (Table)", low=1.0, high=1e5, kernel=True),
+    _opt("acid_fraction", 0.006, float, "acid volume fraction: phi^(a)_{+,i} in the supernatant (Scenarios 1, 2) or the feed phi^(f)_+ (Scenario 3); 1 M = 0.006", low=0.0, high=0.2, kernel=True),
     _opt("acid_front_steepness", 125.0, float, "Gamma of the initial tanh acid profile (Table)", low=0.0, low_open=True),
     _opt("acid_front_position", 1.05, float, "z_0 of the initial tanh acid profile, in the paper's z in [1, 2] (Table)", low=1.0, high=2.0),
-    _opt("pressure_drop", 0.1, float, "Scenario 3 pressure drop |Delta p| (unitless); U = k_f,min |Delta p| (Eq. flow)", low=0.0),
+    _opt("pressure_drop", 0.1, float, "Scenario 3 pressure drop |Delta p| (unitless); U = k_f,min |Delta p| (Eq. flow)", low=0.0, kernel=True),
     _opt("inlet_condition", "fixed_fraction", str, "NOTES 4: Scenario 3 acid inlet at Z = 0: 'fixed_fraction' phi_+ = phi_f (default: the only one giving the reported rapid transient swelling) or 'flux' Q_+ = phi_f U (the text; with U ~ 0.05 it delivers acid too slowly for any spike)", choices=("flux", "fixed_fraction")),
     _opt("outlet_condition", "no_flux", str, "NOTES 4: Scenario 3 top of the supernatant: 'no_flux' (the text: zero solute flux) or 'outflow' (solute leaves with the solvent)", choices=("no_flux", "outflow")),
-    _opt("top_stress", 0.0, float, "applied nominal stress step at Z = 1 (0 in the paper; used for the poroelastic verification)", low=-0.45, high=10.0),
+    _opt("top_stress", 0.0, float, "applied nominal stress step at Z = 1 (0 in the paper; used for the poroelastic verification)", low=-0.45, high=10.0, kernel=True),
     # --- Model I -------------------------------------------------------------------
-    _opt("agent_inlet_fraction", 0.018, float, "Model I: phi_in at Z = 0 (Fig. model1)", low=0.0, high=0.5),
-    _opt("agent_outlet_fraction", 0.0, float, "Model I: phi_out at z = 1 + alpha (Fig. model1)", low=0.0, high=0.5),
+    _opt("agent_inlet_fraction", 0.018, float, "Model I: phi_in at Z = 0 (Fig. model1)", low=0.0, high=0.5, kernel=True),
+    _opt("agent_outlet_fraction", 0.0, float, "Model I: phi_out at z = 1 + alpha (Fig. model1)", low=0.0, high=0.5, kernel=True),
     _opt("xi_agent", 100.0, float, "Model I: agent diffusivity in the gel D_Cu/D (Table caption: D_Cu = D^(a)_Cu = 1e-9 m^2/s)", low=0.0, low_open=True),
     _opt("supernatant_agent_diffusivity", 100.0, float, "Model I: D^(a)/D in the supernatant (xi^(a) = this/alpha^2, NOTES 8)", low=0.0, low_open=True),
     # --- interface ------------------------------------------------------------------
@@ -187,6 +188,8 @@ _OPTION_LIST = [
 ]
 
 OPTIONS: dict[str, Option] = {o.key: o for o in _OPTION_LIST}
+# the options the compiled right-hand side reads, by name (its parameter record, geldp.engine.model)
+KERNEL_OPTIONS: tuple[str, ...] = tuple(o.key for o in _OPTION_LIST if o.kernel)
 
 PROFILE_NAMES = (
     "J", "free_copper", "free_acid", "bound_copper", "bound_acid", "supernatant_copper",
@@ -286,6 +289,13 @@ class Parameters:
         self._values = values
         self._check_consistency()
 
+    def estimates(self) -> dict[str, float]:
+        """P1-P3 and the mixing prefactor as used (``geldp estimate``, results/parameters.json)."""
+        return {"gamma": self.gamma, "chi": self.chi, "perm_a": self.perm_a, "perm_b": self.perm_b,
+                "mixing_prefactor": self.mixing_prefactor,
+                "mixing_prefactor_table_units": self.mixing_prefactor_table_units,
+                "initial_height": self.initial_height}
+
     @property
     def mixing_prefactor_table_units(self) -> float:
         """k_B T/(v_c pbar) from the Table's real units (4000), whatever is used."""
@@ -379,21 +389,21 @@ class Parameters:
         """nu_DP at the reference permeability, scaled by (R_e/R)^2 (Eq. ch_2_eta_DP)."""
         return self._values["nu_dp"] * self.radius**2
 
-    @property
-    def copper_diffusivity_gel(self) -> float:
+    def _agent_diffusivity(self, model1_key: str, model2_key: str) -> float:
+        """Model I's agent diffusivity, or Model II's copper one (divided by R_e/R with
+        scale_copper_diffusivity: Stokes-Einstein, NOTES 5)."""
         v = self._values
         if v["model"] == "I":
-            return v["xi_agent"]
-        scale = self.radius if v["scale_copper_diffusivity"] else 1.0
-        return v["xi_copper"] / scale
+            return v[model1_key]
+        return v[model2_key] / (self.radius if v["scale_copper_diffusivity"] else 1.0)
+
+    @property
+    def copper_diffusivity_gel(self) -> float:
+        return self._agent_diffusivity("xi_agent", "xi_copper")
 
     @property
     def copper_diffusivity_supernatant(self) -> float:
-        v = self._values
-        if v["model"] == "I":
-            return v["supernatant_agent_diffusivity"]
-        scale = self.radius if v["scale_copper_diffusivity"] else 1.0
-        return v["supernatant_copper_diffusivity"] / scale
+        return self._agent_diffusivity("supernatant_agent_diffusivity", "supernatant_copper_diffusivity")
 
     def __repr__(self) -> str:
         return f"Parameters(model={self.model!r}, scenario={self.scenario!r}, ...)"

@@ -50,7 +50,7 @@ from typing import Any, BinaryIO
 import h5py
 import numpy as np
 
-from . import __version__
+from .. import __version__
 
 DIGEST_ATTR = "content_sha256"
 STATUS_OK = "ok"
@@ -240,7 +240,18 @@ def result_bytes(result, case: str, extra: dict[str, Any] | None = None) -> byte
 
 
 def save_result(path: str | os.PathLike, result, case: str, extra: dict[str, Any] | None = None) -> None:
-    """Build, verify and atomically write a result file."""
+    """Build, verify and atomically write a result file.
+
+    Args:
+        path: the target (its folder is created).
+        result: a :class:`~geldp.engine.simulation.Result`.
+        case: the case name stored with it.
+        extra: more root attributes (JSON-encoded), e.g. the overrides, the command, provenance.
+
+    Raises:
+        CorruptResultError: the built file does not verify (nothing is written).
+        OSError: it could not be written (a full disk); nothing is left behind.
+    """
     write_bytes_atomic(path, result_bytes(result, case, extra))
 
 

@@ -37,10 +37,32 @@ import pde
 from pde.pdes.base import PDEBase
 
 from .kernel import margin_kernel, rhs_kernel
-from .parameters import Parameters
+from .parameters import KERNEL_OPTIONS, Parameters
 
 GEL_FIELDS_II = ("J", "free_copper", "free_acid", "bound_copper", "bound_acid")
 GEL_FIELDS_I = ("J", "free_copper")
+
+# Values the compiled kernel reads besides the options marked kernel=True (by name):
+KERNEL_DERIVED = {
+    "mobility": lambda m: m.mobility,  # nu_DP (R_e/R)^2 at k_f = k_f0 (Eq. ch_2_eta_DP)
+    "flux_factor": lambda m: m.flux_factor,  # lambda of the interface flux: 1 physical, alpha literal (NOTES 3)
+    "xi_copper_gel": lambda m: m.xi_gel[0],  # copper (Model I: agent) diffusivity in the gel
+    "xi_acid_gel": lambda m: m.xi_gel[-1],  # acid diffusivity in the gel (Model I: the agent's again)
+    "d_copper_sup": lambda m: m.D_sup[0],  # D^(a)/D of copper (agent) in the supernatant
+    "d_acid_sup": lambda m: m.D_sup[-1],  # D^(a)/D of acid in the supernatant
+}
+KERNEL_FLAGS = {
+    "model2": lambda m: m.model2,
+    "has_flow": lambda m: m.has_flow,  # Scenario 3
+    "moving": lambda m: m.moving,  # the supernatant follows h(t) (NOTES 9)
+    "local_nu": lambda m: m.local_nu,  # nu_DP with the local permeability (NOTES 6)
+    "perm_const": lambda m: m.params.permeability_model == "constant",
+    "inlet_flux": lambda m: m.params.inlet_condition == "flux",  # NOTES 4
+    "outflow": lambda m: m.params.outlet_condition == "outflow",  # NOTES 4
+    "n_in": lambda m: m.n_in, "n_out": lambda m: m.n_out, "N": lambda m: m.N, "M": lambda m: m.M,
+}
+KERNEL_DTYPE = np.dtype([(key, np.float64) for key in (*KERNEL_OPTIONS, *KERNEL_DERIVED)])
+FLAG_DTYPE = np.dtype([(key, np.int64) for key in KERNEL_FLAGS])
 
 
 def _log_cosh(x: np.ndarray) -> np.ndarray:
@@ -112,7 +134,6 @@ class GelDiffusiophoresisPDE(PDEBase):
         )
         self.mobility = p.mobility
         self.local_nu = p.nu_dp_mode == "local_permeability"
-        self.cmix = p.mixing_prefactor
         self.has_flow = self.scenario == 3
         # quadrature states for the acid that enters at Z = 0 and leaves at the top
         # (Scenario 3); each sits next to the cells its flux depends on (banded Jacobian)
@@ -226,27 +247,21 @@ class GelDiffusiophoresisPDE(PDEBase):
         return pde.FieldCollection(fields, labels=list(self.gel_fields))
 
     # ------------------------------------------------------------------ right-hand side
-    def flow_speed(self, y: np.ndarray) -> float:
-        """Scenario 3 flow U = k_f,min |dp| (Eq. flow); 0 otherwise."""
-        if not self.has_flow:
-            return 0.0
-        return float(self.rhs(0.0, y, detail=True)[1]["U"])
-
     def _kernel_arrays(self):
-        """Parameters and flags of :func:`geldp.kernel.rhs_kernel` (see its docstring)."""
+        """The parameter and flag records of :func:`geldp.engine.kernel.rhs_kernel`: every option
+        marked ``kernel=True`` in the option registry (by its key), then the derived values of
+        :data:`KERNEL_DERIVED` and the flags of :data:`KERNEL_FLAGS` (their layouts are
+        generated from these lists: a new option reaches the kernel by its flag alone)."""
         p = self.params
-        prm = np.array([
-            p.polymer_fraction, p.chi, p.gamma, p.carboxylate_fraction, p.reaction_rate, self.mobility,
-            self.cmix, p.perm_a, p.perm_b, p.pressure_drop, p.top_stress, self.flux_factor, p.alpha,
-            self.xi_gel[0], self.xi_gel[-1], self.D_sup[0], self.D_sup[-1], p.agent_inlet_fraction,
-            p.agent_outlet_fraction, p.acid_fraction,
-        ])
-        flg = np.array([
-            self.model2, self.has_flow, self.moving, self.local_nu, p.permeability_model == "constant",
-            p.inlet_condition == "flux", p.outlet_condition == "outflow", self.n_in, self.n_out,
-            self.N, self.M,
-        ], dtype=np.int64)
-        return prm, flg
+        values = {key: float(p[key]) for key in KERNEL_OPTIONS}
+        values.update({key: float(f(self)) for key, f in KERNEL_DERIVED.items()})
+        prm = np.zeros(1, dtype=KERNEL_DTYPE)
+        for key, value in values.items():
+            prm[key] = value
+        flg = np.zeros(1, dtype=FLAG_DTYPE)
+        for key, f in KERNEL_FLAGS.items():
+            flg[key] = int(f(self))
+        return prm[0], flg[0]
 
     def rhs(self, t: float, y: np.ndarray, detail: bool = False, flow: float | None = None,
             mesh: tuple[float, float] | None = None):

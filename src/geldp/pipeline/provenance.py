@@ -26,11 +26,11 @@ from importlib import metadata
 from pathlib import Path
 from typing import Any, Mapping
 
-from . import __version__
+from .. import __version__
 
 PACKAGES = ("geldp", "numpy", "scipy", "numba", "py-pde", "scikit-sundae", "h5py", "pandas",
             "matplotlib", "snakemake")
-SRC_ROOT = Path(__file__).resolve().parents[2]
+SRC_ROOT = Path(__file__).resolve().parents[3]  # the repository (src/geldp/pipeline/provenance.py)
 
 
 def _canonical(obj: Any) -> str:
@@ -139,7 +139,7 @@ def read_figure_provenance(path: str | os.PathLike) -> dict[str, Any]:
 
 def read_hdf5_provenance(path: str | os.PathLike) -> dict[str, Any]:
     """Provenance attributes of a result file or failure marker (JSON decoded)."""
-    from .io import attributes
+    from ..engine.io import attributes
 
     keys = ("status", "case", "reason", "code_version", "py_pde_version", "provenance", "config_hash",
             "overrides", "params")

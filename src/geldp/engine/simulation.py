@@ -53,11 +53,19 @@ def simulate(
 ) -> Result:
     """Solve one case.
 
-    Raises :class:`~geldp.solver.SimulationError` on failure or ill-posedness (also when
-    the wall-clock budget ``max_wall_time`` is used up, checked inside every step) and
-    :class:`~geldp.control.RunInterrupted` when a stop was requested (a signal). With
-    ``store_trajectory`` the raw py-pde fields are kept in memory (``Result.trajectory``)
-    unless a py-pde ``storage`` is given.
+    Args:
+        params: the resolved options (:func:`geldp.engine.cases.case_parameters`).
+        storage: a py-pde storage to fill at the output times (default: with
+            ``store_trajectory``, the raw fields are kept in memory as ``Result.trajectory``).
+        progress: show py-pde's progress bar.
+
+    Returns:
+        :class:`Result`: times, heights, series, profiles' raw material, solver statistics.
+
+    Raises:
+        SimulationError: the run failed or lost well-posedness, or its wall-clock budget
+            ``max_wall_time`` (checked inside every step) was used up.
+        RunInterrupted: a stop was requested (a signal, :mod:`geldp.engine.control`).
     """
     model = GelDiffusiophoresisPDE(params)
     state = model.get_initial_state()

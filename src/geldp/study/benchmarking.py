@@ -7,7 +7,7 @@ Pure library (no Snakemake): the benchmark and stress rules (``workflow/rules/
   through the engine's default grid (as ``benchmarks/convergence.py``); the reference
   is the finest grid at the tightest tolerances;
 * :func:`max_error` is max_t |h - h_ref| on the common output times;
-* :func:`fastest_within` / :func:`speedups`: the fastest run of each solver whose error
+* :func:`fastest_within`: the fastest run of each solver whose error
   meets a target, and the ratios between solvers at that equal error;
 * :func:`observed_order`, :func:`gci`: Roache's grid convergence index for three
   grids with a constant refinement ratio (Roache 1994; Celik et al. 2008, J. Fluids
@@ -37,7 +37,7 @@ def grid_options(n_gel: int) -> dict[str, Any]:
     Gel and supernatant are refined together (as in benchmarks/convergence.py): the
     supernatant cell count and the first supernatant cell scale with N so that N =
     the default n_gel gives exactly the default grid."""
-    from .parameters import OPTIONS
+    from ..engine.parameters import OPTIONS
 
     n = int(n_gel)
     n0 = OPTIONS["n_gel"].default
@@ -82,25 +82,6 @@ def fastest_within(rows: Iterable[Mapping[str, Any]], tol: float, time_key: str 
             if g not in best or float(wall) < float(best[g][time_key]):
                 best[g] = dict(row)
     return best
-
-
-def speedups(best: Mapping[str, Mapping[str, Any]], baseline: str, time_key: str = "integrator_s") -> dict[str, float]:
-    """other -> time(other) / time(baseline) for the rows of :func:`fastest_within`
-    (NaN where a solver never met the target)."""
-    if baseline not in best:
-        return {k: float("nan") for k in best}
-    t0 = float(best[baseline][time_key])
-    return {k: float(v[time_key]) / t0 for k, v in best.items() if k != baseline}
-
-
-def pareto_front(points: Iterable[tuple[float, float]]) -> list[tuple[float, float]]:
-    """The (time, error) points not dominated by a faster and more accurate one, by time."""
-    front, best_err = [], math.inf
-    for wall, err in sorted(points):
-        if err < best_err:
-            front.append((wall, err))
-            best_err = err
-    return front
 
 
 def extrapolate(wall_s: float, window: float, t_end: float) -> float:

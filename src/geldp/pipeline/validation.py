@@ -28,8 +28,8 @@ from typing import Any, Mapping
 
 import yaml
 
-from .cases import CASES, case_parameters
-from .parameters import OPTIONS, PROFILE_NAMES, Option, ParameterError, Parameters
+from ..engine.cases import CASES, case_parameters
+from ..engine.parameters import OPTIONS, PROFILE_NAMES, Option, ParameterError, Parameters
 
 
 class ConfigError(ValueError):
@@ -88,11 +88,12 @@ def full_schema(schema_path: str | Path) -> dict[str, Any]:
     defs["option_name"] = {"type": "string", "enum": list(OPTIONS), "x-allowed": "an engine option (see 'geldp options')"}
     defs["profile_name"] = {"type": "string", "enum": list(PROFILE_NAMES),
                             "x-allowed": "one of " + ", ".join(PROFILE_NAMES)}
-    from .sensitivity import READINGS, SCAN_METRICS, SCAN_RATIOS
+    from ..study.claims import scan_targets
+    from ..study.fidelity import READINGS
 
     defs["reading_name"] = {"type": "string", "enum": list(READINGS),
-                            "x-allowed": "a reading of geldp.sensitivity.READINGS: " + ", ".join(READINGS)}
-    targets = [*SCAN_METRICS, *SCAN_RATIOS]
+                            "x-allowed": "a reading of geldp.study.fidelity.READINGS: " + ", ".join(READINGS)}
+    targets = scan_targets()
     defs["scan_target"] = {"type": "string", "enum": targets, "x-allowed": "one of " + ", ".join(targets)}
     window = _option_schema(OPTIONS["t_end"])
     window["description"] = "a time window t/tau (the range of the engine option t_end)"
@@ -321,14 +322,15 @@ def check_studies(config: Mapping[str, Any]) -> None:
     so a bad value fails here, not at job time."""
     stress = config.get("stress")
     if stress:
-        from .benchmarking import stress_runs
+        from ..study.benchmarking import stress_runs
 
         for run_id, run in stress_runs(stress.get("blocks") or {}).items():
             _resolve(f"stress.blocks.{run['block']} (run {run_id})", run["case"],
                      {**run["options"], "max_wall_time": stress.get("max_wall_time", 5.0)})
     sens = config.get("sensitivity")
     if sens:
-        from .sensitivity import READINGS, scan_cases
+        from ..study.fidelity import READINGS
+        from ..study.scans import scan_cases
 
         limits = dict(sens.get("limits") or {})
         for reading in sens.get("readings") or []:
@@ -380,6 +382,41 @@ def check_yaml_file(path: str | Path) -> dict[str, Any]:
         raise ConfigError(f"config file {path}: the top level is a {type(data).__name__}, not a mapping of keys "
                           "(allowed: key: value entries, see config/config.yaml)")
     return dict(data)
+
+
+def apply_defaults(config: dict, schema_path: str | Path) -> dict:
+    """Fill in the schema's ``default`` values (in place, recursively through ``properties``
+    and ``$ref``s), as Snakemake's ``validate(..., set_default=True)`` would."""
+    root = full_schema(schema_path)
+
+    def fill(node: Any, schema: Mapping[str, Any]) -> None:
+        schema = _schema_at(root, schema)
+        if not isinstance(node, dict):
+            return
+        for key, raw in (schema.get("properties") or {}).items():
+            sub = _schema_at(root, raw)
+            default = raw.get("default", sub.get("default"))
+            if key not in node and default is not None:
+                node[key] = copy.deepcopy(default)
+            if key in node:
+                fill(node[key], sub)
+        extra = schema.get("additionalProperties")
+        if isinstance(extra, Mapping):
+            for key, value in node.items():
+                if key not in (schema.get("properties") or {}):
+                    fill(value, extra)
+
+    fill(config, root)
+    return config
+
+
+def check_workflow_config(config: dict, files, schema_path: str | Path) -> dict:
+    """The workflow's one configuration check (workflow/rules/validate.smk): every config file
+    read strictly, then :func:`check_config`, then the schema's defaults filled in (in place)."""
+    for path in files:
+        check_yaml_file(path)
+    check_config(config, schema_path)
+    return apply_defaults(config, schema_path)
 
 
 def check_config(config: Mapping[str, Any], schema_path: str | Path) -> None:

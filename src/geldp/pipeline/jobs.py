@@ -1,0 +1,197 @@
+"""The pipeline's product jobs, each a function of the ``snakemake`` object.
+
+``workflow/scripts/<name>.py`` is one line, ``jobs.<name>(snakemake)``; the logic lives
+here, where it is imported and tested like any other code. Each job reads its inputs
+through :func:`geldp.engine.io.load` (verified files only), computes with the study
+library and writes with the one table writer (:mod:`geldp.pipeline.tables`).
+
+* :func:`figure`: one figure of the paper (PNG and PDF, provenance in the metadata);
+* :func:`tables`: tidy metrics, time series, profiles, and the solver timings apart;
+* :func:`headline`: every claim of the registry, judged;
+* :func:`parameter_table`: the paper's Table next to our values;
+* :func:`provenance_table`: run status and provenance of every case;
+* :func:`captions`: the report's figure captions, from the registry and the headline.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import os
+import sys
+from collections.abc import Iterable
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+
+from ..engine.io import load
+from ..study import analysis as A
+from ..study import headline as H
+from . import provenance as P
+from . import tables as T
+
+
+@contextlib.contextmanager
+def job_log(smk, c_level: bool = False):
+    """The job's log file as ``sys.stderr`` (and, with ``c_level``, file descriptors 1 and
+    2 too: SUNDIALS writes its warnings from C). For script jobs, which run in their own
+    process; in-process jobs leave the process-wide streams alone."""
+    with open(smk.log[0], "w") as log:
+        previous = sys.stderr
+        sys.stderr = log
+        if c_level:
+            log.flush()
+            os.dup2(log.fileno(), 1)
+            os.dup2(log.fileno(), 2)
+        try:
+            yield log
+        finally:
+            sys.stderr = previous
+
+
+def load_results(paths: Iterable) -> dict[str, dict[str, Any]]:
+    """case -> verified result (or failure marker) for the given files."""
+    out = {}
+    for path in paths:
+        r = load(path)
+        out[r["case"]] = r
+    return out
+
+
+# ----------------------------------------------------------------------------- figures
+def figure(smk) -> None:
+    """Draw one figure of the paper from the simulation files (PNG and PDF)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from .. import plotting
+
+    with job_log(smk) as log:
+        results = load_results(smk.input.sims)
+        name = smk.params.figure
+        fig = plotting.make_figure(name, results, dict(smk.params.spec), dict(smk.params.analysis))
+        # provenance (code version, config hash, package versions) in the PNG/PDF metadata
+        fig.savefig(smk.output.png, dpi=smk.params.dpi, metadata=P.figure_metadata(smk.config, "png", figure=name))
+        fig.savefig(smk.output.pdf, metadata=P.figure_metadata(smk.config, "pdf", figure=name))
+        failed = [c for c, r in results.items() if not A.is_ok(r)]
+        print(f"{name}: {len(results)} cases, failed: {failed or 'none'}", file=log)
+
+
+# ------------------------------------------------------------------------------ tables
+SERIES_COLUMNS = ["case", "t", "h", "phi_b_total", "f_dp", "f_el"]
+PROFILE_COLUMNS = ["case", "t_requested", "t", "Z", "F_DP", "strain_rate", "elastic_force", "J", "Phi0", "Phi_b"]
+
+
+def tables(smk) -> None:
+    """Tidy tables of every simulated case (failed cases appear with their reason), and the
+    solver timings (measurements of the machine) apart from them."""
+    cfg = smk.params.analysis
+    with job_log(smk) as log:
+        results = load_results(smk.input.sims)
+        metrics, series, profiles, timings = [], [], [], []
+        for case, r in results.items():
+            metrics.append(A.case_metrics(r, cfg))
+            timings.append(A.solver_timing(r))
+            if A.is_ok(r):
+                series += A.tidy_series(r)
+                profiles += A.tidy_profiles(r, cfg["profile_times"])
+            else:
+                print(f"{case}: failed: {r.get('reason')}", file=log)
+        T.write(pd.DataFrame(metrics), csv=smk.output.metrics)
+        T.write(pd.DataFrame(timings), csv=smk.output.timings)
+        T.write(pd.DataFrame(series, columns=SERIES_COLUMNS), csv=smk.output.timeseries)
+        T.write(pd.DataFrame(profiles, columns=PROFILE_COLUMNS), csv=smk.output.profiles)
+        print(f"{len(metrics)} cases, {len(series)} series rows, {len(profiles)} profile rows", file=log)
+
+
+def headline(smk) -> None:
+    """results/tables/headline.{csv,md,html,json}: every claim, paper vs ours, verdict."""
+    with job_log(smk) as log:
+        results = load_results(smk.input.sims)
+        estimates = json.loads(Path(smk.input.estimates).read_text())
+        ev = H.evidence(results, estimates, smk.params.figures, smk.params.headline, smk.params.analysis)
+        rows = H.evaluate(ev)
+        df = pd.DataFrame(rows, columns=H.COLUMNS)
+        counts = df["verdict"].value_counts().to_dict()
+        summary = ", ".join(f"{v}: {n}" for v, n in counts.items())
+        failed = {c: r.get("reason") for c, r in results.items() if not A.is_ok(r)}
+        failed_line = ("Failed simulations: " + "; ".join(f"{c}: {why}" for c, why in failed.items())) if failed else ""
+        md_head = (f"# Headline: the paper's claims against this reproduction\n\nRows: {len(df)} ({summary}).\n\n"
+                   + (failed_line + "\n\n" if failed else ""))
+        html_head = [f"<p>Rows: {len(df)} ({summary}).</p>"] + ([f"<p>{failed_line}</p>"] if failed else [])
+        T.write(df, csv=smk.output.csv, md=smk.output.md, md_rows=rows, md_columns=H.COLUMNS, md_head=md_head,
+                html=smk.output.html, title="Headline", html_head=html_head, float_format=lambda x: f"{x:+.3g}")
+        with open(smk.output.json, "w") as f:
+            json.dump({"by_claim": H.verdict_summary(rows), "counts": counts, "failed": failed}, f, indent=1)
+        print(summary, file=log)
+
+
+def estimates(smk) -> None:
+    """results/parameters.json: gamma, chi, a, b, the mixing prefactor (P1-P3) under the
+    configuration's overrides (the values ``geldp estimate --json`` prints)."""
+    from ..engine.parameters import parse_assignments
+    from ..study.runs import estimates as estimate
+
+    values = estimate(parse_assignments(list(smk.params.sets)))
+    Path(smk.output[0]).write_text(json.dumps(values, indent=2) + "\n")
+
+
+def parameter_table(smk) -> None:
+    """results/tables/parameters.{csv,md,html}: the paper's Table next to our values."""
+    from ..engine.parameters import Parameters, parse_assignments
+
+    with job_log(smk) as log:
+        values = Parameters(parse_assignments(list(smk.params.sets))).as_dict()
+        estimates = json.loads(Path(smk.input.estimates).read_text())
+        values.update({k: v for k, v in estimates.items() if k in values})  # the engine's estimates
+        rows = H.parameter_rows(values)
+        T.write(pd.DataFrame(rows), csv=smk.output.csv, md=smk.output.md, md_rows=rows,
+                md_columns=["symbol", "meaning", "paper", "ours", "rel_diff", "option", "note"],
+                html=smk.output.html, float_format=lambda x: f"{x:.4g}")
+        print(f"{len(rows)} parameters", file=log)
+
+
+def provenance_table(smk) -> None:
+    """Provenance table of the report: one row per simulated case (status, and for results the
+    code and py-pde versions that made them, the options hash, the config hash they were made
+    under), headed by this workflow's code version, config hash and package versions."""
+    with job_log(smk) as log:
+        rec = P.record(smk.config)
+        rows = []
+        for path in smk.input.sims:
+            a = P.read_hdf5_provenance(path)
+            stamped = a.get("provenance") if isinstance(a.get("provenance"), dict) else {}
+            status = str(a.get("status", "ok"))
+            rows.append({
+                "case": a.get("case", ""),
+                "status": "ok" if status == "ok" else "not computed",
+                "reason": "" if status == "ok" else str(a.get("reason", "")),
+                "code_version": stamped.get("code_version", a.get("code_version", "")),
+                "py_pde_version": a.get("py_pde_version", ""),
+                "config_hash": stamped.get("config_hash", "not stamped"),
+                "options_hash": P.options_hash(a.get("params", a.get("overrides", {}))),
+            })
+        table = pd.DataFrame(rows)
+        head = [("workflow code version", rec["code_version"]), ("config hash", rec["config_hash"])]
+        head += [(f"package {k}", v) for k, v in rec["packages"].items()]
+        summary = pd.DataFrame(head, columns=["", "value"])
+        n_bad = int((table["status"] != "ok").sum()) if len(table) else 0
+        T.write(table, csv=smk.output.csv)
+        Path(smk.output.html).write_text(T.html_page("Provenance", [
+            "<h1 id='provenance'>Provenance and run status</h1>",
+            f"<p id='run-status'>{len(table) - n_bad} of {len(table)} cases computed; {n_bad} not computed.</p>",
+            T.html_table(summary, table_id="provenance-summary", border=1),
+            T.html_table(table, table_id="provenance-cases", border=1)]))
+        print(f"{len(table)} cases, {n_bad} not computed", file=log)
+
+
+def captions(smk) -> None:
+    """The report's figure captions (RST): each figure's description from the figure registry,
+    the claims it shows from the claims registry, their verdicts from headline.json."""
+    from .. import report
+
+    verdicts = json.loads(Path(smk.input.headline).read_text())["by_claim"]
+    for path in smk.output:
+        label = Path(path).stem
+        Path(path).write_text(report.caption(label, verdicts))

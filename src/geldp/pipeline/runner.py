@@ -1,0 +1,210 @@
+"""The pipeline's simulation jobs: run one case in the calling process and record its outcome.
+
+Used by the ``simulate`` and ``stress_run`` rules' ``run:`` directives: with the default
+profile (``force-use-threads``) Snakemake executes them in its own process, so py-pde,
+numba and scipy are imported once per workflow run instead of once per job (~0.6 s each
+against ~0.1 s of solving); on a cluster each job (or group) is a process of its own.
+
+Outcomes, as with ``geldp simulate``:
+
+* success: the result is built in memory, verified from those bytes and written with one
+  atomic rename (:func:`geldp.engine.io.save_result`);
+* the run failed or the model is ill-posed there (the CLI's exit status 3): a *failure
+  marker* is written instead (:func:`geldp.engine.io.save_marker`: ``status="failed"``,
+  ``category``, ``cause``, ``t_fail``, ``reason``; no datasets), so tables and figures
+  show the gap and its reason;
+* bad input (the CLI's exit status 2) raises, failing the job; so does an interruption
+  (:class:`geldp.engine.control.RunInterrupted`, raised inside the run's current step
+  when Snakemake receives SIGINT, SIGTERM or SIGHUP).
+
+What each simulation stores and how long it runs comes from the config's ``consumers``
+table (:func:`consumer_needs`, :func:`simulation_sets`). Every job's log ends with one
+line ``timing {json}``: import, set-up, integrator, controller and write seconds
+(``workflow/scripts/pipeline_timing.py`` sums them over a run).
+"""
+
+from __future__ import annotations
+
+import json
+import shlex
+import threading
+import time
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+from ..engine.cases import CASES
+from ..engine.parameters import OPTIONS, PROFILE_NAMES
+
+_IMPORT = {"done": False}
+_IMPORT_LOCK = threading.Lock()
+
+
+def _import_engine() -> float:
+    """Import the engine's heavy modules once per process; return the seconds it took."""
+    with _IMPORT_LOCK:
+        if _IMPORT["done"]:
+            return 0.0
+        t0 = time.perf_counter()
+        from ..engine import io, simulation  # noqa: F401  (py-pde, numba, scipy, h5py)
+
+        _IMPORT["done"] = True
+        return time.perf_counter() - t0
+
+
+# --- the consumers table: what each simulation stores and how long it runs ----------------
+def case_window(case: str) -> float:
+    """The case's own window t_end (the case registry, else the engine default)."""
+    return float(CASES[case].overrides.get("t_end", OPTIONS["t_end"].default))
+
+
+def consumer_cases(config: Mapping[str, Any], name: str, spec: Mapping[str, Any],
+                   figure_cases: Mapping[str, list], all_cases: Sequence[str]) -> list[str]:
+    """Cases a consumer reads: 'all', a list, 'figures.<fig>.<key>', or its own figure's.
+
+    Args:
+        config: the workflow configuration (its ``figures`` section resolves references).
+        name: the consumer's name (a figure label or a table).
+        spec: its entry in ``consumers``.
+        figure_cases: figure label -> the cases it shows.
+        all_cases: every simulated case.
+    """
+    sel = spec.get("cases")
+    if sel is None:
+        return list(figure_cases[name])
+    if sel == "all":
+        return list(all_cases)
+    if isinstance(sel, str):
+        _, fig, key = sel.split(".")
+        value = config["figures"][fig][key]
+        return [value] if isinstance(value, str) else list(value)
+    return list(sel)
+
+
+def consumer_needs(config: Mapping[str, Any], figure_cases: Mapping[str, list], all_cases: Sequence[str]) -> dict:
+    """case -> {'profiles': set, 't_end': float, 'trajectory': bool, 'consumers': [names]}.
+
+    The union over the consumers (config ``consumers``, validated by
+    :mod:`geldp.pipeline.validation`) that read the case; the window is the longest one
+    they need (``t_end`` omitted = the case's own window).
+    """
+    needs: dict = {}
+    for name, spec in (config.get("consumers") or {}).items():
+        spec = spec or {}
+        for case in consumer_cases(config, name, spec, figure_cases, all_cases):
+            n = needs.setdefault(case, {"profiles": set(), "t_end": 0.0, "trajectory": False, "consumers": []})
+            n["profiles"].update(spec.get("profiles", []))
+            window = spec.get("t_end")
+            n["t_end"] = max(n["t_end"], case_window(case) if window is None else float(window))
+            n["trajectory"] = n["trajectory"] or bool(spec.get("trajectory", False))
+            n["consumers"].append(name)
+    return needs
+
+
+def simulation_sets(case: str, needs: Mapping[str, dict], user_sets: Sequence[str]) -> list[str]:
+    """KEY=VALUE options of one pipeline simulation: what its consumers need (profiles,
+    trajectory, window), then the user's ``overrides``/``case_overrides`` on top."""
+    merged: dict = {}
+    need = needs.get(case)
+    if need is not None:
+        names = [p for p in PROFILE_NAMES if p in need["profiles"]]
+        merged["profiles"] = ",".join(names) if names else "none"
+        merged["store_trajectory"] = "true" if need["trajectory"] else "false"
+        if need["t_end"] != case_window(case):
+            merged["t_end"] = repr(need["t_end"])
+    merged.update(s.split("=", 1) for s in user_sets)
+    return [f"{k}={v}" for k, v in sorted(merged.items())]
+
+
+# --- running --------------------------------------------------------------------------------
+def run_case(case: str, out: str, sets: list[str], log: str | None = None, *, write: bool = True,
+             provenance: dict | None = None) -> dict:
+    """Simulate ``case`` with ``KEY=VALUE`` overrides ``sets`` into ``out``.
+
+    Returns a summary dict: ``status`` (``ok`` or ``failed``), ``category``, ``cause``,
+    ``t_fail``, ``reason``, ``stats`` (the engine's solver statistics), ``h`` and ``t``
+    (successful runs), ``timing``. ``write=False`` writes nothing (the stress map keeps
+    only the summary). ``provenance`` (code version, config hash, package versions of the
+    workflow run) is stored as the result's attribute. An exception (bad input, an
+    interruption, a full disk) is logged, then re-raised: the job fails and nothing is
+    left under ``out``.
+    """
+    try:
+        return _run_case(case, out, sets, log, write=write, provenance=provenance)
+    except BaseException as err:
+        if log:
+            Path(log).parent.mkdir(parents=True, exist_ok=True)
+            with open(log, "a") as f:
+                f.write(f"geldp simulate {case}: error: {type(err).__name__}: {err}\n")
+        raise
+
+
+def _run_case(case, out, sets, log, *, write, provenance) -> dict:
+    t_start = time.perf_counter()
+    t_import = _import_engine()
+    from ..engine.io import save_marker, save_result
+    from ..engine.parameters import parse_assignments
+    from ..study.runs import run
+
+    command = "geldp simulate " + shlex.quote(case) + " --out " + shlex.quote(out) + "".join(
+        f" --set {shlex.quote(s)}" for s in sets)
+    overrides = parse_assignments(list(sets))  # bad input raises ParameterError: the job fails
+    outcome = run(case, overrides)
+    timing = {"import_s": t_import, **outcome.timing}
+    summary = {"case": case, "status": "ok", "category": "ok", "cause": "", "t_fail": float("nan"), "reason": "",
+               "stats": {}}
+    if outcome.ok:
+        result = outcome.result
+        summary["stats"] = {k: v for k, v in result.stats.items() if isinstance(v, (int, float, str))}
+        summary["h"], summary["t"] = result.h, result.t
+        if write:
+            t0 = time.perf_counter()
+            extra = {"overrides": overrides, "command": command}
+            if provenance is not None:
+                extra["provenance"] = provenance
+            save_result(out, result, case, extra=extra)  # built and verified in memory, one atomic write
+            timing["write_s"] = time.perf_counter() - t0
+    else:
+        err = outcome.error
+        summary.update(status="failed", category=err.category, cause=str(err.cause),
+                       t_fail=float("nan") if err.t is None else float(err.t), reason=f"{err}")
+        if write:
+            t0 = time.perf_counter()
+            save_marker(out, case, dict(s.split("=", 1) for s in sets), err)
+            timing["write_s"] = time.perf_counter() - t0
+    timing["total_s"] = time.perf_counter() - t_start
+    summary["timing"] = timing
+    if log:
+        _write_log(log, command, case, out, summary)
+    return summary
+
+
+def _write_log(log, command, case, out, summary) -> None:
+    timing = summary["timing"]
+    Path(log).parent.mkdir(parents=True, exist_ok=True)
+    with open(log, "w") as f:
+        f.write(command + "\n")
+        if summary["status"] == "ok":
+            s = summary["stats"]
+            f.write(f"{case}: h0 = {summary['h'][0]:.4f}, h_max = {summary['h'].max():.4f}, steps = {s.get('steps')}, "
+                    f"rhs = {s.get('rhs_evaluations')}, integrator wall = {timing['integrator_s']:.3f} s -> {out}\n")
+        else:
+            f.write(f"geldp: simulation failed ({summary['category']}): {case}: {summary['reason']}\n")
+            f.write(f"FAILED (marker written): {summary['reason']}\n")
+        f.write("timing " + json.dumps({k: round(v, 5) for k, v in timing.items()}) + "\n")
+
+
+def stress_job(run_id: str, case: str, sets: list[str], meta: dict, out: str, log: str) -> dict:
+    """One run of the stability stress map: simulate without writing a result file and
+    record its class (ok or the engine's failure category) and evidence as JSON."""
+    from ..engine.io import write_bytes_atomic
+    from ..study.benchmarking import classify
+
+    summary = run_case(case, out, sets, log, write=False)
+    row = {"id": run_id, "block": meta["block"], "case": case, "axes": meta["axes"], "options": meta["options"],
+           "sets": sets, **classify(summary), "reason": summary["reason"],
+           "wall_s": summary["timing"].get("total_s"), "integrator_s": summary["timing"].get("integrator_s"),
+           "steps": summary["stats"].get("steps"), "h_max": float(max(summary["h"])) if "h" in summary else None,
+           "h_end": float(summary["h"][-1]) if "h" in summary else None}
+    write_bytes_atomic(out, json.dumps(row, indent=1, default=str).encode())
+    return row

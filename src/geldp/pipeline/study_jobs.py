@@ -1,0 +1,400 @@
+"""The pipeline's study jobs (fidelity, benchmark, stress), each a function of ``snakemake``.
+
+* :func:`fidelity_reading`, :func:`fidelity_scan`, :func:`fidelity_table`: the fidelity
+  study (``snakemake sensitivity``; docs/fidelity.md);
+* :func:`benchmark_case`, :func:`benchmark_report`: the work-precision study and the grid
+  convergence index (``snakemake benchmark``; docs/performance.md);
+* :func:`stress_report`: the stability stress map's table and figure (``snakemake stress``).
+
+The computations live in :mod:`geldp.study`, the figures in :mod:`geldp.plotting`; these
+functions only read the job's inputs, call them and write the outputs.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+import platform
+import time
+import warnings
+
+import numpy as np
+import pandas as pd
+
+from ..engine.cases import case_parameters
+from ..study import benchmarking as B
+from ..study import fidelity as F
+from ..study import scans as S
+from ..study.runs import estimates, run
+from . import tables as T
+from .jobs import job_log
+
+
+# ----------------------------------------------------------------------------- fidelity
+def fidelity_reading(smk) -> None:
+    """results/sensitivity/readings/{reading}.json: every headline case under one reading, in
+    this process; a failed or ill-posed run is kept as a marker with the engine's class and message."""
+    name = smk.wildcards.reading
+    with job_log(smk, c_level=True) as log:
+        start = time.perf_counter()
+        reading = F.get_reading(name)
+        results = F.run_reading(reading.overrides, smk.params.cases, dict(smk.params.limits))
+        summary = F.reading_summary(name, results, estimates(reading.overrides), smk.params.figures,
+                                    smk.params.headline, smk.params.analysis)
+        summary["overrides"] = reading.overrides
+        summary["process_wall_s"] = time.perf_counter() - start
+        for case, f in summary["failures"].items():
+            print(f"{name}: {case}: FAILED ({f['reason']})", file=log)
+        print(f"{name}: {summary['n_reproduced']}/{summary['n_rows']} rows reproduced/passed; "
+              f"{F.conservation_label(summary)}; {summary['process_wall_s']:.1f} s", file=log)
+    with open(smk.output[0], "w") as f:
+        json.dump(summary, f, indent=1, default=float)
+
+
+def fidelity_scan(smk) -> None:
+    """results/sensitivity/scans/{scan}.csv: a one-parameter scan of the registry numbers it
+    targets (config sensitivity.scans.<scan>: option, values, targets, base reading)."""
+    spec = dict(smk.params.spec)
+    with job_log(smk, c_level=True) as log:
+        base = F.get_reading(spec.get("base", "default")).overrides
+        rows = S.scan(spec["option"], list(spec["values"]), list(spec["targets"]), base, smk.params.analysis,
+                      dict(smk.params.limits))
+        for r in rows:
+            print(f"{r['option']}={r['value']}: {r['target']} = {r['metric']:.4g} ({r['status']}) {r['reason']}", file=log)
+    pd.DataFrame(rows).assign(scan=smk.wildcards.scan, base=spec.get("base", "default")).to_csv(smk.output[0], index=False)
+
+
+def fidelity_table(smk) -> None:
+    """The fidelity study's outputs: results/tables/sensitivity.{csv,md,html,json} (one row per
+    reading), scan_account.csv (per scanned number, the value that reproduces it or how close a
+    scan gets), differences.{md,html} ("Where we differ from the paper"), the scan figure."""
+    from .. import plotting
+
+    with job_log(smk) as log:
+        tol_cons = float(smk.params.conservation_tol)
+        summaries = [json.loads(open(path).read()) for path in smk.input.readings]
+        active = F.matching_reading(smk.params.overrides)
+        best = F.recommend(summaries, tol_cons)
+        rows = [F.paper_row()] + F.table_rows(summaries, active)
+        df = pd.DataFrame(rows, columns=F.table_columns())
+
+        scan_rows = []
+        for path in smk.input.scans:
+            scan_rows += pd.read_csv(path).to_dict("records")
+        accounts = S.closest_account(scan_rows, float(smk.params.tolerance["relative"]))
+        acc_df = pd.DataFrame(accounts)
+        T.write(acc_df, csv=smk.output.account)
+        plotting.plot_scans(scan_rows, smk.output.figure)
+
+        headline = pd.read_csv(smk.input.headline, keep_default_na=False).to_dict("records")
+        for r in headline:
+            try:
+                r["rel_diff"] = float(r["rel_diff"])
+            except (TypeError, ValueError):
+                r["rel_diff"] = float("nan")
+        diff = F.differences(headline, summaries, accounts, tol_cons)
+
+        failed = {s["reading"]: s["failures"] for s in summaries if s["failures"]}
+        drift = {s["reading"]: F.conservation_label(s, tol_cons) for s in summaries}
+        wall = {s["reading"]: s.get("process_wall_s") for s in summaries}
+        legend = ("Cells: our value, then `ok` (within the headline tolerance) or `x`; `n/c` = not computed "
+                  "(a needed case failed or never swelled). Checks: pass / FAIL. `reproduced` counts every "
+                  "headline row (P1-E1) reproduced or passed. Conservation: max relative drift of "
+                  "series/copper_total and of series/acid_total - series/acid_net_inflow over the closed-system "
+                  f"cases (tolerance {tol_cons:g}).")
+        head = (f"Active configuration (config `overrides` = {json.dumps(smk.params.overrides)}): reading "
+                f"**{active or 'none of the registry'}**. Best supported reading (most rows reproduced among the "
+                f"mass-conserving readings without failed runs): **{best}**.")
+        readings = "".join(
+            f"* `{s['reading']}` (NOTES {F.READINGS[s['reading']].notes if s['reading'] in F.READINGS else '?'}): "
+            f"{F.READINGS[s['reading']].description if s['reading'] in F.READINGS else ''}; "
+            f"overrides `{json.dumps(s.get('overrides', {}))}`\n" for s in summaries)
+        failures = [f"{name} / {case}: {info['reason']}" for name, fl in failed.items() for case, info in fl.items()]
+        account_columns = ["target", "option", "base", "paper", "at_default", "best_value", "best_metric",
+                           "best_rel_diff", "crossing", "account", "failed"]
+        T.write(df, csv=smk.output.csv)
+        with open(smk.output.md, "w") as f:
+            f.write("# Sensitivity study: the headline numbers under each reading of the paper\n\n")
+            f.write(head + "\n\n" + legend + "\n\n")
+            f.write(T.markdown(rows, F.table_columns()))
+            f.write("\n## Readings\n\n" + readings)
+            f.write("\n## Failed or ill-posed runs (engine failure class and message)\n\n")
+            f.write("".join(f"* {line}\n" for line in failures) or "none\n")
+            f.write("\n## What it would take (one-parameter scans)\n\n")
+            f.write(T.markdown(accounts, account_columns))
+        with open(smk.output.html, "w") as f:
+            f.write(T.html_page("Sensitivity study", [
+                f"<p>{head.replace('**', '')}</p><p>{legend}</p>", T.html_table(df),
+                "<h3>What it would take (one-parameter scans)</h3>", T.html_table(acc_df),
+                "<h3>Failed or ill-posed runs</h3><ul>", *[f"<li>{line}</li>" for line in failures], "</ul>"]))
+        with open(smk.output.json, "w") as f:
+            json.dump({"active": active, "best": best, "conservation": drift, "process_wall_s": wall,
+                       "reproduced": {s["reading"]: f"{s['n_reproduced']}/{s['n_rows']}" for s in summaries},
+                       "accounts": accounts}, f, indent=1, default=str)
+
+        intro = (f"Every headline claim (P1-E1) that the active configuration (reading {active or 'custom'}) does "
+                 "not reproduce, with the paper's number and ours, the readings of the sensitivity study that do "
+                 "reproduce it, what a one-parameter scan says it would take, and the most likely cause.")
+        T.write(pd.DataFrame(diff, columns=F.DIFF_COLUMNS), md=smk.output.diff_md, md_rows=diff,
+                md_columns=F.DIFF_COLUMNS, md_head="# Where we differ from the paper\n\n" + intro + "\n\n",
+                html=smk.output.diff_html, title="Where we differ from the paper",
+                html_head=[f"<h2>Where we differ from the paper</h2><p>{intro}</p>"],
+                float_format=lambda x: f"{x:+.3g}")
+        print(f"active {active}, best {best}; {len(diff)} headline rows differ", file=log)
+
+
+# ---------------------------------------------------------------------------- benchmark
+QUIET = {"profiles": "none", "store_trajectory": False}
+
+
+def _machine():
+    return {"machine": f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
+                       f"python {platform.python_version()}", "date": time.strftime("%Y-%m-%d %H:%M %Z")}
+
+
+def benchmark_case(smk) -> None:
+    """One job of the work-precision study, for one case.
+
+    mode = reference: the converged reference (finest grid, tightest tolerances) -> JSON
+           sweep:     every solver x grid x tolerance, side by side in this process, interleaved
+                      (solvers alternate for each setting), best of `repeats` for short runs;
+                      error = max_t |h - h_ref| -> CSV
+           explicit:  py-pde's explicit Euler: the largest stable step on a short window
+                      (halving from dt_start until h agrees with CVODE on that window), its wall
+                      time extrapolated to the case's window (labelled as such) -> JSON
+           gci:       the GCI grids at tight tolerances (the finest is the reference) -> JSON
+    Runs are separate processes (script:), so timings do not share an interpreter lock.
+    """
+    cfg = dict(smk.params.cfg)
+    case = smk.wildcards.bcase
+    mode = smk.params.mode
+    warnings.simplefilter("ignore")  # scipy's finite-difference Jacobian warns on trial states
+
+    def options(n_gel, rtol, **extra):
+        o = {**B.grid_options(n_gel), **B.tolerance_options(rtol, cfg["atol_ratio"]), **QUIET,
+             "max_wall_time": cfg["max_wall_time"]}
+        o.update(extra)
+        return o
+
+    def timed(opts):
+        """(result or None, summary dict) of one run."""
+        outcome = run(case, opts)
+        return outcome.result, outcome.summary()
+
+    machine = _machine
+    with job_log(smk) as log:
+        if mode in ("reference", "gci"):
+            ref_cfg = cfg["reference"]
+            grids = [ref_cfg["n_gel"]] if mode == "reference" else list(cfg["gci"]["n_gel"])
+            out = {"case": case, **machine(), "runs": []}
+            for n in grids:
+                if mode == "gci" and n == ref_cfg["n_gel"] and cfg["gci"]["rtol"] == ref_cfg["rtol"]:
+                    with open(smk.input.reference) as f:
+                        ref = json.load(f)
+                    out["runs"].append({"n_gel": n, "t": ref["runs"][0]["t"], "h": ref["runs"][0]["h"],
+                                        "summary": ref["runs"][0]["summary"], "reused_reference": True})
+                    continue
+                rtol = ref_cfg["rtol"] if mode == "reference" else cfg["gci"]["rtol"]
+                r, summary = timed(options(n, rtol, max_wall_time=10 * cfg["max_wall_time"]))
+                if r is None:
+                    raise RuntimeError(f"{case}: {mode} run n_gel={n} failed: {summary['reason']}")
+                out["runs"].append({"n_gel": n, "rtol": rtol, "t": r.t.tolist(), "h": r.h.tolist(), "summary": summary,
+                                    "model": r.params.model})
+                print(f"{mode} n_gel={n}: {summary}", file=log)
+            with open(smk.output[0], "w") as f:
+                json.dump(out, f)
+        elif mode == "sweep":
+            with open(smk.input.reference) as f:
+                ref = json.load(f)["runs"][0]
+            rows = []
+            for n in cfg["n_gel"]:
+                for rtol in cfg["rtol"]:
+                    for solver in cfg["solvers"]:
+                        if solver == "scipy_bdf_dense" and n > cfg["dense_max_n_gel"]:
+                            continue
+                        best = None
+                        for _ in range(int(cfg["repeats"])):
+                            r, summary = timed(options(n, rtol, solver=solver))
+                            if r is not None:
+                                summary["error"] = B.max_error(r.t, r.h, ref["t"], ref["h"])
+                            if best is None or (summary["status"] == "ok" and summary["total_s"] < best["total_s"]):
+                                best = summary
+                            if summary["status"] != "ok" or summary["total_s"] > 2.0:
+                                break
+                        row = {"case": case, "solver": solver, "n_gel": n, "rtol": rtol, **best}
+                        rows.append(row)
+                        print(json.dumps(row), file=log, flush=True)
+            keys = ["case", "solver", "n_gel", "rtol", "status", "error", "integrator_s", "controller_s", "total_s",
+                    "steps", "rhs", "jac", "reason"]
+            with open(smk.output[0], "w", newline="") as f:
+                w = csv.DictWriter(f, fieldnames=keys)
+                w.writeheader()
+                for row in rows:
+                    w.writerow({k: row.get(k, "") for k in keys})
+        elif mode == "explicit":
+            e = cfg["explicit"]
+            window = float(e["window"])
+            params = case_parameters(case)
+            base = {**QUIET, "t_end": window, "n_output": 3, "output_spacing": "linear"}
+            short_ref = run(case, base).result
+            dt, found = float(e["dt_start"]), None
+            attempts = []
+            while dt >= float(e["dt_min"]):
+                outcome = run(case, {**base, "solver": "explicit", "explicit_dt": dt})
+                wall = outcome.timing["total_s"]
+                if outcome.ok:
+                    err = float(np.max(np.abs(outcome.result.h - short_ref.h)))
+                else:
+                    err = float("nan")
+                    print(f"dt {dt:.3g}: {outcome.error.category}: {outcome.error}", file=log)
+                attempts.append({"dt": dt, "wall_s": wall, "error_vs_cvode": err})
+                print(f"dt {dt:.3g}: wall {wall:.2f} s, max|h - h_cvode| on t <= {window:g}: {err:.3g}", file=log, flush=True)
+                if np.isfinite(err) and err < float(e["accept"]):
+                    found = attempts[-1]
+                    break
+                dt /= 2
+            out = {"case": case, **machine(), "window": window, "t_end": params.t_end, "attempts": attempts}
+            if found:
+                out.update(stable_dt=found["dt"], window_wall_s=found["wall_s"], window_error=found["error_vs_cvode"],
+                           steps_full=params.t_end / found["dt"],
+                           extrapolated_wall_s=B.extrapolate(found["wall_s"], window, params.t_end))
+            with open(smk.output[0], "w") as f:
+                json.dump(out, f, indent=1)
+        else:
+            raise ValueError(f"unknown mode {mode!r}")
+
+
+def benchmark_report(smk) -> None:
+    """Aggregate the work-precision study: rows CSV, summary at equal error, GCI table, plot."""
+    from .. import plotting
+
+    cfg = dict(smk.params.cfg)
+    tol = float(cfg["target_error"])
+    with job_log(smk) as log:
+        rows = pd.concat([pd.read_csv(p) for p in smk.input.sweeps], ignore_index=True)
+        rows.to_csv(smk.output.rows, index=False)
+        explicit = {}
+        for p in smk.input.explicit:
+            with open(p) as f:
+                e = json.load(f)
+            explicit[e["case"]] = e
+        gcis = []
+        for p in smk.input.gci:
+            with open(p) as f:
+                gcis.append(json.load(f))
+        stamp = next(iter(explicit.values()))
+        when = f"{stamp['machine']}; {stamp['date']}"
+
+        # --- summary at equal error -------------------------------------------------------------
+        summary = []
+        for case, grp in rows.groupby("case", sort=False):
+            recs = grp.to_dict("records")
+            best = {key: B.fastest_within(recs, tol, time_key=key) for key in ("integrator_s", "total_s")}
+            row = {"case": case, "target_error": tol}
+            for solver in cfg["solvers"]:
+                b = best["integrator_s"].get(solver)
+                row[f"{solver}_integrator_s"] = b["integrator_s"] if b else np.nan
+                row[f"{solver}_setting"] = f"n_gel={b['n_gel']}, rtol={b['rtol']:g}, err={b['error']:.2e}" if b else "never <= target"
+                bt = best["total_s"].get(solver)
+                row[f"{solver}_total_s"] = bt["total_s"] if bt else np.nan
+            for solver in cfg["solvers"][1:]:
+                row[f"speedup_vs_{solver}_integrator"] = row[f"{solver}_integrator_s"] / row["cvode_integrator_s"]
+                row[f"speedup_vs_{solver}_total"] = row[f"{solver}_total_s"] / row["cvode_total_s"]
+            e = explicit.get(case, {})
+            row["explicit_stable_dt"] = e.get("stable_dt", np.nan)
+            row["explicit_extrapolated_s"] = e.get("extrapolated_wall_s", np.nan)
+            row["speedup_vs_explicit_integrator"] = row["explicit_extrapolated_s"] / row["cvode_integrator_s"]
+            row["speedup_vs_explicit_total"] = row["explicit_extrapolated_s"] / row["cvode_total_s"]
+            summary.append(row)
+        # the same comparison grid by grid ("same equations and grid")
+        same = []
+        for (case, n), grp in rows.groupby(["case", "n_gel"], sort=False):
+            recs = grp.to_dict("records")
+            row = {"case": case, "n_gel": n}
+            for key in ("integrator_s", "total_s"):
+                b = B.fastest_within(recs, tol, time_key=key)
+                for solver in cfg["solvers"]:
+                    row[f"{solver}_{key}"] = b[solver][key] if solver in b else np.nan
+                    if key == "integrator_s":
+                        row[f"{solver}_rtol"] = b[solver]["rtol"] if solver in b else np.nan
+                for solver in cfg["solvers"][1:]:
+                    row[f"ratio_{solver}_{key}"] = row[f"{solver}_{key}"] / row[f"cvode_{key}"]
+            same.append(row)
+        same_df = pd.DataFrame(same)
+        same_df.to_csv(smk.output.same_grid, index=False)
+        summ = pd.DataFrame(summary)
+        summ.to_csv(smk.output.summary, index=False)
+        cols = ["case", "cvode_integrator_s", "cvode_total_s", "cvode_setting", "scipy_bdf_integrator_s", "scipy_bdf_total_s",
+                "scipy_bdf_setting", "speedup_vs_scipy_bdf_integrator", "speedup_vs_scipy_bdf_total",
+                "scipy_bdf_dense_integrator_s", "speedup_vs_scipy_bdf_dense_integrator", "explicit_stable_dt",
+                "explicit_extrapolated_s", "speedup_vs_explicit_integrator", "speedup_vs_explicit_total"]
+        cols = [c for c in cols if c in summ]
+        head = (f"Fastest run of each solver with max_t |h - h_ref| <= {tol:g} (integrator = result.stats wall_time_s; "
+                f"total = the whole simulate() call). Explicit Euler: a short window at its largest stable step, "
+                f"extrapolated (labelled). Machine: {when}.")
+        with open(smk.output.summary_md, "w") as f:
+            f.write("# Work-precision summary\n\n" + head + "\n\n")
+            f.write(T.markdown(summ[cols], cols))
+            f.write("\n## Grid by grid (same equations and grid)\n\n")
+            f.write(T.markdown(same_df, list(same_df.columns)))
+        g3 = lambda x: f"{x:.3g}"  # noqa: E731
+        with open(smk.output.summary_html, "w") as f:
+            f.write(T.html_page("Work-precision summary", [
+                f"<p>{head}</p>", T.html_table(summ[cols], g3),
+                "<h3>Grid by grid (same equations and grid)</h3>", T.html_table(same_df, g3)]))
+
+        # --- GCI ----------------------------------------------------------------------------------
+        grows = []
+        for g in gcis:
+            runs = sorted(g["runs"], key=lambda r: -r["n_gel"])  # finest first
+            if len(runs) < 3:
+                continue
+            ratio = runs[0]["n_gel"] / runs[1]["n_gel"]
+            model = runs[-1].get("model") or runs[0].get("model") or ("I" if g["case"].startswith("model1") else "II")
+            q = [B.case_quantities(r["t"], r["h"], model) for r in runs[:3]]
+            for key in ("h_max", "t_max", "s"):
+                res = B.gci(q[0][key], q[1][key], q[2][key], ratio)
+                grows.append({"case": g["case"], "quantity": key if model != "I" or key == "h_max" else {"t_max": "t_rise", "s": "s_rise"}[key],
+                              "n_fine": runs[0]["n_gel"], "n_medium": runs[1]["n_gel"], "n_coarse": runs[2]["n_gel"],
+                              "f_fine": q[0][key], "f_medium": q[1][key], "f_coarse": q[2][key], **res})
+        gdf = pd.DataFrame(grows)
+        gdf.to_csv(smk.output.gci, index=False)
+        ghead = ("Roache grid convergence index (safety factor 1.25), three grids refined by 2 at rtol "
+                 f"{cfg['gci']['rtol']:g}; gci_fine is the relative error band of the finest value; asymptotic_ratio ~ 1 "
+                 "in the asymptotic range. Model I has no interior maximum: t_rise (90 % of the rise) and s_rise replace "
+                 f"t_max and s. Output times are the engine's (t_max refined by a parabola). Machine: {when}.")
+        with open(smk.output.gci_html, "w") as f:
+            f.write(T.html_page("Grid convergence index", [f"<p>{ghead}</p>", T.html_table(gdf, lambda x: f"{x:.4g}")]))
+        print(gdf.to_string(), file=log)
+        plotting.plot_work_precision(rows, explicit, cfg, when, smk.output.png)
+        print(summ.to_string(), file=log)
+
+
+def stress_report(smk) -> None:
+    """The stability stress map: one row per run (CSV, HTML) and a map per block (PNG)."""
+    from .. import plotting
+
+    with job_log(smk) as log:
+        rows = []
+        for p in smk.input.runs:
+            with open(p) as f:
+                r = json.load(f)
+            flat = {"id": r["id"], "block": r["block"], "case": r["case"], "class": r["class"], "cause": r["cause"],
+                    "t_fail": r["t_fail"], "wall_s": r["wall_s"], "integrator_s": r["integrator_s"], "steps": r["steps"],
+                    "h_max": r["h_max"], "evidence": r["evidence"], "options": " ".join(r["sets"])}
+            for k, v in r["axes"].items():
+                flat[k] = v
+            rows.append(flat)
+        df = pd.DataFrame(rows)
+        T.write(df, csv=smk.output.csv)
+        when = (f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores; "
+                f"{time.strftime('%Y-%m-%d %H:%M %Z')}")
+        counts = df["class"].value_counts().to_dict()
+        head = (f"{len(df)} runs, wall-clock budget {smk.params.cfg['max_wall_time']:g} s each; "
+                + ", ".join(f"{k}: {v}" for k, v in counts.items()) + f". Machine: {when}.")
+        cols = ["block", "case", "class", "cause", "t_fail", "evidence", "wall_s", "steps", "h_max", "options"]
+        T.write(df[cols], html=smk.output.html, title="Stress map", html_head=[f"<p>{head}</p>"],
+                float_format=lambda x: f"{x:.3g}")
+        print(head, file=log)
+        plotting.plot_stress_map(df, smk.params.cfg, counts, when, smk.output.png)

@@ -1,0 +1,335 @@
+"""Reproduction fidelity: which reading of the paper reproduces its numbers.
+
+The paper leaves several modelling choices open (NOTES.md, ambiguities 1-9). Each
+is an engine option; a *reading* is a named set of option overrides on top of the
+engine defaults. This module holds
+
+* the registry of readings (:data:`READINGS`): the engine default, one alternative per
+  ambiguity, and the reading "as printed" (the literal text everywhere);
+* :func:`run_reading`: every case of the study under one reading, in this process
+  (:func:`geldp.study.runs.run`; a fresh ``geldp`` process costs ~0.9 s of imports, a
+  solve 0.05-0.3 s), failures kept as markers with the engine's failure class;
+* :func:`mass_drift`: the conservation check (``series/copper_total``,
+  ``series/acid_total`` minus ``series/acid_net_inflow``);
+* :func:`reading_summary`: the headline rows of one reading, judged by the same claims
+  registry (:mod:`geldp.study.claims`) as the default headline table, and the study's
+  columns: every registry entry with ``study=True``, in the claims' order of NOTES.md;
+* :func:`recommend` and :func:`differences`: the best-supported reading, and "where we
+  differ from the paper" for the active configuration.
+
+Readings are defined relative to the engine defaults, not to the pipeline's
+``overrides``, so the study is the same whatever configuration the report is built
+under; the table marks the reading the active configuration corresponds to.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from . import analysis as A
+from . import claims as C
+from . import headline as H
+from .runs import run
+
+
+# ---------------------------------------------------------------------------- readings
+@dataclass(frozen=True)
+class Reading:
+    name: str
+    label: str
+    notes: str  # NOTES.md ambiguity number(s)
+    overrides: dict[str, Any] = field(default_factory=dict)
+    description: str = ""
+
+
+# Alternative B of NOTES 1: k_f0 = 4e-19 everywhere -> tau = H^2/(k_f0 pbar/eta) is 2.5 s
+# instead of 10 s, so every unitless rate the Table computed with tau = 10 s is /4.
+_KF0_EVERYWHERE = {
+    "xi_copper": 15.0, "xi_acid": 750.0, "reaction_rate": 12500.0,
+    "supernatant_copper_diffusivity": 25.0, "supernatant_acid_diffusivity": 750.0,
+    "xi_agent": 25.0, "supernatant_agent_diffusivity": 25.0,
+}
+
+AS_PRINTED = {
+    "bare_permeability_m2": 1e-19,          # NOTES 1: the Table
+    "mixing_prefactor": 4000.0,             # NOTES 2: kB T/(v_c pbar) from the Table's units
+    "interface_flux_scaling": "literal",    # NOTES 3: Eq. ch2_dless_bc without alpha
+    "inlet_condition": "flux",              # NOTES 4: Q+ = phi_f U (the text)
+    "outlet_condition": "no_flux",          # NOTES 4: zero solute flux at the top (the text)
+    "scale_copper_diffusivity": True,       # NOTES 5: the text argues Stokes-Einstein
+    "nu_dp_mode": "local_permeability",     # NOTES 6: the text after Eq. ch_2_eta_DP
+    "supernatant_acid_diffusivity": 3083.0,  # NOTES 8: the Table's 5.2e-3
+    "supernatant_domain": "fixed",          # NOTES 9: [1, 2] as printed
+}
+
+_READINGS = [
+    Reading("default", "engine defaults", "-", {},
+            "k_f0 = 4e-19 for a, b only; no mixing-entropy stress (mixing_prefactor 0); physical interface flux; "
+            "fixed-fraction inlet, no-flux outlet; unscaled xi_Cu; local-permeability nu_DP; "
+            "D^(a)_+/D = 3000; moving supernatant"),
+    Reading("kf0_table", "k_f0 = 1e-19 (Table) for a, b", "1", {"bare_permeability_m2": 1e-19},
+            "alternative A: the Table's bare permeability in the estimation of a, b"),
+    Reading("kf0_4e-19_everywhere", "k_f0 = 4e-19 everywhere (tau = 2.5 s)", "1", dict(_KF0_EVERYWHERE),
+            "alternative B: every unitless rate of the Table divided by 4 (nu_DP = 900 unchanged)"),
+    Reading("mixing_1000", "mixing prefactor 1000", "2", {"mixing_prefactor": 1000.0},
+            "nu_DP/eta_DP with the caption's eta_DP = 0.9"),
+    Reading("mixing_table_units", "mixing prefactor 4000 (Table units)", "2", {"mixing_prefactor": 4000.0},
+            "kB T/(v_c pbar) from the Table's real units"),
+    Reading("interface_literal", "interface flux literal", "3", {"interface_flux_scaling": "literal"},
+            "Eq. ch2_dless_bc as printed (no factor alpha)"),
+    Reading("inlet_flux", "S3 inlet: flux Q = phi_f U", "4", {"inlet_condition": "flux"},
+            "the text's inlet condition"),
+    Reading("outlet_outflow", "S3 top: outflow", "4", {"outlet_condition": "outflow"},
+            "solute leaves with the solvent at the top"),
+    Reading("scale_copper", "S2: xi_Cu scaled by R/R_e", "5", {"scale_copper_diffusivity": True},
+            "Stokes-Einstein scaling of the copper diffusivities"),
+    Reading("nu_dp_constant", "nu_DP constant", "6", {"nu_dp_mode": "constant"},
+            "nu_DP without its permeability dependence"),
+    Reading("acid_3083", "D^(a)_+/D = 3083 (Table 5.2e-3)", "8", {"supernatant_acid_diffusivity": 3083.0},
+            "the Table's rounded xi^(a)_+"),
+    Reading("supernatant_fixed", "fixed supernatant [1, 2]", "9", {"supernatant_domain": "fixed"},
+            "the paper's approximation of the supernatant domain"),
+    Reading("as_printed", "as printed (literal text everywhere)", "1-9", dict(AS_PRINTED),
+            "config/as_printed.yaml"),
+]
+READINGS: dict[str, Reading] = {r.name: r for r in _READINGS}
+
+
+def get_reading(name: str) -> Reading:
+    try:
+        return READINGS[name]
+    except KeyError:
+        raise KeyError(f"unknown reading {name!r}; known: {', '.join(READINGS)}") from None
+
+
+def matching_reading(overrides: Mapping[str, Any]) -> str | None:
+    """The registry reading whose overrides equal ``overrides`` (as resolved options)."""
+    from ..engine.parameters import Parameters
+
+    target = Parameters(dict(overrides or {})).as_dict()
+    for name, reading in READINGS.items():
+        if Parameters(dict(reading.overrides)).as_dict() == target:
+            return name
+    return None
+
+
+# ------------------------------------------------------------------------------ running
+def run_reading(overrides: Mapping[str, Any], cases: Iterable[str],
+                limits: Mapping[str, Any] | None = None) -> dict[str, dict[str, Any]]:
+    """case -> result dict (or failure marker) for every case under one reading.
+
+    ``limits``: engine options that bound each run (config ``sensitivity.limits``): a step
+    budget ``max_steps`` classifies a run that crawls without a detector firing as
+    ``step-size collapse`` whatever the machine's speed; ``max_wall_time`` only guards
+    against a hang.
+    """
+    return {c: run(c, overrides, limits).as_dict() for c in cases}
+
+
+def mass_drift(result: Mapping[str, Any]) -> dict[str, float]:
+    """Largest relative drift of total copper and of acid (total minus net inflow).
+
+    ``copper``: max_t |C(t) - C(0)| / C(0) with C = ``series/copper_total``, only where
+    copper is closed in (Model II, and not Scenario 3 with the ``outflow`` top, where
+    copper leaves untracked; Model I has fixed fractions at both ends, so it is open);
+    ``acid``: the same for ``acid_total - acid_net_inflow``, relative to the largest
+    acid amount present or delivered. NaN where the check does not apply.
+    """
+    out = {"copper": float("nan"), "acid": float("nan")}
+    if not A.is_ok(result):
+        return out
+    s = result["series"]
+    p = result.get("params", {})
+    closed = p.get("model") == "II" and not (int(p.get("scenario", 1)) == 3 and p.get("outlet_condition") == "outflow")
+    if closed and "copper_total" in s:
+        c = np.asarray(s["copper_total"], float)
+        if c[0] > 0:
+            out["copper"] = float(np.max(np.abs(c - c[0])) / c[0])
+    if "acid_total" in s:
+        a = np.asarray(s["acid_total"], float)
+        inflow = np.asarray(s.get("acid_net_inflow", np.zeros_like(a)), float)
+        net = a - inflow
+        scale = max(float(np.max(np.abs(a))), float(np.max(np.abs(inflow))))
+        if scale > 1e-9:  # no acid at all (Scenario 3, 0 M): nothing to conserve
+            out["acid"] = float(np.max(np.abs(net - net[0])) / scale)
+    return out
+
+
+# ------------------------------------------------------------------------------ summary
+def _by_notes_order(entries):
+    order = list(C.CLAIMS)
+    return sorted(entries, key=lambda e: order.index(e.claim))  # stable within a claim
+
+
+def study_numbers() -> list[str]:
+    """The study's number columns: the registry's numbers with ``study=True``, in NOTES order."""
+    return [n.key for n in _by_notes_order(C.numbers(study=True))]
+
+
+def study_checks() -> list[str]:
+    """The study's check columns: the registry's checks with ``study=True``, in NOTES order."""
+    return [c.key for c in _by_notes_order(C.checks(study=True))]
+
+
+def reading_summary(name: str, results: Mapping[str, Mapping[str, Any]], estimates: Mapping[str, Any],
+                    figures: Mapping[str, Any], headline_cfg: Mapping[str, Any],
+                    analysis_cfg: Mapping[str, Any]) -> dict[str, Any]:
+    """Headline rows, tabulated numbers, checks, failures and mass drift of one reading."""
+    ev = H.evidence(results, estimates, figures, headline_cfg, analysis_cfg)
+    rows = H.evaluate(ev)
+    by_key = {r["key"]: r for r in rows}
+    numbers = {}
+    for key in study_numbers():
+        row = by_key.get(key)
+        numbers[key] = None if row is None else {
+            "paper": row["paper"], "ours": row["ours"], "rel_diff": row["rel_diff"], "verdict": row["verdict"]}
+    checks = {key: by_key[key]["verdict"] if key in by_key else H.NOT_COMPUTED for key in study_checks()}
+    failures = {c: {"category": r.get("category", ""), "reason": r.get("reason", ""), "t_fail": r.get("t_fail")}
+                for c, r in results.items() if not A.is_ok(r)}
+    drift = {c: mass_drift(r) for c, r in results.items() if A.is_ok(r)}
+    cop = [d["copper"] for d in drift.values() if A.finite(d["copper"])]
+    acid = [d["acid"] for d in drift.values() if A.finite(d["acid"])]
+    verdicts = [r["verdict"] for r in rows]
+    return {
+        "reading": name, "rows": rows, "numbers": numbers, "checks": checks, "failures": failures,
+        "drift": drift,
+        "max_copper_drift": max(cop) if cop else float("nan"),
+        "max_acid_drift": max(acid) if acid else float("nan"),
+        "n_reproduced": sum(v in H.GOOD for v in verdicts),
+        "n_rows": len(verdicts),
+        "metrics": {c: {k: v for k, v in m.items() if isinstance(v, (int, float, str, type(None)))}
+                    for c, m in ev.metrics.items()},
+        "wall_s": float(sum(r.get("wall_s", 0.0) for r in results.values())),
+    }
+
+
+CONSERVATION_TOL = 1e-6
+
+
+def conservation_label(summary: Mapping[str, Any], tol: float = CONSERVATION_TOL) -> str:
+    cu, ac = summary.get("max_copper_drift"), summary.get("max_acid_drift")
+    bad = []
+    if A.finite(cu) and cu > tol:
+        bad.append(f"copper drifts {cu:.2g}")
+    if A.finite(ac) and ac > tol:
+        bad.append(f"acid drifts {ac:.2g}")
+    return "NOT conserved: " + ", ".join(bad) if bad else f"conserved (<= {tol:g})"
+
+
+def table_rows(summaries: Sequence[Mapping[str, Any]], active: str | None = None) -> list[dict[str, Any]]:
+    """One row per reading: the headline numbers, checks, failures, conservation."""
+    out = []
+    for s in summaries:
+        reading = READINGS.get(s["reading"])
+        row: dict[str, Any] = {
+            "reading": s["reading"] + (" (active config)" if s["reading"] == active else ""),
+            "label": reading.label if reading else "", "notes": reading.notes if reading else "",
+        }
+        for key in study_numbers():
+            n = s["numbers"].get(key)
+            row[key] = "" if n is None else _cell(n)
+        for key in study_checks():
+            row[key] = _short(s["checks"].get(key, ""))
+        row["reproduced"] = f"{s['n_reproduced']}/{s['n_rows']}"
+        row["conservation"] = conservation_label(s)
+        fails = s["failures"]
+        cats = sorted({f["category"] for f in fails.values()})
+        row["failed runs"] = (f"{len(fails)} ({', '.join(cats)}): " + ", ".join(sorted(fails))) if fails else "0"
+        out.append(row)
+    return out
+
+
+def paper_row() -> dict[str, Any]:
+    """The first row of the study's table: the paper's values (from the claims registry)."""
+    row: dict[str, Any] = {"reading": "PAPER", "label": "published value", "notes": ""}
+    for key in study_numbers():
+        row[key] = f"{C.entry(key).paper:.4g}"
+    for key in study_checks():
+        row[key] = "claimed"
+    row.update({"reproduced": "", "conservation": "", "failed runs": ""})
+    return row
+
+
+def _cell(n: Mapping[str, Any]) -> str:
+    mark = {H.REPRODUCED: "ok", H.DIFFERS: "x", H.NOT_COMPUTED: "n/c"}.get(n["verdict"], n["verdict"])
+    if n["verdict"] == H.NOT_COMPUTED or n["ours"] in ("", "nan"):
+        return "n/c"
+    return f"{n['ours']} {mark}"
+
+
+def _short(v: str) -> str:
+    return {H.PASSED: "pass", H.FAILED: "FAIL", H.NOT_COMPUTED: "n/c"}.get(v, v)
+
+
+def table_columns() -> list[str]:
+    """The columns of the study's table."""
+    return ["reading", "label", "notes", *study_numbers(), *study_checks(), "reproduced", "conservation", "failed runs"]
+
+
+# ------------------------------------------------------------------------ recommendation
+def conserves(summary: Mapping[str, Any], tol: float = CONSERVATION_TOL) -> bool:
+    return conservation_label(summary, tol).startswith("conserved")
+
+
+def recommend(summaries: Sequence[Mapping[str, Any]], tol: float = CONSERVATION_TOL) -> str | None:
+    """The reading the study supports best: most headline rows reproduced/passed among
+    the readings that conserve mass and have no failed run (ties: registry order)."""
+    ok = [s for s in summaries if conserves(s, tol) and not s["failures"]]
+    if not ok:
+        return None
+    order = list(READINGS)
+    ok.sort(key=lambda s: (-s["n_reproduced"], order.index(s["reading"]) if s["reading"] in order else 999))
+    return ok[0]["reading"]
+
+
+# ------------------------------------------------------------- where we differ from the paper
+def study_key(row: Mapping[str, Any]) -> str | None:
+    """The study's column for a headline row (None if the study does not tabulate it)."""
+    entry = C.entry_for_row(row)
+    return entry.key if entry is not None and entry.study else None
+
+
+def differences(headline_rows: Sequence[Mapping[str, Any]], summaries: Sequence[Mapping[str, Any]],
+                accounts: Sequence[Mapping[str, Any]],
+                tol: float = CONSERVATION_TOL) -> list[dict[str, Any]]:
+    """Every headline row not reproduced under the active configuration, with both numbers,
+    the readings (if any) that reproduce it, the closest scan account and the likely cause
+    (the claim's ``cause`` in the registry)."""
+    out = []
+    for row in headline_rows:
+        if str(row["verdict"]) in H.GOOD or row["verdict"] == H.REPORTED:
+            continue
+        key = study_key(row)
+        reproducing, conserving_repro = [], []
+        if key is not None:
+            for s in summaries:
+                v = (s["numbers"].get(key) or {}).get("verdict") if key in s["numbers"] else s["checks"].get(key)
+                if v is not None and v in H.GOOD:
+                    reproducing.append(s["reading"])
+                    if conserves(s, tol):
+                        conserving_repro.append(s["reading"])
+        acc = [a for a in accounts if a["target"] == key]
+        acc_text = "; ".join(f"scan of {a['option']} (from reading {a.get('base', '?')}): {a['account']}" for a in acc)
+        if key is None:
+            cause = "not tabulated by the study"
+        elif conserving_repro:
+            cause = "reproduced under reading(s) " + ", ".join(conserving_repro) + " (mass-conserving)"
+        elif reproducing:
+            cause = "reproduced only under non-conserving reading(s) " + ", ".join(reproducing)
+        else:
+            cause = "no reading of the study reproduces it"
+        out.append({
+            "id": row["id"], "quantity": row["quantity"], "paper": row["paper"], "ours": row["ours"],
+            "rel_diff": row["rel_diff"], "verdict": row["verdict"],
+            "readings that reproduce it": cause, "what it would take (scan)": acc_text or "not scanned",
+            "most likely cause": C.CLAIMS[row["id"]].cause,
+        })
+    return out
+
+
+DIFF_COLUMNS = ["id", "quantity", "paper", "ours", "rel_diff", "verdict", "readings that reproduce it",
+                "what it would take (scan)", "most likely cause"]

@@ -1,0 +1,68 @@
+"""The package's architecture, checked: imports run one way (engine <- study <- pipeline),
+nothing in the library imports Snakemake, and the public API resolves."""
+
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+import pytest
+
+PKG = Path(__file__).resolve().parents[1] / "src" / "geldp"
+# what each layer may import from the package (besides itself)
+ALLOWED = {
+    "engine": {"geldp"},  # geldp.__version__ only
+    "study": {"geldp", "engine"},
+    "pipeline": {"geldp", "engine", "study", "plotting", "report"},
+    "plotting": {"geldp", "study", "engine"},
+    "report": {"geldp", "study"},
+    "cli": {"geldp", "engine"},
+}
+
+
+def _layer(path: Path) -> str:
+    rel = path.relative_to(PKG).parts
+    return rel[0] if len(rel) > 1 else path.stem
+
+
+def _imports(path: Path):
+    """(top-level module, layer imported) for every import of the package in ``path``."""
+    tree = ast.parse(path.read_text())
+    here = path.relative_to(PKG).with_suffix("").parts
+    for node in ast.walk(tree):
+        if isinstance(node, ast.ImportFrom):
+            if node.level:  # relative: resolve against the module's package
+                base = list(here[:-1])[: len(here) - node.level]
+                target = base + (node.module.split(".") if node.module else [])
+            elif node.module and node.module.split(".")[0] == "geldp":
+                target = node.module.split(".")[1:]
+            else:
+                if node.module and node.module.split(".")[0] == "snakemake":
+                    yield "snakemake"
+                continue
+            yield target[0] if target else "geldp"
+        elif isinstance(node, ast.Import):
+            for alias in node.names:
+                parts = alias.name.split(".")
+                if parts[0] == "snakemake":
+                    yield "snakemake"
+                elif parts[0] == "geldp":
+                    yield parts[1] if len(parts) > 1 else "geldp"
+
+
+@pytest.mark.parametrize("path", sorted(p for p in PKG.rglob("*.py") if p.name != "__init__.py" or p.parent != PKG),
+                         ids=lambda p: str(p.relative_to(PKG)))
+def test_imports_run_one_way(path):
+    layer = _layer(path)
+    allowed = ALLOWED[layer] | {layer}
+    bad = sorted({m for m in _imports(path) if m not in allowed})
+    assert not bad, f"{path.relative_to(PKG)} ({layer}) imports {bad}; allowed: {sorted(allowed)}"
+
+
+def test_public_api_resolves():
+    import geldp
+
+    for name in geldp.__all__:
+        assert getattr(geldp, name) is not None, name
+    with pytest.raises(AttributeError):
+        geldp.no_such_thing  # noqa: B018
