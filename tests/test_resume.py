@@ -118,8 +118,9 @@ def test_interrupt_and_resume(tmp_path_factory):
     assert 0 < len(before) < len(outputs)
     planned = wfutil.dry_run_jobs(wfutil.smk(d, "-n").stdout)
 
-    # 2. resume, and SIGKILL that run once some figures exist
-    rc = run_and_kill(d, signal.SIGKILL, lambda d: count(d, "figures/*.png") >= 2)
+    # 2. resume, and SIGKILL that run once it has drawn another figure
+    figures_before = count(d, "figures/*.png")  # the interrupted run may have drawn some already
+    rc = run_and_kill(d, signal.SIGKILL, lambda d: count(d, "figures/*.png") >= figures_before + 1)
     assert rc == -signal.SIGKILL
     # SIGKILL leaves Snakemake's lock behind: the one manual step
     wfutil.smk(d, "--unlock")

@@ -130,8 +130,8 @@ def test_second_run_does_nothing(workdir):
 
 
 def test_plotting_change_reruns_no_simulation(workdir):
-    """Editing the plotting library or the figure script re-runs figures, no simulation."""
-    for path in (workdir / "src" / "geldp" / "plotting.py", workdir / "workflow" / "scripts" / "figure.py"):
+    """Editing the plotting library re-runs figures, no simulation (nor table)."""
+    for path in (workdir / "src" / "geldp" / "plotting.py",):
         original, st = path.read_text(), path.stat()
         try:
             path.write_text(original + "\n# cosmetic edit\n")

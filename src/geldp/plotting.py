@@ -9,16 +9,30 @@ it is listed in a red note on the figure with the engine's one-line reason.
 from __future__ import annotations
 
 import textwrap
+import threading
 from collections.abc import Mapping, Sequence
 from typing import Any
 
-import matplotlib.pyplot as plt
+import matplotlib
 import numpy as np
+from matplotlib.figure import Figure
 
+from .engine.cases import MOLAR_ACID_FRACTION as MOLAR
 from .study import analysis as A
-from .study.claims import MOLAR
 
-plt.rcParams.update({"font.size": 9, "axes.titlesize": 9, "legend.fontsize": 7, "figure.dpi": 100})
+matplotlib.rcParams.update({"font.size": 9, "axes.titlesize": 9, "legend.fontsize": 7, "figure.dpi": 100})
+
+
+# one figure drawn at a time per process: matplotlib's mathtext parser keeps state between
+# calls and fails ("Expected end of text") when two threads parse labels at once
+LOCK = threading.Lock()
+
+
+def subplots(*args, figsize=None, **kwargs):
+    """``plt.subplots`` without pyplot: a standalone :class:`~matplotlib.figure.Figure` (no global
+    figure manager), so figures can be drawn in several threads of one process."""
+    fig = Figure(figsize=figsize)
+    return fig, fig.subplots(*args, **kwargs)
 
 
 # ----------------------------------------------------------------------------- helpers
@@ -62,7 +76,7 @@ def finish(fig, bad: list[str]):
 
 
 def colors(n: int):
-    cmap = plt.get_cmap("viridis")
+    cmap = matplotlib.colormaps["viridis"]
     return [cmap(x) for x in np.linspace(0.0, 0.9, max(n, 1))]
 
 
@@ -76,7 +90,7 @@ def _empty(ax, text="no successful simulation"):
 
 # ----------------------------------------------------------------------------- Model I
 def fig_model1(results, spec, analysis_cfg):
-    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(9, 3.6), constrained_layout=False)
+    fig, (ax1, ax2) = subplots(1, 2, figsize=(9, 3.6))
     ok, bad = split(results, list(spec["cases"]))
     for (_c, r), col in zip(ok, colors(len(ok)), strict=False):
         ax1.plot(r["t"], r["h"], color=col, label=label(r))
@@ -119,7 +133,7 @@ def fig_model1(results, spec, analysis_cfg):
 
 
 def fig_ap_Phi_model1(results, spec, analysis_cfg):
-    fig, ax = plt.subplots(figsize=(4.8, 3.6))
+    fig, ax = subplots(figsize=(4.8, 3.6))
     okp, badp = split(results, [spec["profile_case"]])
     if okp:
         r = okp[0][1]
@@ -138,7 +152,7 @@ def fig_ap_Phi_model1(results, spec, analysis_cfg):
 
 # ----------------------------------------------------------------------------- Scenario 1
 def fig_ch2_figure1(results, spec, analysis_cfg):
-    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(9, 3.6))
+    fig, (ax1, ax2) = subplots(1, 2, figsize=(9, 3.6))
     ok, bad = split(results, list(spec["cases"]))
     thr = float(analysis_cfg["release_threshold"])
     for (_c, r), col in zip(ok, colors(len(ok)), strict=False):
@@ -165,7 +179,7 @@ def fig_ch2_figure1(results, spec, analysis_cfg):
 def fig_app_figure2(results, spec, analysis_cfg):
     ok, bad = split(results, list(spec["cases"]))
     n = max(len(ok), 1)
-    fig, axes = plt.subplots(2, n, figsize=(3.2 * n, 5.6), squeeze=False)
+    fig, axes = subplots(2, n, figsize=(3.2 * n, 5.6), squeeze=False)
     times = list(analysis_cfg["profile_times"])
     tags = "abcdefghijkl"
     for j, (_c, r) in enumerate(ok):
@@ -189,7 +203,7 @@ def fig_app_figure2(results, spec, analysis_cfg):
 
 # ----------------------------------------------------------------------------- Scenario 2
 def fig_ch2_figure5(results, spec, analysis_cfg):
-    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(9, 3.6))
+    fig, (ax1, ax2) = subplots(1, 2, figsize=(9, 3.6))
     ok, bad = split(results, list(spec["cases"]))
     R, s = [], []
     for (_c, r), col in zip(ok, colors(len(ok)), strict=False):
@@ -220,7 +234,7 @@ def fig_ch2_figure5(results, spec, analysis_cfg):
 
 
 def fig_ap_phi_varying_R(results, spec, analysis_cfg):
-    fig, ax = plt.subplots(figsize=(4.8, 3.6))
+    fig, ax = subplots(figsize=(4.8, 3.6))
     ok, bad = split(results, list(spec["cases"]))
     for (_c, r), col in zip(ok, colors(len(ok)), strict=False):
         ax.plot(r["t"], r["series"]["bound_copper"], color=col, label=label(r))
@@ -233,7 +247,7 @@ def fig_ap_phi_varying_R(results, spec, analysis_cfg):
 
 
 def fig_diffusive_force_vs_diffusiophoretic_force(results, spec, analysis_cfg):
-    fig, ax = plt.subplots(figsize=(5.4, 3.8))
+    fig, ax = subplots(figsize=(5.4, 3.8))
     ok, bad = split(results, list(spec["cases"]))
     styles = ["-", "--", ":", "-."]
     for (_c, r), ls in zip(ok, styles * 4, strict=False):
@@ -252,7 +266,7 @@ def fig_diffusive_force_vs_diffusiophoretic_force(results, spec, analysis_cfg):
 
 # ----------------------------------------------------------------------------- Scenario 3
 def fig_ch2_figure3(results, spec, analysis_cfg):
-    fig, axes = plt.subplots(2, 2, figsize=(9, 6.6))
+    fig, axes = subplots(2, 2, figsize=(9, 6.6))
     ok, bad = split(results, list(spec["cases"]))
     t_in = float(spec.get("inset_t_max", 0.5))
     for (_c, r), col in zip(ok, colors(len(ok)), strict=False):
@@ -309,7 +323,7 @@ def plot_scans(scan_rows: Sequence[Mapping[str, Any]], path) -> None:
     """One panel per scanned option: metric / paper value against the option (1 = the paper)."""
     options = list(dict.fromkeys(r["option"] for r in scan_rows))
     n = max(len(options), 1)
-    fig, axes = plt.subplots(1, n, figsize=(4.2 * n, 3.6), squeeze=False)
+    fig, axes = subplots(1, n, figsize=(4.2 * n, 3.6), squeeze=False)
     for ax, option in zip(axes[0], options, strict=False):
         rows = [r for r in scan_rows if r["option"] == option]
         base = rows[0].get("base_value")
@@ -335,7 +349,6 @@ def plot_scans(scan_rows: Sequence[Mapping[str, Any]], path) -> None:
         ax.legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
-    plt.close(fig)
 
 
 # -------------------------------------------------------------- work-precision (benchmark)
@@ -349,7 +362,7 @@ def plot_work_precision(rows, explicit: Mapping[str, Any], cfg: Mapping[str, Any
     tol = float(cfg["target_error"])
     LABEL, COLOR = SOLVER_LABEL, SOLVER_COLOR
     cases = list(dict.fromkeys(rows["case"]))
-    fig, axes = plt.subplots(1, len(cases), figsize=(4.0 * len(cases), 4.2), sharey=True, squeeze=False)
+    fig, axes = subplots(1, len(cases), figsize=(4.0 * len(cases), 4.2), sharey=True, squeeze=False)
     markers = {n: m for n, m in zip(sorted(rows["n_gel"].unique()), "osD^v", strict=False)}
     for ax, case in zip(axes[0], cases, strict=True):
         grp = rows[(rows["case"] == case) & (rows["status"] == "ok")]
@@ -373,7 +386,6 @@ def plot_work_precision(rows, explicit: Mapping[str, Any], cfg: Mapping[str, Any
                  fontsize=9)
     fig.tight_layout(rect=(0, 0.16, 1, 0.95))
     fig.savefig(path, dpi=130)
-    plt.close(fig)
 
 
 # ----------------------------------------------------------------------------- stress map
@@ -404,7 +416,7 @@ def plot_stress_map(df, cfg: Mapping[str, Any], counts: Mapping[str, int], when:
         ys = list(dict.fromkeys(tuple(row[k] for k in rest) for _, row in sub.iterrows())) if rest else [()]
         panels.append((b, sub, first, rest, xs, ys))
         heights.append(max(len(ys), 2))
-    fig, axs = plt.subplots(len(panels), 1, figsize=(9, 0.28 * sum(heights) + 1.2 * len(panels) + 1.0),
+    fig, axs = subplots(len(panels), 1, figsize=(9, 0.28 * sum(heights) + 1.2 * len(panels) + 1.0),
                             gridspec_kw={"height_ratios": heights}, squeeze=False)
     for ax, (b, sub, first, rest, xs, ys) in zip(axs[:, 0], panels, strict=True):
         grid = np.full((len(ys), len(xs)), np.nan)
@@ -426,4 +438,3 @@ def plot_stress_map(df, cfg: Mapping[str, Any], counts: Mapping[str, int], when:
     fig.suptitle(f"Stability stress map: {len(df)} runs, budget {cfg['max_wall_time']:g} s/run; {when}", fontsize=9)
     fig.tight_layout(rect=(0, 0.03, 1, 0.98))
     fig.savefig(path, dpi=130)
-    plt.close(fig)

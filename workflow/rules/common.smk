@@ -3,9 +3,9 @@ import os
 import re
 import shlex
 from pathlib import Path
-from types import SimpleNamespace
 
 from geldp.engine.cases import CASES
+from geldp.pipeline import jobs as _jobs
 from geldp.report import FIGURES
 
 ROOT = Path(workflow.basedir)
@@ -64,11 +64,6 @@ def sims_for(fig):
 
 def figure_files(fig):
     return [f"results/figures/{fig}.png", f"results/figures/{fig}.pdf"]
-
-
-def smk_object(input, output, params, log, wildcards):
-    """What a script job receives as `snakemake`, for the jobs that run in-process (run:)."""
-    return SimpleNamespace(input=input, output=output, params=params, log=log, wildcards=wildcards, config=config)
 
 
 ALL_FIGURES = [f for fig in FIGURES for f in figure_files(fig)]

@@ -21,15 +21,13 @@ for _fig, _spec in FIGURES.items():
             pdf=f"results/figures/{_fig}.pdf",
         log:
             f"results/logs/figures/{_fig}.log",
-        conda:
-            ENV
         params:
             figure=_fig,
             spec=config["figures"][_fig],
             analysis=config["analysis"],
             dpi=config["plot"]["dpi"],
-        script:
-            "../scripts/figure.py"
+        run:
+            _jobs.figure(_jobs.in_process(input, output, params, log, wildcards, config))
 
     for _target in [f"fig_{_fig}"] + ([_spec.alias] if _spec.alias else []):
 

@@ -41,10 +41,8 @@ rule provenance:
         ),
     log:
         "results/logs/provenance.log",
-    conda:
-        ENV
-    script:
-        "../scripts/provenance_table.py"
+    run:
+        _jobs.provenance_table(_jobs.in_process(input, output, params, log, wildcards, config))
 
 
 ALL_CHECKS = expand(CHECK, case=ALL_CASES)

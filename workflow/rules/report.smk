@@ -14,4 +14,4 @@ rule captions:
     log:
         "results/logs/captions.log",
     run:
-        _jobs.captions(smk_object(input, output, params, log, wildcards))
+        _jobs.captions(_jobs.in_process(input, output, params, log, wildcards, config))

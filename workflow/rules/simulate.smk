@@ -1,7 +1,6 @@
 # The parameter estimation and one simulation job per case. Both run in this process
 # (run:, with the default profile's force-use-threads), so the engine is imported once per
 # workflow run; the simulate job's runner is geldp.pipeline.runner.
-from geldp.pipeline import jobs as _jobs
 from geldp.pipeline import provenance as _provenance
 from geldp.pipeline import runner as _runner
 
@@ -25,7 +24,7 @@ rule parameters:
     params:
         sets=option_sets(),
     run:
-        _jobs.estimates(smk_object(input, output, params, log, wildcards))
+        _jobs.estimates(_jobs.in_process(input, output, params, log, wildcards, config))
 
 
 rule simulate:

@@ -17,12 +17,10 @@ rule parameter_table:
         ),
     log:
         "results/logs/parameter_table.log",
-    conda:
-        ENV
     params:
         sets=option_sets(),
-    script:
-        "../scripts/parameter_table.py"
+    run:
+        _jobs.parameter_table(_jobs.in_process(input, output, params, log, wildcards, config))
 
 
 rule tables:
@@ -37,12 +35,10 @@ rule tables:
         timings="results/tables/timings.csv",
     log:
         "results/logs/tables.log",
-    conda:
-        ENV
     params:
         analysis=config["analysis"],
-    script:
-        "../scripts/tables.py"
+    run:
+        _jobs.tables(_jobs.in_process(input, output, params, log, wildcards, config))
 
 
 rule headline:
@@ -62,11 +58,9 @@ rule headline:
         ),
     log:
         "results/logs/headline.log",
-    conda:
-        ENV
     params:
         analysis=config["analysis"],
         headline=config["headline"],
         figures=config["figures"],
-    script:
-        "../scripts/headline.py"
+    run:
+        _jobs.headline(_jobs.in_process(input, output, params, log, wildcards, config))

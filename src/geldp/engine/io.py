@@ -83,8 +83,40 @@ def open_h5(source: str | os.PathLike | BinaryIO, mode: str = "r") -> h5py.File:
 
 def read_attrs(f: h5py.File) -> dict[str, Any]:
     """Root attributes, JSON-decoded (a value that is not JSON is returned as text)."""
+    return _decode(dict(f.attrs.items()))
+
+
+def _read_all(f: h5py.File) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
+    """Every dataset (name -> array, read once) and every raw root attribute of an open file."""
+    names: list[str] = []
+    f.visititems(lambda name, obj: names.append(name) if isinstance(obj, h5py.Dataset) else None)
+    return {name: np.ascontiguousarray(f[name][()]) for name in names}, dict(f.attrs.items())
+
+
+def _digest(datasets: dict[str, np.ndarray], raw_attrs: dict[str, Any]) -> str:
+    h = hashlib.sha256()
+    for name in sorted(datasets):
+        data = datasets[name]
+        h.update(f"{name}|{data.dtype.str}|{data.shape}|".encode())
+        h.update(data.tobytes())
+    for key in sorted(raw_attrs):
+        if key == DIGEST_ATTR:
+            continue
+        value = raw_attrs[key]
+        h.update(f"@{key}=".encode())
+        h.update(value.encode() if isinstance(value, str) else np.asarray(value).tobytes())
+    return h.hexdigest()
+
+
+def content_digest(f: h5py.File) -> str:
+    """SHA-256 over every dataset (name, dtype, shape, values) and every root attribute
+    except the digest itself, in sorted order."""
+    return _digest(*_read_all(f))
+
+
+def _decode(raw_attrs: dict[str, Any]) -> dict[str, Any]:
     out: dict[str, Any] = {}
-    for key, value in f.attrs.items():
+    for key, value in raw_attrs.items():
         if isinstance(value, bytes):
             value = value.decode()
         try:
@@ -92,26 +124,6 @@ def read_attrs(f: h5py.File) -> dict[str, Any]:
         except (TypeError, ValueError):
             out[key] = value if isinstance(value, str) else str(value)
     return out
-
-
-def content_digest(f: h5py.File) -> str:
-    """SHA-256 over every dataset (name, dtype, shape, values) and every root attribute
-    except the digest itself, in sorted order."""
-    h = hashlib.sha256()
-    names: list[str] = []
-    f.visititems(lambda name, obj: names.append(name) if isinstance(obj, h5py.Dataset) else None)
-    for name in sorted(names):
-        ds = f[name]
-        data = np.ascontiguousarray(ds[()])
-        h.update(f"{name}|{data.dtype.str}|{data.shape}|".encode())
-        h.update(data.tobytes())
-    for key in sorted(f.attrs):
-        if key == DIGEST_ATTR:
-            continue
-        value = f.attrs[key]
-        h.update(f"@{key}=".encode())
-        h.update(value.encode() if isinstance(value, str) else np.asarray(value).tobytes())
-    return h.hexdigest()
 
 
 def _file_mode() -> int:
@@ -165,11 +177,11 @@ def profiles(result) -> dict[str, np.ndarray]:
     model = result.model
     out: dict[str, np.ndarray] = {"Z": model.Z}
     # physical heights of the supernatant cell centres (units of H; cell 0 moves with h)
-    out["z_supernatant"] = np.array([model.cell_centres(y[model.i_height]) for y in result.states])
-    gels = np.array([model.split(y)[0] for y in result.states])  # (nt, N, nvg)
+    out["z_supernatant"] = model.cell_centres_all(result.states[:, model.i_height])
+    gels = model.gel_states(result.states)  # (nt, N, nvg)
     for i, name in enumerate(model.gel_fields):
         out[name] = gels[:, :, i]
-    sup = np.array([model.supernatant_fractions(y) for y in result.states])
+    sup = model.supernatant_fractions_all(result.states)
     out["supernatant_copper"] = sup[:, :, 0]
     if model.model2:
         out["supernatant_acid"] = sup[:, :, 1]
@@ -206,7 +218,7 @@ def _write_trajectory(f: h5py.File, trajectory) -> None:
 
     data = np.asarray(trajectory.data)
     f.create_dataset("times", data=np.asarray(trajectory.times, dtype=float), maxshape=(None,))
-    f.create_dataset("data", data=data, maxshape=(None, *data.shape[1:]), compression="gzip")
+    f.create_dataset("data", data=data, maxshape=(None, *data.shape[1:]))
     info = dict(trajectory.info)
     info["data_length"] = len(data)
     hdf_write_attributes(f, info)
@@ -225,7 +237,7 @@ def write_result(f: h5py.File, result, case: str, extra: dict[str, Any] | None =
     if wanted:
         for key, value in profiles(result).items():
             if key in wanted:
-                g.create_dataset(key, data=value, compression="gzip", compression_opts=4)
+                g.create_dataset(key, data=value)  # uncompressed: gzip saves ~12 % on these floats and costs 5x the write
     trajectory = getattr(result, "trajectory", None)
     if trajectory is not None and len(trajectory) > 0:
         _write_trajectory(f, trajectory)
@@ -284,11 +296,11 @@ REQUIRED_ATTRS = ("params", "solver_stats", "code_version", "case")
 MARKER_ATTRS = ("status", "category", "reason", "case")
 
 
-def _check_digest(f: h5py.File, attrs: dict[str, Any], name) -> None:
+def _check_digest(datasets, raw_attrs, attrs: dict[str, Any], name) -> None:
     stored = attrs.get(DIGEST_ATTR)
     if not isinstance(stored, str):
         raise CorruptResultError(f"{name}: no content digest ({DIGEST_ATTR}); not written by this geldp, cannot be trusted")
-    if content_digest(f) != stored:
+    if _digest(datasets, raw_attrs) != stored:
         raise CorruptResultError(f"{name}: content does not match its digest (the file was altered after it was written)")
 
 
@@ -299,27 +311,29 @@ def _open_checked(source, name):
         raise CorruptResultError(f"{name}: unreadable HDF5 file ({err})") from None
 
 
-def _verify(source, name: str | None, check) -> dict[str, Any]:
-    """Open ``source``, run ``check(f, attrs, name)`` on it, compare the digest; any read
-    problem becomes a :class:`CorruptResultError` naming the file."""
+def _verified(source, name: str | None, expect: str | None = None):
+    """Read every dataset and attribute of ``source`` once and check them: its layout (a result's
+    or a marker's, by its ``status``; ``expect`` names the one required) and its digest.
+    Returns (kind, datasets, decoded attributes); any problem is a :class:`CorruptResultError`."""
     name = name or str(source)
     f = _open_checked(source, name)
     try:
         with f:
-            attrs = read_attrs(f)
-            check(f, attrs, name)
-            _check_digest(f, attrs, name)
-    except CorruptResultError:
-        raise
+            datasets, raw = _read_all(f)
     except (OSError, KeyError, ValueError, TypeError) as err:
         raise CorruptResultError(f"{name}: unreadable HDF5 file ({err})") from None
-    return attrs
+    attrs = _decode(raw)
+    what = "result" if attrs.get("status", STATUS_OK) == STATUS_OK else "marker"
+    if expect == "result" and what != "result":
+        raise CorruptResultError(f"{name}: not a result (status {attrs.get('status')!r})")
+    if expect == "marker" and what != "marker":
+        raise CorruptResultError(f"{name}: not a failure marker")
+    (_check_result if what == "result" else _check_marker)(datasets, attrs, name)
+    _check_digest(datasets, raw, attrs, name)
+    return what, datasets, attrs
 
 
-def _check_result(f: h5py.File, attrs: dict[str, Any], name) -> None:
-    status = attrs.get("status", STATUS_OK)
-    if status != STATUS_OK:
-        raise CorruptResultError(f"{name}: not a result (status {status!r})")
+def _check_result(data: dict[str, np.ndarray], attrs: dict[str, Any], name) -> None:
     for key in REQUIRED_ATTRS:
         if key not in attrs:
             raise CorruptResultError(f"{name}: attribute {key!r} missing")
@@ -327,29 +341,28 @@ def _check_result(f: h5py.File, attrs: dict[str, Any], name) -> None:
     if isinstance(attrs["params"], dict) and attrs["params"].get("model") == "II":
         required = required + REQUIRED_MODEL_II
     for ds in required:
-        if ds not in f:
+        if ds not in data:
             raise CorruptResultError(f"{name}: dataset {ds!r} missing")
-    n = f["t"].shape[0]
-    if n < 2 or f["h"].shape != (n,):
+    t, h = data["t"], data["h"]
+    n = t.shape[0]
+    if n < 2 or h.shape != (n,):
         raise CorruptResultError(f"{name}: t and h have inconsistent lengths")
-    for key, ds in f["series"].items():
-        if ds.shape[0] != n:
-            raise CorruptResultError(f"{name}: series/{key} has {ds.shape[0]} rows, t has {n}")
-        if not np.all(np.isfinite(ds[()])):
-            raise CorruptResultError(f"{name}: series/{key} has non-finite values")
-    for key, ds in f["profiles"].items():
-        if key != "Z" and ds.shape[0] != n:
-            raise CorruptResultError(f"{name}: profiles/{key} has {ds.shape[0]} rows, t has {n}")
-    t, h = f["t"][()], f["h"][()]
+    for key, ds in data.items():
+        group, _, short = key.partition("/")
+        if group == "series":
+            if ds.shape[0] != n:
+                raise CorruptResultError(f"{name}: series/{short} has {ds.shape[0]} rows, t has {n}")
+            if not np.all(np.isfinite(ds)):
+                raise CorruptResultError(f"{name}: series/{short} has non-finite values")
+        elif group == "profiles" and short != "Z" and ds.shape[0] != n:
+            raise CorruptResultError(f"{name}: profiles/{short} has {ds.shape[0]} rows, t has {n}")
     if not (np.all(np.isfinite(h)) and np.all(np.isfinite(t))):
         raise CorruptResultError(f"{name}: non-finite heights or times")
     if np.any(np.diff(t) <= 0):
         raise CorruptResultError(f"{name}: times not increasing")
 
 
-def _check_marker(f: h5py.File, attrs: dict[str, Any], name) -> None:
-    if attrs.get("status") != STATUS_FAILED:
-        raise CorruptResultError(f"{name}: not a failure marker")
+def _check_marker(data, attrs: dict[str, Any], name) -> None:
     for key in MARKER_ATTRS:
         if key not in attrs:
             raise CorruptResultError(f"{name}: marker attribute {key!r} missing")
@@ -363,52 +376,47 @@ def verify_result(source: str | os.PathLike | BinaryIO, name: str | None = None)
     values, times not increasing, or content that does not match the stored digest.
     Failure markers (attribute ``status`` other than ``ok``) are rejected too.
     """
-    return _verify(source, name, _check_result)
+    return _verified(source, name, "result")[2]
 
 
 def verify_marker(source, name: str | None = None) -> dict[str, Any]:
     """Check a failure marker (its attributes and digest); return its decoded attributes."""
-    return _verify(source, name, _check_marker)
+    return _verified(source, name, "marker")[2]
 
 
 def kind(source) -> str:
     """'result' or 'marker' (either verified); raises :class:`CorruptResultError` otherwise."""
-    found = {}
-
-    def check(f, attrs, name):
-        found["kind"] = "result" if attrs.get("status", STATUS_OK) == STATUS_OK else "marker"
-        (_check_result if found["kind"] == "result" else _check_marker)(f, attrs, name)
-
-    _verify(source, None, check)
-    return found["kind"]
+    return _verified(source, None)[0]
 
 
-def read_result(path: str | os.PathLike) -> dict[str, Any]:
-    """Read a (verified) result file into plain numpy arrays and dicts."""
-    with open_h5(path) as f:
-        attrs = read_attrs(f)
-        out: dict[str, Any] = {"t": f["t"][()], "h": f["h"][()]}
-        out["series"] = {k: v[()] for k, v in f["series"].items()}
-        out["profiles"] = {k: v[()] for k, v in f["profiles"].items()}
+def _result_dict(datasets: dict[str, np.ndarray], attrs: dict[str, Any]) -> dict[str, Any]:
+    out: dict[str, Any] = {"t": datasets["t"], "h": datasets["h"]}
+    for group in ("series", "profiles"):
+        out[group] = {k.partition("/")[2]: v for k, v in datasets.items() if k.startswith(group + "/")}
     for key in ("params", "solver_stats", "case", "code_version", "estimated"):
         out[key] = attrs.get(key)
     out["status"] = STATUS_OK
     return out
 
 
+def read_result(path: str | os.PathLike) -> dict[str, Any]:
+    """Read a (verified) result file into plain numpy arrays and dicts."""
+    return _result_dict(*_verified(path, None, "result")[1:])
+
+
 def load(path: str | os.PathLike) -> dict[str, Any]:
     """A verified result (``status`` = ``ok``) or failure marker (``status`` = ``failed``,
-    ``case``, ``reason``, ``category``, ``params`` = its overrides) as a plain dict.
+    ``case``, ``reason``, ``category``, ``params`` = its overrides) as a plain dict, read
+    once.
 
     Raises :class:`CorruptResultError` for anything else: a figure or table is never
     made from a file that does not verify.
     """
-    if kind(path) == "marker":
-        with open_h5(path) as f:
-            a = read_attrs(f)
+    what, datasets, a = _verified(path, None)
+    if what == "marker":
         return {"status": STATUS_FAILED, "case": a.get("case", ""), "reason": a.get("reason", "unknown"),
                 "category": a.get("category", ""), "t_fail": a.get("t_fail"), "params": a.get("overrides") or {}}
-    return read_result(path)
+    return _result_dict(datasets, a)
 
 
 def attributes(path: str | os.PathLike) -> dict[str, Any]:

@@ -269,3 +269,96 @@ def margin_kernel(gel, prm, flg, out):
             else:
                 p_minus = p
         out[i] = (p_plus - p_minus) / (2.0 * dJ)
+
+
+@njit(cache=True, error_model="numpy")
+def banded_jacobian_kernel(y, prm, flg, zeta_faces, zeta, zeta_gap, dzeta, bw, floor, JJ,
+                           press, w, kperm, nu, scal, f0, yd, df):
+    """Finite-difference banded Jacobian in one compiled call (column groups of width 2 bw + 1).
+
+    The global couplings (the Scenario 3 flow U, the supernatant length L and mesh speed
+    h_t) are evaluated once and frozen for every perturbed evaluation, so the matrix keeps
+    every balance law exact (c^T J = 0). Writes the band entries of the dense ``JJ``; the
+    other arrays are work space (sizes as for :func:`rhs_kernel`; ``f0``, ``yd``, ``df``
+    have the length of ``y``).
+    """
+    n = y.shape[0]
+    rhs_kernel(y, prm, flg, zeta_faces, zeta, zeta_gap, dzeta, False, 0.0, False, 0.0, 0.0,
+               f0, press, w, kperm, nu, scal)  # the global couplings at y
+    U, h_t, L = scal[0], scal[1], scal[2]
+    rhs_kernel(y, prm, flg, zeta_faces, zeta, zeta_gap, dzeta, True, U, True, L, h_t,
+               f0, press, w, kperm, nu, scal)
+    width = 2 * bw + 1
+    for g in range(min(width, n)):
+        for i in range(n):
+            yd[i] = y[i]
+        for j in range(g, n, width):
+            yd[j] += 1.5e-8 * max(abs(y[j]), floor)
+        rhs_kernel(yd, prm, flg, zeta_faces, zeta, zeta_gap, dzeta, True, U, True, L, h_t,
+                   df, press, w, kperm, nu, scal)
+        for j in range(g, n, width):
+            delta = 1.5e-8 * max(abs(y[j]), floor)
+            for i in range(max(0, j - bw), min(n, j + bw + 1)):
+                JJ[i, j] = (df[i] - f0[i]) / delta
+
+
+@njit(cache=True, error_model="numpy")
+def monitor_kernel(gel, prm, flg, margin):
+    """The well-posedness checks of one state in one pass over its gel cells (``gel``:
+    (N, n_vars)): min J, max J, min fluid fraction J - Phi_s, the minimum parabolicity
+    margin and its cell (``margin`` receives every cell's), and the largest first and second
+    differences of J (the grid-scale indicator)."""
+    n = gel.shape[0]
+    min_J = np.inf
+    max_J = -np.inf
+    min_fluid = np.inf
+    for i in range(n):
+        J = gel[i, 0]
+        solid = prm.polymer_fraction + (gel[i, 3] + gel[i, 4] if flg.model2 else 0.0)
+        min_J = min(min_J, J)
+        max_J = max(max_J, J)
+        min_fluid = min(min_fluid, J - solid)
+    margin_min = np.nan
+    arg = -1
+    if min_J > 0 and min_fluid > 0:
+        margin_kernel(gel, prm, flg, margin)
+        arg = 0
+        for i in range(1, n):
+            if margin[i] < margin[arg]:
+                arg = i
+        margin_min = margin[arg]
+    d1 = 0.0
+    d2 = 0.0
+    for i in range(n - 1):
+        d1 = max(d1, abs(gel[i + 1, 0] - gel[i, 0]))
+    for i in range(n - 2):
+        d2 = max(d2, abs(gel[i + 2, 0] - 2.0 * gel[i + 1, 0] + gel[i, 0]))
+    return min_J, max_J, min_fluid, margin_min, arg, d1, d2
+
+
+@njit(cache=True, error_model="numpy")
+def monitor_batch_kernel(gels, prm, flg, margin, out):
+    """:func:`monitor_kernel` for a stack of states (``gels``: (n_states, N, n_vars));
+    ``out`` (n_states, 7) receives its values per state."""
+    for k in range(gels.shape[0]):
+        min_J, max_J, min_fluid, margin_min, arg, d1, d2 = monitor_kernel(gels[k], prm, flg, margin)
+        out[k, 0] = min_J
+        out[k, 1] = max_J
+        out[k, 2] = min_fluid
+        out[k, 3] = margin_min
+        out[k, 4] = arg
+        out[k, 5] = d1
+        out[k, 6] = d2
+
+
+@njit(cache=True, error_model="numpy")
+def details_batch_kernel(Y, prm, flg, zeta_faces, zeta, zeta_gap, dzeta, press, w, kperm, nu, scal, dy,
+                         U_out, nu_out):
+    """The algebraic by-products of :func:`rhs_kernel` for stacked states ``Y`` (n_states,
+    size): the Scenario 3 flow speed U (Eq. flow) and the mobility nu_DP per gel cell."""
+    for k in range(Y.shape[0]):
+        rhs_kernel(Y[k], prm, flg, zeta_faces, zeta, zeta_gap, dzeta, False, 0.0, False, 0.0, 0.0,
+                   dy, press, w, kperm, nu, scal)
+        U_out[k] = scal[0]
+        for i in range(nu.shape[0]):
+            nu_out[k, i] = nu[i]

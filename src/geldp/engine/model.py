@@ -36,7 +36,14 @@ import numpy as np
 import pde
 from pde.pdes.base import PDEBase
 
-from .kernel import margin_kernel, rhs_kernel
+from .kernel import (
+    banded_jacobian_kernel,
+    details_batch_kernel,
+    margin_kernel,
+    monitor_batch_kernel,
+    monitor_kernel,
+    rhs_kernel,
+)
 from .parameters import KERNEL_OPTIONS, Parameters
 
 GEL_FIELDS_II = ("J", "free_copper", "free_acid", "bound_copper", "bound_acid")
@@ -148,6 +155,10 @@ class GelDiffusiophoresisPDE(PDEBase):
         self.diagnostics = {}
         self.guard = None  # geldp.control.RunGuard of the run in progress: budget and stop request
         self._prm, self._flg = self._kernel_arrays()
+        # work space of the solvers' fast paths (rhs_into, jacobian_into, checks): one model per run
+        self._work = (np.empty(N), np.empty(N + 1), np.empty(N), np.empty(N), np.empty(6))
+        self._jac_work = (np.empty(self.size), np.empty(self.size), np.empty(self.size))
+        self._margin_work = np.empty(N)
 
     # ------------------------------------------------------------------ constitutive
     def permeability(self, solid_true: np.ndarray) -> np.ndarray:
@@ -291,6 +302,24 @@ class GelDiffusiophoresisPDE(PDEBase):
             }
         return dy
 
+    def rhs_into(self, t: float, y: np.ndarray, out: np.ndarray) -> None:
+        """The solvers' fast path: d y / d t written into ``out`` (no allocation, no details)."""
+        if self.guard is not None:  # every solver calls this many times per step
+            self.guard.check(t)
+        press, w, kperm, nu, scal = self._work
+        rhs_kernel(y, self._prm, self._flg, self.zeta_faces, self.zeta, self.zeta_gap, self.dzeta,
+                   False, 0.0, False, 0.0, 0.0, out, press, w, kperm, nu, scal)
+
+    def jacobian_into(self, t: float, y: np.ndarray, JJ: np.ndarray, floor: float) -> None:
+        """The band of the finite-difference Jacobian (global couplings frozen, so c^T J = 0)
+        written into the dense ``JJ``, in one compiled call (:func:`banded_jacobian_kernel`)."""
+        if self.guard is not None:
+            self.guard.check(t)
+        press, w, kperm, nu, scal = self._work
+        f0, yd, df = self._jac_work
+        banded_jacobian_kernel(y, self._prm, self._flg, self.zeta_faces, self.zeta, self.zeta_gap, self.dzeta,
+                               self.bandwidth(), floor, JJ, press, w, kperm, nu, scal, f0, yd, df)
+
     # ------------------------------------------------------------------ py-pde interface
     def evolution_rate(self, state: pde.FieldCollection, t: float = 0.0) -> pde.FieldCollection:
         y = self.pack(state.data)
@@ -303,6 +332,35 @@ class GelDiffusiophoresisPDE(PDEBase):
     def supernatant_fractions(self, y: np.ndarray) -> np.ndarray:
         """True volume fractions in the supernatant cells, shape (M, n_species)."""
         return self.split(y)[1] / self.cell_widths(y[self.i_height])[:, None]
+
+    # ------------------------------------------------------------ stacked states (nt, size)
+    def gel_states(self, Y: np.ndarray) -> np.ndarray:
+        """The gel fields of stacked states: (nt, N, n_vars)."""
+        return Y[:, self.i_gel : self.i_gel + self.n_gel_state].reshape(len(Y), self.N, self.nvg)
+
+    def _lengths(self, H: np.ndarray) -> np.ndarray:
+        return (1.0 + self.params.alpha - H) if self.moving else np.full(len(H), float(self.params.alpha))
+
+    def cell_centres_all(self, H: np.ndarray) -> np.ndarray:
+        """:meth:`cell_centres` for an array of heights: (nt, M)."""
+        bottom = H if self.moving else np.ones(len(H))
+        return bottom[:, None] + self._lengths(H)[:, None] * self.zeta[None, :]
+
+    def supernatant_fractions_all(self, Y: np.ndarray) -> np.ndarray:
+        """:meth:`supernatant_fractions` of stacked states: (nt, M, n_species)."""
+        sup = Y[:, self.i_sup : self.i_sup + self.M * self.nvs].reshape(len(Y), self.M, self.nvs)
+        widths = self._lengths(Y[:, self.i_height])[:, None] * self.dzeta[None, :]
+        return sup / widths[:, :, None]
+
+    def details_all(self, Y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The flow speed U (nt,) and the mobility nu_DP (nt, N) of stacked states, in one
+        compiled call (the by-products of the right-hand side)."""
+        Y = np.ascontiguousarray(Y, dtype=float)
+        U, nu_all = np.empty(len(Y)), np.empty((len(Y), self.N))
+        press, w, kperm, nu, scal = self._work
+        details_batch_kernel(Y, self._prm, self._flg, self.zeta_faces, self.zeta, self.zeta_gap, self.dzeta,
+                             press, w, kperm, nu, scal, np.empty(self.size), U, nu_all)
+        return U, nu_all
 
     def totals(self, y: np.ndarray) -> dict[str, np.ndarray]:
         """Integrated amounts (units of H times volume fraction) of one state ``y`` or of
@@ -343,20 +401,40 @@ class GelDiffusiophoresisPDE(PDEBase):
         margin_kernel(rows, self._prm, self._flg, out)
         return out.reshape(gel.shape[:-1])
 
+    def checks(self, y: np.ndarray) -> dict[str, float]:
+        """Every well-posedness indicator of one state, in one compiled pass: ``min_J``,
+        ``max_J``, ``min_fluid`` (J - Phi_s), the parabolicity ``margin`` and its ``margin_Z``
+        (NaN when J <= 0 or Phi_f <= 0 somewhere), and the grid-scale ``oscillation``
+        (:meth:`oscillation`)."""
+        gel = np.ascontiguousarray(self.split(y)[0])
+        min_J, max_J, min_fluid, margin, arg, d1, d2 = monitor_kernel(gel, self._prm, self._flg, self._margin_work)
+        out = {"min_J": float(min_J), "max_J": float(max_J), "min_fluid": float(min_fluid)}
+        out.update(margin=float(margin), margin_Z=float(self.Z[arg]) if arg >= 0 else float("nan"))
+        out["oscillation"] = self._oscillation(d1, d2)
+        return out
+
+    def checks_batch(self, Y: np.ndarray) -> list[dict[str, float]]:
+        """:meth:`checks` for stacked states ``Y`` (n_states, size), in one compiled call."""
+        gels = np.ascontiguousarray(Y[:, self.i_gel : self.i_gel + self.n_gel_state]).reshape(len(Y), self.N, self.nvg)
+        vals = np.empty((len(Y), 7))
+        monitor_batch_kernel(gels, self._prm, self._flg, self._margin_work, vals)
+        out = []
+        for min_J, max_J, min_fluid, margin, arg, d1, d2 in vals:
+            out.append({"min_J": float(min_J), "max_J": float(max_J), "min_fluid": float(min_fluid),
+                        "margin": float(margin), "margin_Z": float(self.Z[int(arg)]) if arg >= 0 else float("nan"),
+                        "oscillation": self._oscillation(d1, d2)})
+        return out
+
     def well_posedness(self, y: np.ndarray) -> dict[str, float]:
         """Local checks: J > 0, Phi_f > 0, J bounded, and the parabolicity margin."""
-        p = self.params
-        gel = self.split(y)[0]
-        J = gel[:, 0]
-        solid = p.polymer_fraction + (gel[:, 3] + gel[:, 4] if self.model2 else 0.0)
-        out = {"min_J": float(J.min()), "max_J": float(J.max()), "min_fluid": float((J - solid).min())}
-        if out["min_J"] <= 0 or out["min_fluid"] <= 0:
-            out.update(margin=float("nan"), margin_Z=float("nan"))
-            return out
-        margin = self.parabolicity_margin(gel)
-        i = int(np.argmin(margin))
-        out.update(margin=float(margin[i]), margin_Z=float(self.Z[i]))
+        out = self.checks(y)
+        out.pop("oscillation")
         return out
+
+    def _oscillation(self, d1: float, d2: float) -> float:
+        if self.N < 5 or d2 < max(1e-4, 20.0 * self.params.rtol):
+            return 0.0
+        return float(d2 / max(d1, 1e-300))
 
     def oscillation(self, y: np.ndarray) -> float:
         """Grid-scale content of J: max|second difference| / max|first difference|.
@@ -365,11 +443,4 @@ class GelDiffusiophoresisPDE(PDEBase):
         profile; 0 below the noise the integrator's tolerance allows
         (max(1e-4, 20 rtol)), which cannot show in h(t).
         """
-        J = self.split(y)[0][:, 0]
-        if len(J) < 5:
-            return 0.0
-        d1 = np.abs(np.diff(J)).max()
-        d2 = np.abs(J[2:] - 2 * J[1:-1] + J[:-2]).max()
-        if d2 < max(1e-4, 20.0 * self.params.rtol):
-            return 0.0
-        return float(d2 / max(d1, 1e-300))
+        return self.checks(y)["oscillation"]

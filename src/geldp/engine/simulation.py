@@ -80,20 +80,24 @@ def simulate(
     times = output_times(params)
     solver = make_solver(model, params)
     compact = isinstance(solver, (CVODESolver, ScipyBDFSolver))
-    # the explicit solver gets the same well-posedness checks at every output time
-    monitor = None if compact else WellPosednessMonitor(model, check_parabolicity=params.check_parabolicity)
-
+    trackers: list = []
     rows: list[np.ndarray] = []
     rec_t: list[float] = []
+    if compact:
+        # the solver records (and checks) every output itself: py-pde interrupts only where a
+        # tracker needs the state (storage, progress bar)
+        solver.set_outputs(times)
+    else:
+        # the explicit solver: py-pde's Controller stops at every output; the same checks there
+        monitor = WellPosednessMonitor(model, check_parabolicity=params.check_parabolicity)
 
-    def record(state, t):
-        y = solver.y if compact else model.pack(state.data)
-        if monitor is not None:
+        def record(state, t):
+            y = model.pack(state.data)
             monitor.check(float(t), y)
-        rows.append(np.array(y, copy=True))
-        rec_t.append(float(t))
+            rows.append(np.array(y, copy=True))
+            rec_t.append(float(t))
 
-    trackers: list = [pde.CallbackTracker(record, interrupts=FixedInterrupts(times))]
+        trackers.append(pde.CallbackTracker(record, interrupts=FixedInterrupts(times)))
     trajectory = None
     if storage is None and params.store_trajectory:
         storage = trajectory = pde.MemoryStorage()
@@ -110,6 +114,8 @@ def simulate(
         if controller.info.get("stop_reason") == "User interrupted simulation":  # py-pde caught Ctrl-C
             raise RunInterrupted(stop_reason() or "SIGINT (Ctrl-C)", guard.t)
         raise SimulationError(f"simulation stopped: {controller.info.get('stop_reason')}", None, "step-size")
+    if compact:
+        rec_t, rows = solver.out_t, solver.out_y
     if len(rec_t) < 2:
         raise SimulationError(f"only {len(rec_t)} output time(s) recorded (time step larger than the window?)",
                               None, "step-size")
@@ -117,21 +123,21 @@ def simulate(
     t = np.array(rec_t)
     states = np.array(rows)
     series = dict(model.totals(states))
-    gels = states[:, model.i_gel : model.i_gel + model.n_gel_state].reshape(len(t), model.N, model.nvg)
+    gels = model.gel_states(states)
     series["parabolicity_margin"] = model.parabolicity_margin(gels).min(axis=1)
     # Rates come from time differences of the stored states (second order): the
     # right-hand side at an interpolated output state of this stiff system (rates
     # up to ~1e5) amplifies the integrator's tolerance-level error into cell-to-cell
     # noise, so it is used only for algebraic quantities (U, nu_DP).
     model.guard = None  # post-processing is not part of the run's budget
-    details = [model.rhs(0.0, y, detail=True)[1] for y in states]
-    series["flow_speed"] = np.array([d["U"] for d in details])  # U of Eq. flow
+    flow_speed, mobility = model.details_all(states)
+    series["flow_speed"] = flow_speed  # U of Eq. flow
     J = gels[:, :, 0]
     edge = 2 if len(t) > 2 else 1
     series["interface_velocity"] = np.gradient(series["height"], t, edge_order=edge)  # dh/dt
     rates = {
         "strain_rate": np.gradient(J, t, axis=0, edge_order=edge),  # d eps/dt = dJ/dt
-        "mobility": np.array([np.broadcast_to(d["nu"], (model.N,)) for d in details]),  # nu_DP(Z, t)
+        "mobility": mobility,  # nu_DP(Z, t)
     }
     if compact:
         stats = dict(solver.stats)

@@ -54,7 +54,13 @@ class SimulationError(RuntimeError):
 
 
 class WellPosednessMonitor:
-    """Checks the state at every output time; raises :class:`SimulationError`."""
+    """Checks states at the output times; raises :class:`SimulationError` at the first bad one.
+
+    :meth:`check` judges one state; :meth:`check_batch` judges a run of recorded states in
+    one compiled pass (the solvers check their outputs in batches, so the per-output cost
+    is a few microseconds) and reports the first failure in time order, exactly as one
+    check per output would.
+    """
 
     def __init__(self, model, oscillation_limit: float = 1.5, check_parabolicity: bool = True):
         self.model = model
@@ -63,10 +69,22 @@ class WellPosednessMonitor:
         self.previous_oscillation = 0.0
 
     def check(self, t: float, y: np.ndarray) -> None:
-        m = self.model
         if not np.all(np.isfinite(y)):
             raise SimulationError(f"non-finite values in the state at t = {t:.6g}", t, "nan")
-        info = m.well_posedness(y)
+        self._judge(t, self.model.checks(y))
+
+    def check_batch(self, ts, ys) -> None:
+        if not len(ts):
+            return
+        Y = np.asarray(ys)
+        finite = np.all(np.isfinite(Y), axis=1)
+        infos = self.model.checks_batch(Y)
+        for t, ok, info in zip(ts, finite, infos, strict=True):
+            if not ok:
+                raise SimulationError(f"non-finite values in the state at t = {t:.6g}", t, "nan")
+            self._judge(t, info)
+
+    def _judge(self, t: float, info) -> None:
         if info["min_J"] <= 0:
             raise SimulationError(f"loss of well-posedness at t = {t:.6g}: J <= 0 (min J = {info['min_J']:.3g})", t, "J<=0")
         if info["max_J"] > self.model.params.max_volume_change:
@@ -86,7 +104,7 @@ class WellPosednessMonitor:
         # grid-scale structure that persists over two outputs: a sawtooth or a one-cell
         # spike gives a ratio of 2, a boundary layer one or two cells wide about 1
         # (initial layers, unresolved for t < 1e-3, decay and are not flagged)
-        osc = m.oscillation(y)
+        osc = info["oscillation"]
         if osc > self.oscillation_limit and self.previous_oscillation > self.oscillation_limit:
             raise SimulationError(
                 f"grid-scale structure in J persisting at t = {t:.6g} (second/first difference ratio "
@@ -96,7 +114,14 @@ class WellPosednessMonitor:
 
 
 class _CompactSolver(SolverBase):
-    """Common part: keep the compact state and statistics, fill the py-pde state."""
+    """Common part: the compact state, the output times, statistics, the py-pde state.
+
+    The solver records the states at every output time itself (``set_outputs``; read back
+    as ``out_t``, ``out_y``), between as few py-pde interrupts as the trackers need, and
+    checks them with the monitor in batches of :data:`CHECK_BATCH`.
+    """
+
+    CHECK_BATCH = 16
 
     def __init__(self, pde, *, rtol=1e-5, atol=1e-9, max_steps=200000, max_order=5, monitor=True,
                  check_parabolicity=True, backend="numpy"):
@@ -107,20 +132,46 @@ class _CompactSolver(SolverBase):
         self.stats = {"steps": 0, "rhs_evaluations": 0, "jacobian_evaluations": 0, "wall_time_s": 0.0,
                       "min_step": np.inf, "max_step": 0.0}
         self.info["stats"] = self.stats
+        self.set_outputs(np.array([]))
+
+    def set_outputs(self, times) -> None:
+        """The times at which the solver records the state (``out_t``, ``out_y``)."""
+        self.outputs = np.asarray(times, dtype=float)
+        self.out_t: list[float] = []
+        self.out_y: list[np.ndarray] = []
+        self._next = 0
+        self._checked = 0
+
+    def _record(self, t: float, y: np.ndarray) -> None:
+        self.y = y
+        self.out_t.append(float(t))
+        self.out_y.append(y)
+        if len(self.out_t) - self._checked >= self.CHECK_BATCH:
+            self._check_pending()
+
+    def _check_pending(self) -> None:
+        if self.monitor is not None:
+            self.monitor.check_batch(self.out_t[self._checked:], self.out_y[self._checked:])
+        self._checked = len(self.out_t)
+
+    def _due(self, t_end: float) -> float | None:
+        """The next output time within the interval ending at ``t_end``, if any."""
+        if self._next < len(self.outputs) and self.outputs[self._next] <= t_end * (1 + 1e-12) + 1e-300:
+            return float(self.outputs[self._next])
+        return None
 
     def _rhs_counted(self, t, y):
         self.stats["rhs_evaluations"] += 1
         return self.pde.rhs(t, y)
 
     def _finish_interval(self, state, t, y):
-        self.y = y
-        if self.monitor is not None:
-            self.monitor.check(t, y)
-        self.pde.unpack(y, out=state.data)
+        self._check_pending()
+        self.pde.unpack(y, out=state.data)  # the py-pde state, for the trackers
         self.info["steps"] = self.stats["steps"]
         return t
 
     def _fail(self, message, t, y):
+        self._check_pending()  # an earlier output that is already bad is the first failure
         cause = ""
         if y is not None and self.monitor is not None:
             try:
@@ -151,26 +202,11 @@ class BandedJacobian:
     def __init__(self, model, n, bw, atol, stats):
         self.model, self.n, self.bw, self.stats = model, n, bw, stats
         self.floor = max(float(atol), 1e-12) * 1e3
-        width = 2 * bw + 1
-        self.groups = []
-        for g in range(min(width, n)):
-            cols = np.arange(g, n, width)
-            rows = [np.arange(max(0, j - bw), min(n, j + bw + 1)) for j in cols]
-            self.groups.append((cols, np.concatenate(rows), np.concatenate([np.full(len(r), j) for r, j in zip(rows, cols, strict=True)])))
 
     def __call__(self, t, y, yp, JJ):
         self.stats["jacobian_evaluations"] += 1
-        y = np.asarray(y)
-        _, detail = self.model.rhs(t, y, detail=True)
-        flow, mesh = detail["U"], (detail["L"], detail["h_t"])
-        f0 = self.model.rhs(t, y, flow=flow, mesh=mesh)
-        delta = 1.5e-8 * np.maximum(np.abs(y), self.floor)
-        for cols, rows, cols_rep in self.groups:
-            yd = y.copy()
-            yd[cols] += delta[cols]
-            df = self.model.rhs(t, yd, flow=flow, mesh=mesh) - f0
-            JJ[rows, cols_rep] = df[rows] / delta[cols_rep]
-        self.stats["rhs_evaluations"] += len(self.groups) + 1
+        self.model.jacobian_into(t, y, JJ, self.floor)  # compiled: one call for every column group
+        self.stats["rhs_evaluations"] += min(2 * self.bw + 1, self.n) + 1
 
 
 class CVODESolver(_CompactSolver):
@@ -187,7 +223,7 @@ class CVODESolver(_CompactSolver):
 
         def rhsfn(t, y, yp):
             self.stats["rhs_evaluations"] += 1
-            yp[:] = model.rhs(t, y)
+            model.rhs_into(t, y, yp)  # straight into CVODE's vector
 
         y0 = self._initial_vector(state)
         self.y = y0
@@ -205,30 +241,45 @@ class CVODESolver(_CompactSolver):
                 solver.init_step(t_start, y0)
                 initialised["t"] = t_start
                 self._t_last = t_start
+                if self._due(t_start) is not None:  # the initial state is an output
+                    self._record(t_start, np.array(y0))
+                    self._next += 1
             t = self._t_last
-            last_good = self.y
-            # one internal step at a time: counts steps and sees the step size
-            while t < t_end:
-                res = solver.step(t_end, method="onestep")
+            y_end = self.y
+            while True:
+                t_out = self._due(t_end)
+                if t_out is None and self.out_t and t_end <= self.out_t[-1]:
+                    break  # the interval ends at the output just recorded
+                target = t_end if t_out is None else t_out
+                last_good = self.y
+                # one internal step at a time: counts steps and sees the step size
+                while t < target:
+                    res = solver.step(target, method="onestep")
+                    if not res.success:
+                        self._fail(res.message, t, last_good)
+                    last_good = np.array(res.y)
+                    h = res.t - t
+                    t = res.t
+                    self.stats["steps"] += 1
+                    if h > 0:
+                        self.stats["min_step"] = min(self.stats["min_step"], h)
+                        self.stats["max_step"] = max(self.stats["max_step"], h)
+                    if self.stats["steps"] > self.max_steps:
+                        self._fail(f"more than max_steps = {self.max_steps} steps", t, last_good)
+                res = solver.step(target)  # interpolate back to the output (or interval end) time
                 if not res.success:
-                    self._fail(res.message, t, last_good)
-                last_good = np.array(res.y)
-                h = res.t - t
-                t = res.t
-                self.stats["steps"] += 1
-                if h > 0:
-                    self.stats["min_step"] = min(self.stats["min_step"], h)
-                    self.stats["max_step"] = max(self.stats["max_step"], h)
-                if self.stats["steps"] > self.max_steps:
-                    self._fail(f"more than max_steps = {self.max_steps} steps", t, last_good)
+                    self._fail(res.message, target, self.y)
+                y_end = np.array(res.y)
+                if t_out is None:
+                    break
+                self._record(t_out, y_end)
+                self._next += 1
             self._t_last = t
-            res = solver.step(t_end)  # interpolate back to the output time
-            if not res.success:
-                self._fail(res.message, t_end, self.y)
             self.stats["wall_time_s"] += time.perf_counter() - start
-            return self._finish_interval(state, t_end, np.array(res.y))
+            return self._finish_interval(state, t_end, y_end)
 
         return stepper
+
 
 class ScipyBDFSolver(_CompactSolver):
     """scipy's BDF (Newton, variable order) with a banded or a dense Jacobian."""
@@ -270,26 +321,41 @@ class ScipyBDFSolver(_CompactSolver):
                 except (RuntimeError, ValueError, ArithmeticError, np.linalg.LinAlgError) as err:
                     self._fail(f"{type(err).__name__}: {err}", t_start, y0)
             bdf = holder["bdf"]
-            while bdf.t < t_end:
-                t_old = bdf.t
-                y_old = bdf.y
-                try:
-                    msg = bdf.step()
-                except SimulationError:
-                    raise
-                except (RuntimeError, ValueError, ArithmeticError, np.linalg.LinAlgError) as err:
-                    # e.g. 'Factor is exactly singular' from the sparse LU on a runaway state
-                    self._fail(f"{type(err).__name__}: {err}", t_old, y_old)
-                if bdf.status == "failed":
-                    self._fail(msg, bdf.t, y_old)
-                self.stats["steps"] += 1
-                self.stats["min_step"] = min(self.stats["min_step"], bdf.t - t_old)
-                self.stats["max_step"] = max(self.stats["max_step"], bdf.t - t_old)
-                if self.stats["steps"] > self.max_steps:
-                    raise SimulationError(f"more than max_steps = {self.max_steps} steps", bdf.t, "step-size")
-            y = bdf.dense_output()(t_end)
+            if not holder.get("started"):
+                holder["started"] = True
+                if self._due(t_start) is not None:  # the initial state is an output
+                    self._record(t_start, np.array(y0))
+                    self._next += 1
+            y_end = self.y
+            while True:
+                t_out = self._due(t_end)
+                if t_out is None and self.out_t and t_end <= self.out_t[-1]:
+                    break  # the interval ends at the output just recorded
+                target = t_end if t_out is None else t_out
+                while bdf.t < target:
+                    t_old = bdf.t
+                    y_old = bdf.y
+                    try:
+                        msg = bdf.step()
+                    except SimulationError:
+                        raise
+                    except (RuntimeError, ValueError, ArithmeticError, np.linalg.LinAlgError) as err:
+                        # e.g. 'Factor is exactly singular' from the sparse LU on a runaway state
+                        self._fail(f"{type(err).__name__}: {err}", t_old, y_old)
+                    if bdf.status == "failed":
+                        self._fail(msg, bdf.t, y_old)
+                    self.stats["steps"] += 1
+                    self.stats["min_step"] = min(self.stats["min_step"], bdf.t - t_old)
+                    self.stats["max_step"] = max(self.stats["max_step"], bdf.t - t_old)
+                    if self.stats["steps"] > self.max_steps:
+                        raise SimulationError(f"more than max_steps = {self.max_steps} steps", bdf.t, "step-size")
+                y_end = bdf.dense_output()(target)
+                if t_out is None:
+                    break
+                self._record(t_out, y_end)
+                self._next += 1
             self.stats["jacobian_evaluations"] = bdf.njev
             self.stats["wall_time_s"] += time.perf_counter() - start
-            return self._finish_interval(state, t_end, y)
+            return self._finish_interval(state, t_end, y_end)
 
         return stepper

@@ -34,10 +34,14 @@ from . import tables as T
 
 @contextlib.contextmanager
 def job_log(smk, c_level: bool = False):
-    """The job's log file as ``sys.stderr`` (and, with ``c_level``, file descriptors 1 and
-    2 too: SUNDIALS writes its warnings from C). For script jobs, which run in their own
-    process; in-process jobs leave the process-wide streams alone."""
+    """The job's log file. A script job (its own process) also gets it as ``sys.stderr`` (and,
+    with ``c_level``, as file descriptors 1 and 2: SUNDIALS writes its warnings from C); a
+    job run in the Snakemake process (``smk.in_process``, see :func:`in_process`) leaves the
+    process-wide streams alone, since other jobs run beside it in other threads."""
     with open(smk.log[0], "w") as log:
+        if getattr(smk, "in_process", False):
+            yield log
+            return
         previous = sys.stderr
         sys.stderr = log
         if c_level:
@@ -48,6 +52,16 @@ def job_log(smk, c_level: bool = False):
             yield log
         finally:
             sys.stderr = previous
+
+
+def in_process(input, output, params, log, wildcards, config):
+    """What a script job receives as ``snakemake``, for a job run in the Snakemake process
+    (a ``run:`` directive: ``jobs.figure(jobs.in_process(input, output, params, log,
+    wildcards, config))``)."""
+    from types import SimpleNamespace
+
+    return SimpleNamespace(input=input, output=output, params=params, log=log, wildcards=wildcards, config=config,
+                           in_process=True)
 
 
 def load_results(paths: Iterable) -> dict[str, dict[str, Any]]:
@@ -62,18 +76,18 @@ def load_results(paths: Iterable) -> dict[str, dict[str, Any]]:
 # ----------------------------------------------------------------------------- figures
 def figure(smk) -> None:
     """Draw one figure of the paper from the simulation files (PNG and PDF)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
     from .. import plotting
 
     with job_log(smk) as log:
         results = load_results(smk.input.sims)
         name = smk.params.figure
-        fig = plotting.make_figure(name, results, dict(smk.params.spec), dict(smk.params.analysis))
-        # provenance (code version, config hash, package versions) in the PNG/PDF metadata
-        fig.savefig(smk.output.png, dpi=smk.params.dpi, metadata=P.figure_metadata(smk.config, "png", figure=name))
-        fig.savefig(smk.output.pdf, metadata=P.figure_metadata(smk.config, "pdf", figure=name))
+        png_meta = P.figure_metadata(smk.config, "png", figure=name)
+        pdf_meta = P.figure_metadata(smk.config, "pdf", figure=name)
+        with plotting.LOCK:  # matplotlib's mathtext parser is not thread-safe
+            fig = plotting.make_figure(name, results, dict(smk.params.spec), dict(smk.params.analysis))
+            # provenance (code version, config hash, package versions) in the PNG/PDF metadata
+            fig.savefig(smk.output.png, dpi=smk.params.dpi, metadata=png_meta)
+            fig.savefig(smk.output.pdf, metadata=pdf_meta)
         failed = [c for c, r in results.items() if not A.is_ok(r)]
         print(f"{name}: {len(results)} cases, failed: {failed or 'none'}", file=log)
 
