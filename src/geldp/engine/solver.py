@@ -160,6 +160,23 @@ class _CompactSolver(SolverBase):
             return float(self.outputs[self._next])
         return None
 
+    def _record_initial(self, t_start: float, y0: np.ndarray) -> None:
+        """At the first step: the initial state is an output when the first output time is t_start."""
+        if self._due(t_start) is not None:
+            self._record(t_start, np.array(y0))
+            self._next += 1
+
+    def _targets(self, t_end: float):
+        """(output time or None, time to reach) for each stop within the interval ending at
+        ``t_end``: every output time due, then ``t_end`` itself unless it was the last output."""
+        while True:
+            t_out = self._due(t_end)
+            if t_out is None and self.out_t and t_end <= self.out_t[-1]:
+                return  # the interval ends at the output just recorded
+            yield t_out, (t_end if t_out is None else t_out)
+            if t_out is None:
+                return
+
     def _rhs_counted(self, t, y):
         self.stats["rhs_evaluations"] += 1
         return self.pde.rhs(t, y)
@@ -241,16 +258,10 @@ class CVODESolver(_CompactSolver):
                 solver.init_step(t_start, y0)
                 initialised["t"] = t_start
                 self._t_last = t_start
-                if self._due(t_start) is not None:  # the initial state is an output
-                    self._record(t_start, np.array(y0))
-                    self._next += 1
+                self._record_initial(t_start, y0)
             t = self._t_last
             y_end = self.y
-            while True:
-                t_out = self._due(t_end)
-                if t_out is None and self.out_t and t_end <= self.out_t[-1]:
-                    break  # the interval ends at the output just recorded
-                target = t_end if t_out is None else t_out
+            for t_out, target in self._targets(t_end):
                 last_good = self.y
                 # one internal step at a time: counts steps and sees the step size
                 while t < target:
@@ -270,10 +281,9 @@ class CVODESolver(_CompactSolver):
                 if not res.success:
                     self._fail(res.message, target, self.y)
                 y_end = np.array(res.y)
-                if t_out is None:
-                    break
-                self._record(t_out, y_end)
-                self._next += 1
+                if t_out is not None:
+                    self._record(t_out, y_end)
+                    self._next += 1
             self._t_last = t
             self.stats["wall_time_s"] += time.perf_counter() - start
             return self._finish_interval(state, t_end, y_end)
@@ -323,15 +333,9 @@ class ScipyBDFSolver(_CompactSolver):
             bdf = holder["bdf"]
             if not holder.get("started"):
                 holder["started"] = True
-                if self._due(t_start) is not None:  # the initial state is an output
-                    self._record(t_start, np.array(y0))
-                    self._next += 1
+                self._record_initial(t_start, y0)
             y_end = self.y
-            while True:
-                t_out = self._due(t_end)
-                if t_out is None and self.out_t and t_end <= self.out_t[-1]:
-                    break  # the interval ends at the output just recorded
-                target = t_end if t_out is None else t_out
+            for t_out, target in self._targets(t_end):
                 while bdf.t < target:
                     t_old = bdf.t
                     y_old = bdf.y
@@ -350,10 +354,9 @@ class ScipyBDFSolver(_CompactSolver):
                     if self.stats["steps"] > self.max_steps:
                         raise SimulationError(f"more than max_steps = {self.max_steps} steps", bdf.t, "step-size")
                 y_end = bdf.dense_output()(target)
-                if t_out is None:
-                    break
-                self._record(t_out, y_end)
-                self._next += 1
+                if t_out is not None:
+                    self._record(t_out, y_end)
+                    self._next += 1
             self.stats["jacobian_evaluations"] = bdf.njev
             self.stats["wall_time_s"] += time.perf_counter() - start
             return self._finish_interval(state, t_end, y_end)
