@@ -29,15 +29,30 @@ include: "workflow/rules/report.smk"
 include: "workflow/rules/fidelity.smk"
 include: "workflow/rules/benchmark.smk"
 include: "workflow/rules/stress.smk"
+include: "workflow/rules/cluster.smk"
 
 
 onstart:
+    # a cluster run (profiles/slurm) that could not be tracked to its end stops here with
+    # one line; its watchdog starts (workflow/rules/cluster.smk, docs/cluster.md)
+    try:
+        guard_cluster_run()
+    except _cluster.ClusterError as _err:
+        _sys.exit(f"geldp: ERROR: {_err}")
     # SIGINT, SIGTERM, SIGHUP: the engine's runs in this process (simulate, stress jobs
     # run in-process) stop inside their current time step, then Snakemake's own handler
     # shuts the workflow down (docs/reliability.md, "Interruption")
     from geldp.engine import control as _control
 
     _control.install_signal_handlers(chain=True)
+
+
+onsuccess:
+    stop_cluster_watchdog()
+
+
+onerror:
+    stop_cluster_watchdog()
 
 
 rule all:

@@ -13,6 +13,31 @@ track_engine_sources: true
 #           so snakemake exits non-zero (use --keep-going to finish everything else)
 failed_runs: marker
 
+# Running on a cluster (profiles/slurm; docs/cluster.md). A local run reads only
+# `resources` (and only where --resources limits them).
+cluster:
+  # simulations per job. case: one job per case (the finest targets; local runs, where
+  # every job runs in the Snakemake process). family: one job per family of cases the
+  # figures show together (Model I, Scenarios 1, 2, 3: 4 jobs for 21 cases), so that a
+  # cluster job, a process of its own, imports the engine and loads its compiled kernels
+  # once for all its cases; a figure target then runs its whole family.
+  # profiles/slurm sets family.
+  simulation_jobs: case
+  # per job kind: runtime (minutes) and mem_mb, the SLURM request. Measured here: a
+  # simulation < 1 s of solving and < 200 MB; a figure or table job 2-4 s and < 300 MB;
+  # the limits leave wide headroom. A family job asks for `simulate` x its cases; a
+  # group job for the sum of its members' runtimes (they run one after another).
+  resources:
+    simulate: {runtime: 15, mem_mb: 2000}   # the engine's own limit: max_wall_time (600 s)
+    check: {runtime: 5, mem_mb: 1000}
+    figure: {runtime: 10, mem_mb: 3000}
+    table: {runtime: 15, mem_mb: 4000}
+  # the watchdog of a SLURM run (geldp.pipeline.cluster): it stops the run with one line
+  # when squeue has failed for down_s, when Snakemake waits for jobs SLURM no longer has
+  # for stall_s (> the plugin's longest status interval, 180 s), or when a job pends
+  # pending_s with a reason that never clears; after grace_s it cancels the jobs itself
+  guard: {poll_s: 5, down_s: 60, stall_s: 300, pending_s: 60, grace_s: 240}
+
 # Options applied to every simulation (and to the parameter estimation).
 # Empty = the engine's defaults (its choices for the paper's ambiguous points, NOTES sec. 2).
 # The engine defaults are the reading the fidelity study supports best (docs/fidelity.md;
@@ -108,12 +133,12 @@ plot:
   dpi: 150               # PNG resolution (every figure is written as PNG and PDF)
 
 # Fidelity study (`snakemake --cores 2 sensitivity`, docs/fidelity.md): every headline case
-# under each reading of the paper (registry: src/geldp/sensitivity.py READINGS, overrides
+# under each reading of the paper (registry: src/geldp/study/fidelity.py READINGS, overrides
 # on top of the engine defaults, independent of `overrides` above), and one-parameter scans
 # that say what it would take to reach the numbers no reading reproduces.
 sensitivity:
   readings: [default, kf0_table, kf0_4e-19_everywhere, mixing_1000, mixing_table_units,
-             interface_literal, inlet_flux, outlet_outflow, scale_copper, nu_dp_constant, acid_3083,
+             interface_literal, inlet_flux, outlet_outflow, scale_copper, scale_copper_gel, nu_dp_constant, acid_3083,
              supernatant_fixed, as_printed]
   # the cases each reading runs: the headline cases with 5 of the 9 Scenario 2 radii and 3
   # of the 5 Model I alphas (keeps `snakemake --cores 2 sensitivity` well under 3 minutes)

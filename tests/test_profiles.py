@@ -21,11 +21,10 @@ def test_profile_parses_and_plugin_installed(name):
     cfg = yaml.safe_load((wfutil.ROOT / "profiles" / name / "config.yaml").read_text())
     assert cfg["executor"] == name
     importlib.import_module(PROFILES[name])
-    rules = {"simulate", "check_simulation", "parameters", "parameter_table", "tables", "headline", "provenance"}
-    rules |= {f"plot_{f}" for f in wfutil.SMALL_FIGURES}
-    assert rules <= set(cfg["set-resources"]), rules - set(cfg["set-resources"])
-    for rule, res in cfg["set-resources"].items():
-        assert res["runtime"] > 0 and res["mem_mb"] > 0, rule
+    # one job per family of cases; the per-rule resources come from the config, not here
+    assert "cluster={simulation_jobs: family}" in cfg["config"]
+    assert "set-resources" not in cfg
+    assert set(cfg.get("group-components", {})) <= {"sims", "figures", "tables"}
 
 
 @pytest.mark.parametrize("name", PROFILES)
@@ -37,12 +36,18 @@ def test_dry_run_plans_full_dag(name, tmp_path):
     assert f"profiles/{name}" in out
     stats = wfutil.dry_run_jobs(out)
     local = wfutil.dry_run_jobs(wfutil.smk(tmp_path, "-n").stdout)
-    assert stats == local and stats["simulate"] == 21 and stats["check_simulation"] == 21
-    assert sum(1 for r in stats if r.startswith("plot_")) == 8
-    # the profile's per-rule resources reach the jobs
-    sim = re.search(r"rule simulate:.*?resources: ([^\n]*)", out, re.S).group(1)
-    assert "runtime=15" in sim and "mem_mb=2000" in sim
+    assert local["simulate"] == 21 and local["check_simulation"] == 21
+    # the cluster plans one simulation job per family of cases (Model I, Scenarios 1-3)
+    families = {"model1": 5, "s1": 3, "s2": 9, "s3": 4}
+    assert {r: n for r, n in stats.items() if r.startswith(("simulate", "check"))} == {
+        **{f"simulate_{f}": 1 for f in families}, **{f"check_{f}": 1 for f in families}}
+    assert {r: n for r, n in stats.items() if not r.startswith(("simulate", "check"))} == {
+        r: n for r, n in local.items() if r not in ("simulate", "check_simulation")}
+    # the config's per-kind resources reach the jobs; a family asks for its cases' runtime
+    for family, n in families.items():
+        res = re.search(rf"rule simulate_{family}:.*?resources: ([^\n]*)", out, re.S).group(1)
+        assert f"runtime={15 * n}" in res and "mem_mb=2000" in res, res
     fig = re.search(r"rule plot_model1:.*?resources: ([^\n]*)", out, re.S).group(1)
-    assert "mem_mb=3000" in fig
+    assert "mem_mb=3000" in fig and "runtime=10" in fig
     if name == "kubernetes":
         assert "(send to storage)" in out  # outputs go through the fs storage provider

@@ -5,7 +5,8 @@
 # claim `geldp-results` mounted at /mnt/geldp in every pod, reached through the `fs`
 # storage provider (snakemake-storage-plugin-fs, pinned). For object storage use
 # `default-storage-provider: s3` and `default-storage-prefix: s3://BUCKET/geldp` instead
-# (install snakemake-storage-plugin-s3). The resources below are per rule (pod requests).
+# (install snakemake-storage-plugin-s3). Checked by dry runs only (tests/test_profiles.py):
+# no Kubernetes cluster can be started here.
 executor: kubernetes
 jobs: 64
 latency-wait: 60
@@ -17,26 +18,14 @@ kubernetes-namespace: default
 kubernetes-persistent-volumes: ["geldp-results:/mnt/geldp"]
 default-storage-provider: fs
 default-storage-prefix: /mnt/geldp
+# one pod per family of cases (config cluster.simulation_jobs) and per connected group
+# component (the rules' group: sims, figures, tables); a --config on the command line
+# replaces this list: add cluster="{simulation_jobs: family}" to it
+config:
+  - "cluster={simulation_jobs: family}"
+# runtime and mem_mb of the pipeline's rules come from config cluster.resources; these
+# apply to the study rules (fidelity, benchmark, stress)
 default-resources:
-  runtime: 10          # minutes
+  runtime: 30          # minutes
   mem_mb: 2000
   cpu: 1
-set-resources:
-  simulate:
-    runtime: 15        # the engine's own budget is max_wall_time (600 s)
-    mem_mb: 2000
-    cpu: 1
-  parameters: {runtime: 5, mem_mb: 1000}
-  check_simulation: {runtime: 5, mem_mb: 1000}
-  provenance: {runtime: 5, mem_mb: 1000}
-  parameter_table: {runtime: 5, mem_mb: 1000}
-  tables: {runtime: 15, mem_mb: 4000}
-  headline: {runtime: 15, mem_mb: 4000}
-  plot_model1: {runtime: 10, mem_mb: 3000}
-  plot_ap_Phi_model1: {runtime: 10, mem_mb: 3000}
-  plot_ch2_figure1: {runtime: 10, mem_mb: 3000}
-  plot_app_figure2: {runtime: 10, mem_mb: 3000}
-  plot_ch2_figure5: {runtime: 10, mem_mb: 3000}
-  plot_ap_phi_varying_R: {runtime: 10, mem_mb: 3000}
-  plot_diffusive_force_vs_diffusiophoretic_force: {runtime: 10, mem_mb: 3000}
-  plot_ch2_figure3: {runtime: 10, mem_mb: 3000}

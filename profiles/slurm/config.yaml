@@ -1,40 +1,58 @@
-# SLURM (snakemake-executor-plugin-slurm, pinned in envs/requirements.txt):
-#   snakemake --workflow-profile profiles/slurm
-# Each job is submitted with sbatch; the resources below are per rule. Set your account
-# and partition here or on the command line (--default-resources slurm_account=...).
-# Measured sizes (2-core laptop, docs/pipeline.md): a simulation takes < 1 s of solver
-# time and < 200 MB; a figure 2-4 s and < 300 MB. The limits below leave 10x headroom.
+# SLURM (snakemake-executor-plugin-slurm 2.8, pinned in envs/requirements.txt):
+#   snakemake --profile profiles/slurm [TARGET ...]
+# Tested on a real one-node cluster (tools/slurm-local/start; tests/test_slurm.py) and
+# described in docs/cluster.md. profiles/default is still read as the workflow profile
+# and wins key by key (cores: 2, keep-going: false, force-use-threads); nothing here
+# depends on those.
+#
+# Partition and account: not set, the plugin takes the default partition from sinfo and
+# submits without an account when it finds none. On your cluster add them here, e.g.
+#   default-resources: {slurm_partition: "short", slurm_account: "myproject", ...}
+# or on the command line: --default-resources slurm_partition=short slurm_account=myproject
+# (a --default-resources on the command line replaces this whole list: repeat lanes=1).
+#
+# Job status: squeue. The plugin's default, sacct, needs an accounting database; where a
+# status query fails the plugin drops the job silently and Snakemake waits forever. The
+# workflow tries the query before it submits anything and stops with one line when it
+# cannot work (workflow/rules/cluster.smk); squeue needs slurm.conf MinJobAge >= 240 s.
 executor: slurm
 jobs: 64
 latency-wait: 60
 rerun-incomplete: true
-keep-going: true
-show-failed-logs: true
+keep-going: true       # profiles/default (the workflow profile) wins with keep-going: false
+show-failed-logs: true # brings SLURM's "CANCELLED ... DUE TO TIME LIMIT" into Snakemake's output
 printshellcmds: false
-retries: 1
+retries: 1             # a failed, cancelled or timed-out job (or group) is resubmitted once
+slurm-status-command: squeue
+slurm-init-seconds-before-status-checks: 2
+# one SLURM job per family of cases (config cluster.simulation_jobs): a job imports the
+# engine and loads its compiled kernels once for all its cases. A --config on the
+# command line replaces this list: add cluster="{simulation_jobs: family}" to it.
+config:
+  - "cluster={simulation_jobs: family}"
+# The rules carry group: sims (parameters, simulate + check), figures, tables; these
+# numbers put the groups' connected components into SLURM jobs: a full run is 5 SLURM
+# jobs (2 sims, 2 figures, 1 tables). Members of a group job run one after another (the
+# slurm-jobstep executor is serial), each as its own srun + Snakemake process. A
+# component must be a chain: inside the job Snakemake plans a component's parallel
+# members side by side again and asks srun for more CPUs than the job has.
+group-components:
+  sims: 3              # parameters + 4 families (simulate_X -> check_X) -> 2 jobs, side by side
+  figures: 4           # 8 figures -> 2 jobs
+  tables: 4            # parameter_table, headline -> captions, tables, provenance -> 1 job
+# "lanes": a resource only for sizing group jobs. Every job takes 1 and a group job may
+# take 1 (local scope: per group, not across the run), so a group is planned as one
+# member after the other and asks SLURM for its largest member (CPUs, memory) and the
+# summed runtime, which is how it runs. Without it Snakemake adds up the CPUs of a group's
+# parallel members and asks for more than one node has (the job pends forever).
+resources:
+  lanes: 1
+set-resource-scopes:
+  lanes: local
+# runtime and mem_mb of the pipeline's rules come from config cluster.resources; these
+# apply to the study rules (fidelity, benchmark, stress)
 default-resources:
-  slurm_partition: ""
-  slurm_account: ""
-  runtime: 10          # minutes
+  lanes: 1
+  runtime: 30          # minutes
   mem_mb: 2000
   cpus_per_task: 1
-  tasks: 1
-set-resources:
-  simulate:
-    runtime: 15        # the engine's own budget is max_wall_time (600 s)
-    mem_mb: 2000
-    cpus_per_task: 1
-  parameters: {runtime: 5, mem_mb: 1000}
-  check_simulation: {runtime: 5, mem_mb: 1000}
-  provenance: {runtime: 5, mem_mb: 1000}
-  parameter_table: {runtime: 5, mem_mb: 1000}
-  tables: {runtime: 15, mem_mb: 4000}
-  headline: {runtime: 15, mem_mb: 4000}
-  plot_model1: {runtime: 10, mem_mb: 3000}
-  plot_ap_Phi_model1: {runtime: 10, mem_mb: 3000}
-  plot_ch2_figure1: {runtime: 10, mem_mb: 3000}
-  plot_app_figure2: {runtime: 10, mem_mb: 3000}
-  plot_ch2_figure5: {runtime: 10, mem_mb: 3000}
-  plot_ap_phi_varying_R: {runtime: 10, mem_mb: 3000}
-  plot_diffusive_force_vs_diffusiophoretic_force: {runtime: 10, mem_mb: 3000}
-  plot_ch2_figure3: {runtime: 10, mem_mb: 3000}

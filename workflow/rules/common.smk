@@ -5,12 +5,17 @@ import shlex
 from pathlib import Path
 
 from geldp.engine.cases import CASES
+from geldp.pipeline import integrity as _integrity
 from geldp.pipeline import jobs as _jobs
+from geldp.pipeline import provenance as _provenance
+from geldp.pipeline import runner as _runner
 from geldp.report import FIGURES
 
 ROOT = Path(workflow.basedir)
 PKG = ROOT / "src" / "geldp"
 ENV = "../../envs/geldp.yaml"
+# what each kind of job asks a cluster for (config cluster.resources; docs/cluster.md)
+RESOURCES = config["cluster"]["resources"]
 
 
 def sources(*patterns):
@@ -71,3 +76,31 @@ ALL_FIGURES = [f for fig in FIGURES for f in figure_files(fig)]
 # by modification time, everything that reads it); Snakemake does not re-make a missing
 # file that only intermediate jobs need while their outputs exist
 ALL_SIMS = [sim(c) for c in ALL_CASES]
+
+
+# one job per case, or per family of cases the figures show together (cluster runs:
+# config cluster.simulation_jobs, docs/cluster.md)
+FAMILIES = (
+    _runner.simulation_families({fig: figure_cases(fig) for fig in FIGURES}, ALL_CASES)
+    if config["cluster"]["simulation_jobs"] == "family"
+    else {}
+)
+
+
+def simulation_log(case):
+    return f"results/logs/simulate/{case}.log"
+
+
+def run_simulations(cases, output, sets, log):
+    # provenance (config hash, code version) is read here, not a param: no re-run when it changes
+    provenance = _provenance.record(config)
+    for case, out, case_log in zip(cases, output, log):
+        # a cluster job is a process of its own: its runs stop when SLURM ends the job
+        _runner.run_case(
+            case, out, list(sets[case]), case_log, provenance=provenance, own_process=not workflow.is_main_process
+        )
+
+
+def check_simulations(cases, inputs, policy, output, log):
+    for case, path, out, case_log in zip(cases, inputs, output, log):
+        _integrity.check_case(case, path, policy, out, case_log, config)

@@ -21,6 +21,10 @@ for _fig, _spec in FIGURES.items():
             pdf=f"results/figures/{_fig}.pdf",
         log:
             f"results/logs/figures/{_fig}.log",
+        group:
+            "figures"
+        resources:
+            **RESOURCES["figure"],
         params:
             figure=_fig,
             spec=config["figures"][_fig],

@@ -1,7 +1,6 @@
 # Reliability: the integrity pass over existing results, the per-case read-back check with
 # the failure policy (config `failed_runs`), and the provenance table of the report.
 # See docs/reliability.md.
-from geldp.pipeline import integrity as _integrity
 
 # Before planning (main process only; cluster jobs re-parse this file): corrupt, truncated
 # or altered result files go to results/quarantine/ and are re-made, never plotted.
@@ -12,19 +11,48 @@ if workflow.is_main_process:
 CHECK = "results/checks/{case}.json"
 
 
-rule check_simulation:
-    """Read one result back (geldp.pipeline.integrity.check_case) and apply the failure
-    policy: with failed_runs=fail a failed case fails this job, naming the case, time, cause."""
-    input:
-        rules.simulate.output,
-    output:
-        CHECK,
-    log:
-        "results/logs/check/{case}.log",
-    params:
-        policy=config["failed_runs"],
-    run:
-        _integrity.check_case(wildcards.case, input[0], params.policy, output[0], log[0], config)
+if not FAMILIES:
+
+    rule check_simulation:
+        """Read one result back (geldp.pipeline.integrity.check_case) and apply the failure
+        policy: with failed_runs=fail a failed case fails this job, naming the case, time, cause."""
+        input:
+            rules.simulate.output,
+        output:
+            CHECK,
+        log:
+            "results/logs/check/{case}.log",
+        group:
+            "sims"
+        resources:
+            **RESOURCES["check"],
+        params:
+            policy=config["failed_runs"],
+        run:
+            check_simulations([wildcards.case], input, params.policy, output, log)
+
+
+for _family, _members in FAMILIES.items():
+
+    rule:
+        """The read-back checks of one family of cases (see check_simulation)."""
+        name:
+            f"check_{_family}"
+        input:
+            getattr(rules, f"simulate_{_family}").output,
+        output:
+            [CHECK.format(case=c) for c in _members],
+        log:
+            [f"results/logs/check/{c}.log" for c in _members],
+        group:
+            "sims"
+        resources:
+            **RESOURCES["check"],
+        params:
+            cases=_members,
+            policy=config["failed_runs"],
+        run:
+            check_simulations(params.cases, input, params.policy, output, log)
 
 
 rule provenance:
@@ -41,6 +69,10 @@ rule provenance:
         ),
     log:
         "results/logs/provenance.log",
+    group:
+        "tables"
+    resources:
+        **RESOURCES["table"],
     run:
         _jobs.provenance_table(_jobs.in_process(input, output, params, log, wildcards, config))
 

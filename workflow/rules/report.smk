@@ -13,5 +13,9 @@ rule captions:
         expand("results/report/captions/{label}.rst", label=_report.CAPTIONS),
     log:
         "results/logs/captions.log",
+    group:
+        "tables"
+    resources:
+        **RESOURCES["table"],
     run:
         _jobs.captions(_jobs.in_process(input, output, params, log, wildcards, config))

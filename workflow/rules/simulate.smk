@@ -1,8 +1,6 @@
 # The parameter estimation and one simulation job per case. Both run in this process
 # (run:, with the default profile's force-use-threads), so the engine is imported once per
 # workflow run; the simulate job's runner is geldp.pipeline.runner.
-from geldp.pipeline import provenance as _provenance
-from geldp.pipeline import runner as _runner
 
 
 wildcard_constraints:
@@ -21,28 +19,55 @@ rule parameters:
         "results/parameters.json",
     log:
         "results/logs/parameters.log",
+    group:
+        "sims"
+    resources:
+        **RESOURCES["table"],
     params:
         sets=option_sets(),
     run:
         _jobs.estimates(_jobs.in_process(input, output, params, log, wildcards, config))
 
 
-rule simulate:
-    """One case, in-process. Failed/ill-posed run -> a failure marker; bad input -> rule fails."""
-    input:
-        ENGINE_SOURCES,
-    output:
-        sim("{case}"),
-    log:
-        "results/logs/simulate/{case}.log",
-    params:
-        sets=lambda wc: _runner.simulation_sets(wc.case, CONSUMER_NEEDS, option_sets(wc.case)),
-    run:
-        # provenance (config hash, code version) is read here, not a param: no re-run when it changes
-        _runner.run_case(
-            wildcards.case,
-            output[0],
-            list(params.sets),
-            log[0],
-            provenance=_provenance.record(config),
-        )
+if not FAMILIES:
+
+    rule simulate:
+        """One case, in-process. Failed/ill-posed run -> a failure marker; bad input -> rule fails."""
+        input:
+            ENGINE_SOURCES,
+        output:
+            sim("{case}"),
+        log:
+            simulation_log("{case}"),
+        group:
+            "sims"
+        resources:
+            **RESOURCES["simulate"],
+        params:
+            sets=lambda wc: _runner.simulation_sets(wc.case, CONSUMER_NEEDS, option_sets(wc.case)),
+        run:
+            run_simulations([wildcards.case], output, {wildcards.case: params.sets}, log)
+
+
+for _family, _members in FAMILIES.items():
+
+    rule:
+        """The cases of one family in one job (a cluster job imports the engine once)."""
+        name:
+            f"simulate_{_family}"
+        input:
+            ENGINE_SOURCES,
+        output:
+            [sim(c) for c in _members],
+        log:
+            [simulation_log(c) for c in _members],
+        group:
+            "sims"
+        resources:
+            runtime=RESOURCES["simulate"]["runtime"] * len(_members),
+            mem_mb=RESOURCES["simulate"]["mem_mb"],
+        params:
+            cases=_members,
+            sets={c: _runner.simulation_sets(c, CONSUMER_NEEDS, option_sets(c)) for c in _members},
+        run:
+            run_simulations(params.cases, output, params.sets, log)

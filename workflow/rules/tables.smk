@@ -17,6 +17,10 @@ rule parameter_table:
         ),
     log:
         "results/logs/parameter_table.log",
+    group:
+        "tables"
+    resources:
+        **RESOURCES["table"],
     params:
         sets=option_sets(),
     run:
@@ -35,6 +39,10 @@ rule tables:
         timings="results/tables/timings.csv",
     log:
         "results/logs/tables.log",
+    group:
+        "tables"
+    resources:
+        **RESOURCES["table"],
     params:
         analysis=config["analysis"],
     run:
@@ -58,6 +66,10 @@ rule headline:
         ),
     log:
         "results/logs/headline.log",
+    group:
+        "tables"
+    resources:
+        **RESOURCES["table"],
     params:
         analysis=config["analysis"],
         headline=config["headline"],

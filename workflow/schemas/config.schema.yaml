@@ -41,6 +41,13 @@ definitions:
     properties:
       cases: {$ref: "#/definitions/case_list"}
     required: [cases]
+  job_resources:
+    type: object
+    additionalProperties: false
+    properties:
+      runtime: {type: integer, minimum: 1, maximum: 100000}
+      mem_mb: {type: integer, minimum: 1, maximum: 10000000}
+    required: [runtime, mem_mb]
   times:
     type: array
     items: {type: number, minimum: 0, maximum: 1.0e+6}
@@ -58,6 +65,37 @@ properties:
       the time and the cause (with --keep-going the rest still finishes and is reported)
     enum: [marker, fail]
     default: marker
+  cluster:
+    description: cluster execution (profiles/slurm, docs/cluster.md)
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      simulation_jobs:
+        description: one job per case, or one per family of cases shown together (cluster runs)
+        enum: [case, family]
+        default: case
+      resources:
+        description: per job kind, the runtime (minutes) and mem_mb each job asks for
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          simulate: {$ref: "#/definitions/job_resources", default: {runtime: 15, mem_mb: 2000}}
+          check: {$ref: "#/definitions/job_resources", default: {runtime: 5, mem_mb: 1000}}
+          figure: {$ref: "#/definitions/job_resources", default: {runtime: 10, mem_mb: 3000}}
+          table: {$ref: "#/definitions/job_resources", default: {runtime: 15, mem_mb: 4000}}
+      guard:
+        description: the SLURM run watchdog's intervals in seconds (geldp.pipeline.cluster)
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          poll_s: {type: number, exclusiveMinimum: 0, maximum: 3600, default: 5}
+          down_s: {type: number, exclusiveMinimum: 0, maximum: 86400, default: 60}
+          stall_s: {type: number, exclusiveMinimum: 0, maximum: 86400, default: 300}
+          pending_s: {type: number, exclusiveMinimum: 0, maximum: 86400, default: 60}
+          grace_s: {type: number, exclusiveMinimum: 0, maximum: 86400, default: 240}
   overrides:
     $ref: "#/definitions/option_values"
     default: {}

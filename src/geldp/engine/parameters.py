@@ -145,6 +145,7 @@ _OPTION_LIST = [
     _opt("nu_dp_mode", "local_permeability", str, "NOTES 6: 'local_permeability' (default, the text after Eq. ch_2_eta_DP) uses eta_DP = R_e^2/(2 k_f(phi_s)), i.e. nu_DP k_f0/k_f(phi_s); 'constant' holds nu_DP fixed, which is ill-posed for Model I and Scenario 2 at R_e >= 2.5 R", choices=("constant", "local_permeability")),
     _opt("exclusion_radius_ratio", 1.0, float, "R_e/R (Scenario 2); nu_DP scales as (R_e/R)^2", low=0.0, low_open=True, high=100.0),
     _opt("scale_copper_diffusivity", False, bool, "NOTES 5: divide the copper diffusivities by R_e/R (Stokes-Einstein, as the text argues for Scenario 2). Default off: the Table gives one xi_Cu, and with scaling the sweep is ill-posed from R_e = 2.5 R"),
+    _opt("scaled_copper_diffusivities", "both", str, "NOTES 5: which copper diffusivities scale_copper_diffusivity divides by R_e/R: 'both' (the gel's xi_Cu and the supernatant's D^(a)_Cu) or 'gel' (xi_Cu only; the text argues about the gel gradient, and it is the reading the joint calibration fits best, docs/calibration.md)", choices=("both", "gel")),
     _opt("reaction_rate", 5e4, float, "unitless reaction rate r = r~ tau (Table)", low=0.0, kernel=True),
     _opt("xi_copper", 60.0, float, "Cu2+ diffusivity in the gel, D_Cu/D (Table)", low=0.0, low_open=True),
     _opt("xi_acid", 3000.0, float, "H+ diffusivity in the gel, D_+/D (Table)", low=0.0, low_open=True),
@@ -391,11 +392,13 @@ class Parameters:
 
     def _agent_diffusivity(self, model1_key: str, model2_key: str) -> float:
         """Model I's agent diffusivity, or Model II's copper one (divided by R_e/R with
-        scale_copper_diffusivity: Stokes-Einstein, NOTES 5)."""
+        scale_copper_diffusivity, Stokes-Einstein, NOTES 5: in the gel, and in the
+        supernatant unless scaled_copper_diffusivities is 'gel')."""
         v = self._values
         if v["model"] == "I":
             return v[model1_key]
-        return v[model2_key] / (self.radius if v["scale_copper_diffusivity"] else 1.0)
+        scaled = v["scale_copper_diffusivity"] and (model2_key == "xi_copper" or v["scaled_copper_diffusivities"] == "both")
+        return v[model2_key] / (self.radius if scaled else 1.0)
 
     @property
     def copper_diffusivity_gel(self) -> float:

@@ -37,8 +37,13 @@ def _canonical(obj: Any) -> str:
     return json.dumps(obj, sort_keys=True, separators=(",", ":"), default=str)
 
 
+# how the work is run, not what it computes: left out of the config hash, so a cluster
+# run and a local run of the same configuration carry the same hash
+EXECUTION_KEYS = frozenset({"cluster"})
+
+
 def user_config(config: Mapping[str, Any]) -> dict[str, Any]:
-    return {k: v for k, v in dict(config).items() if not str(k).startswith("_")}
+    return {k: v for k, v in dict(config).items() if not str(k).startswith("_") and k not in EXECUTION_KEYS}
 
 
 def config_hash(config: Mapping[str, Any]) -> str:

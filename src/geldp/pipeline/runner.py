@@ -116,21 +116,55 @@ def simulation_sets(case: str, needs: Mapping[str, dict], user_sets: Sequence[st
     return [f"{k}={v}" for k, v in sorted(merged.items())]
 
 
+def simulation_families(figure_cases: Mapping[str, Sequence[str]], all_cases: Sequence[str]) -> dict[str, list[str]]:
+    """The simulated cases in families: cases that figures show together (the connected
+    components of the figure <-> case graph), in the engine's order.
+
+    One cluster job per family (config ``cluster.simulation_jobs: family``) imports the
+    engine once for all its cases. Named by the part of the first case's name before
+    ``_`` (``model1``, ``s1``, ``s2``, ``s3`` for the paper's figures), else numbered.
+    """
+    parent = {c: c for c in all_cases}
+
+    def root(c):
+        while parent[c] != c:
+            parent[c] = parent[parent[c]]
+            c = parent[c]
+        return c
+
+    for cases in figure_cases.values():
+        members = [c for c in cases if c in parent]
+        for other in members[1:]:
+            parent[root(other)] = root(members[0])
+    families: dict[str, list[str]] = {}
+    for case in all_cases:
+        families.setdefault(root(case), []).append(case)
+    named: dict[str, list[str]] = {}
+    for k, cases in enumerate(families.values()):
+        name = cases[0].split("_", 1)[0]
+        if not name.isidentifier() or name in named:
+            name = f"family{k + 1}"
+        named[name] = cases
+    return named
+
+
 # --- running --------------------------------------------------------------------------------
 def run_case(case: str, out: str, sets: list[str], log: str | None = None, *, write: bool = True,
-             provenance: dict | None = None) -> dict:
+             provenance: dict | None = None, own_process: bool = False) -> dict:
     """Simulate ``case`` with ``KEY=VALUE`` overrides ``sets`` into ``out``.
 
     Returns a summary dict: ``status`` (``ok`` or ``failed``), ``category``, ``cause``,
     ``t_fail``, ``reason``, ``stats`` (the engine's solver statistics), ``h`` and ``t``
     (successful runs), ``timing``. ``write=False`` writes nothing (the stress map keeps
     only the summary). ``provenance`` (code version, config hash, package versions of the
-    workflow run) is stored as the result's attribute. An exception (bad input, an
+    workflow run) is stored as the result's attribute. ``own_process``: this is a job process
+    of its own (a cluster job), whose runs stop when its parent process is gone
+    (:func:`_stop_when_orphaned`). An exception (bad input, an
     interruption, a full disk) is logged, then re-raised: the job fails and nothing is
     left under ``out``.
     """
     try:
-        return _run_case(case, out, sets, log, write=write, provenance=provenance)
+        return _run_case(case, out, sets, log, write=write, provenance=provenance, own_process=own_process)
     except BaseException as err:
         if log:
             Path(log).parent.mkdir(parents=True, exist_ok=True)
@@ -139,9 +173,40 @@ def run_case(case: str, out: str, sets: list[str], log: str | None = None, *, wr
         raise
 
 
-def _run_case(case, out, sets, log, *, write, provenance) -> dict:
+_ORPHAN_WATCH = {"started": False}
+
+
+def _stop_when_orphaned(poll_s: float = 0.5) -> None:
+    """In a job process of its own (a cluster job: ``own_process``), stop the process's runs
+    inside their current step once the process that started it is gone.
+
+    Snakemake runs a job's ``run:`` code in a thread, where no signal handler can be set,
+    and its own SIGTERM handler waits for the job to finish; when SLURM ends a job (time
+    limit, scancel) the job's Snakemake processes die and the simulation's process would
+    run on, orphaned, until its own wall-clock budget (seen with proctrack/linuxproc).
+    A daemon thread notices the new parent (os.getppid) and requests the stop."""
+    if _ORPHAN_WATCH["started"]:
+        return
+    import os
+
+    from ..engine import control
+
+    parent = os.getppid()
+
+    def watch():
+        while os.getppid() == parent:
+            time.sleep(poll_s)
+        control.request_stop(f"the job's parent process {parent} is gone (the cluster ended the job)")
+
+    threading.Thread(target=watch, name="geldp-orphan-watch", daemon=True).start()
+    _ORPHAN_WATCH["started"] = True
+
+
+def _run_case(case, out, sets, log, *, write, provenance, own_process=False) -> dict:
     t_start = time.perf_counter()
     t_import = _import_engine()
+    if own_process:
+        _stop_when_orphaned()
     from ..engine.io import save_marker, save_result
     from ..engine.parameters import parse_assignments
     from ..study.runs import run

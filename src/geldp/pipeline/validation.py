@@ -410,11 +410,57 @@ def apply_defaults(config: dict, schema_path: str | Path) -> dict:
     return config
 
 
+def coerce_text(config: dict, schema_path: str | Path) -> dict:
+    """Numbers and booleans given as text where the schema wants them, parsed (in place).
+
+    ``snakemake --config key="{a: {b: 1}}"`` reads nested values as strings ('1');
+    text that does not parse stays as it is (and the schema check names it)."""
+    root = full_schema(schema_path)
+
+    def parse(value: str, kinds: set):
+        text = value.strip()
+        if "boolean" in kinds and text.lower() in ("true", "false"):
+            return text.lower() == "true"
+        if "integer" in kinds:
+            try:
+                return int(text)
+            except ValueError:
+                pass
+        if "number" in kinds:
+            try:
+                return float(text)
+            except ValueError:
+                pass
+        return value
+
+    def walk(node: Any, schema: Mapping[str, Any]) -> None:
+        schema = _schema_at(root, schema)
+        if not isinstance(node, dict):
+            return
+        props = schema.get("properties") or {}
+        for key, value in node.items():
+            sub = props.get(key, schema.get("additionalProperties"))
+            if not isinstance(sub, Mapping):
+                continue
+            sub = _schema_at(root, sub)
+            kinds = sub.get("type")
+            kinds = {kinds} if isinstance(kinds, str) else set(kinds or ())
+            if isinstance(value, str) and kinds & {"integer", "number", "boolean"}:
+                node[key] = parse(value, kinds)
+            else:
+                walk(value, sub)
+
+    walk(config, root)
+    return config
+
+
 def check_workflow_config(config: dict, files, schema_path: str | Path) -> dict:
     """The workflow's one configuration check (workflow/rules/validate.smk): every config file
-    read strictly, then :func:`check_config`, then the schema's defaults filled in (in place)."""
+    read strictly, numbers given as text on the command line parsed (:func:`coerce_text`),
+    then :func:`check_config`, then the schema's defaults filled in (in place)."""
     for path in files:
         check_yaml_file(path)
+    coerce_text(config, schema_path)
     check_config(config, schema_path)
     return apply_defaults(config, schema_path)
 

@@ -1,0 +1,202 @@
+"""The pipeline on a real SLURM cluster (profiles/slurm, snakemake-executor-plugin-slurm):
+the same tables as a local run, jobs seen by squeue, a cancelled job and a job past its
+time limit reported as failed and re-made cleanly by the next invocation, and a status
+query that cannot work refused with one line. docs/cluster.md.
+
+Opt-in (GELDP_SLURM_TESTS=1; .ci/run sets it): it needs root, installs Debian's slurm-wlm
+and munge with apt-get when they are missing (~10 s) and starts a one-node cluster on this
+machine with tools/slurm-local/start (~4 s; ~1 s when it is already up). About 6 minutes
+in all: every member of a SLURM group job is its own srun + Snakemake process. Skipped,
+with the reason, where SLURM cannot be installed or started; a cluster that was already
+up is left up. Never run two sessions of these tests at once on one machine.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import shutil
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+import wfutil
+import yaml
+
+TOOLS = wfutil.ROOT / "tools" / "slurm-local"
+pytestmark = [
+    pytest.mark.skipif(not wfutil.HAVE_GELDP, reason="geldp CLI not installed"),
+    pytest.mark.skipif(os.environ.get("GELDP_SLURM_TESTS") != "1",
+                       reason="real-SLURM tests are opt-in: GELDP_SLURM_TESTS=1 (root, apt-get, ~6 min)"),
+]
+# what differs between two runs by design: solver timings (measurements of the machine)
+NOT_COMPARED = {"timings.csv"}
+
+
+def _cluster_up() -> bool:
+    return bool(shutil.which("scontrol")) and subprocess.run(
+        ["scontrol", "ping"], capture_output=True, timeout=30).returncode == 0
+
+
+@pytest.fixture(scope="module")
+def slurm_cluster():
+    if os.geteuid() != 0:
+        pytest.skip("a local SLURM cluster needs root (apt-get, munged, slurmctld, slurmd)")
+    if not shutil.which("sbatch") and not shutil.which("apt-get"):
+        pytest.skip("SLURM is not installed and there is no apt-get to install it")
+    was_up = _cluster_up()
+    try:
+        proc = subprocess.run([str(TOOLS / "start")], capture_output=True, text=True, timeout=600)
+    except subprocess.TimeoutExpired:
+        pytest.skip("tools/slurm-local/start did not finish in 600 s")
+    if proc.returncode in (2, 3):  # not root / packages missing and not installable
+        pytest.skip("no local SLURM: " + (proc.stderr.strip().splitlines() or ["?"])[-1])
+    assert proc.returncode == 0, f"tools/slurm-local/start failed:\n{proc.stdout}\n{proc.stderr}"
+    yield
+    if not was_up:
+        subprocess.run([str(TOOLS / "stop")], capture_output=True, text=True, timeout=120)
+
+
+def _slurm_cmd(workdir: Path, *args) -> list[str]:
+    return [sys.executable, "-m", "snakemake", "--profile", str(workdir / "profiles" / "slurm"), *args]
+
+
+def _slurm(workdir: Path, *args, timeout=900) -> subprocess.CompletedProcess:
+    return subprocess.run(_slurm_cmd(workdir, *args), cwd=workdir, env=wfutil.env(), capture_output=True,
+                          text=True, timeout=timeout)
+
+
+def _submitted(out: str) -> list[str]:
+    return re.findall(r"has been submitted with SLURM jobid (\d+)", out)
+
+
+def _run_id(out: str) -> str:
+    return re.search(r"SLURM run ID: (\S+)", out).group(1)
+
+
+def _squeue(name: str) -> dict[str, str]:
+    """SLURM job id -> state of the jobs called ``name`` (finished ones too: MinJobAge)."""
+    out = subprocess.run(["squeue", "-h", "--states=all", "--name", name, "-o", "%i|%T"], capture_output=True,
+                         text=True, timeout=30, check=True).stdout
+    return dict(line.split("|", 1) for line in out.split())
+
+
+def _products(results: Path) -> dict[str, bytes]:
+    """Every table and the parameters, as bytes; each case's check status (a result file's
+    own bytes hold its solver timings, so its digest differs from run to run)."""
+    import json
+
+    files = [*(results / "tables").iterdir(), results / "parameters.json"]
+    out = {str(p.relative_to(results)): p.read_bytes() for p in files if p.name not in NOT_COMPARED}
+    for p in (results / "checks").glob("*.json"):
+        record = json.loads(p.read_text())
+        out[str(p.relative_to(results))] = f"{record['status']} {record['reason']}".encode()
+    return out
+
+
+def _no_partial_results(results: Path) -> None:
+    from geldp.pipeline import integrity
+
+    sims = results / "sims"
+    assert not list(sims.glob(".*.part")), "temporary files left behind"
+    for path in sims.glob("*.h5"):
+        integrity.verify(path)  # raises on a corrupt or truncated file
+
+
+@pytest.fixture(scope="module")
+def local_run(tmp_path_factory):
+    return wfutil.clean_run(tmp_path_factory)  # the small configuration, run locally
+
+
+def test_slurm_run_matches_local_run(tmp_path, local_run, slurm_cluster):
+    remote = wfutil.copy_workflow(tmp_path / "slurm", wfutil.small_config())
+    t0 = time.perf_counter()
+    proc = _slurm(remote, "all")
+    wall = time.perf_counter() - t0
+    out = proc.stdout + proc.stderr
+    assert proc.returncode == 0, out[-6000:]
+    assert "cluster pre-flight ok: status via squeue" in out
+    # a handful of SLURM jobs, all seen by squeue as completed
+    jobs = _submitted(out)
+    assert 3 <= len(jobs) <= 6, jobs
+    assert _squeue(_run_id(out)) == {j: "COMPLETED" for j in jobs}
+    ran = wfutil.finished_jobs(out)
+    assert {"simulate_s1", "check_s1", "parameters", "headline", "plot_ch2_figure1"} <= set(ran), ran
+    assert "simulate" not in ran  # one job per family of cases, not per case
+    local, slurm = _products(local_run / "results"), _products(remote / "results")
+    assert sorted(local) == sorted(slurm)
+    assert [name for name in local if local[name] != slurm[name]] == []
+    _no_partial_results(remote / "results")
+    print(f"SLURM run of the small configuration: {wall:.0f} s, {len(jobs)} SLURM jobs")
+
+
+def test_cancelled_job_fails_the_run_and_is_remade(tmp_path, local_run, slurm_cluster):
+    """scancel of a running simulation job: reported as failed, nothing partial, re-made."""
+    work = wfutil.copy_workflow(tmp_path / "w", wfutil.small_config())
+    proc = subprocess.Popen(_slurm_cmd(work, "all", "--retries", "0"), cwd=work, env=wfutil.env(),
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    cancelled = None
+    deadline = time.time() + 300
+    while cancelled is None and time.time() < deadline and proc.poll() is None:
+        if list((work / "results" / "sims").glob("*.h5")):  # a group has finished a member
+            running = subprocess.run(["squeue", "-h", "-t", "RUNNING", "-o", "%i|%k"], capture_output=True,
+                                     text=True).stdout.split()
+            sims = [line.split("|")[0] for line in running if "sims" in line]
+            if sims:
+                cancelled = sims[0]
+                subprocess.run(["scancel", cancelled], check=True)
+        time.sleep(0.2)
+    out, _ = proc.communicate(timeout=600)
+    assert cancelled is not None, "no running simulation job to cancel:\n" + out[-4000:]
+    assert proc.returncode != 0, out[-4000:]
+    assert "Error in group sims" in out and "CANCELLED" in out, out[-4000:]
+    _no_partial_results(work / "results")
+    again = _slurm(work, "all")
+    assert again.returncode == 0, (again.stdout + again.stderr)[-6000:]
+    _no_partial_results(work / "results")
+    local, slurm = _products(local_run / "results"), _products(work / "results")
+    assert [name for name in local if local.get(name) != slurm.get(name)] == []
+
+
+def test_job_past_its_time_limit_fails_and_is_remade(tmp_path, slurm_cluster):
+    """A simulation job that outlives its SLURM time limit (1 minute) is reported as
+    failed (TIMEOUT); the next invocation, without the slow option, re-makes it."""
+    cfg = wfutil.small_config(s1_1M={"solver": "explicit", "explicit_dt": 1e-7, "max_wall_time": 600})
+    for fig in ("ch2_figure1", "app_figure2"):
+        cfg["figures"][fig]["cases"] = ["s1_1M"]  # the s1 family: this one case
+    work = wfutil.copy_workflow(tmp_path / "w", cfg)
+    target = "results/sims/s1_1M.h5"
+    limit = ["--retries", "0", "--config", "cluster={simulation_jobs: family, resources: {simulate: "
+             "{runtime: 1, mem_mb: 1000}}}"]
+    t0 = time.perf_counter()
+    proc = _slurm(work, target, *limit, timeout=600)
+    out = proc.stdout + proc.stderr
+    assert proc.returncode != 0, out[-4000:]
+    assert "TIME LIMIT" in out or "TIMEOUT" in out, out[-4000:]
+    failed_after = time.perf_counter() - t0
+    assert failed_after < 300
+    assert not (work / target).exists()
+    _no_partial_results(work / "results")
+    del cfg["case_overrides"]["s1_1M"]
+    (work / "config" / "config.yaml").write_text(yaml.safe_dump(cfg))
+    again = _slurm(work, target)
+    assert again.returncode == 0, (again.stdout + again.stderr)[-6000:]
+    _no_partial_results(work / "results")
+    assert (work / target).exists()
+    print(f"time-limit fault: reported after {failed_after:.0f} s; re-made in {time.perf_counter() - t0 - failed_after:.0f} s")
+
+
+def test_status_query_that_cannot_work_is_one_line(tmp_path, slurm_cluster):
+    """sacct without an accounting database: the plugin would lose every job and wait
+    forever; the workflow stops before submitting anything, with one line."""
+    if subprocess.run(["sacct", "-X", "-n"], capture_output=True).returncode == 0:
+        pytest.skip("this cluster has accounting: sacct works")
+    work = wfutil.copy_workflow(tmp_path / "w", wfutil.small_config())
+    proc = _slurm(work, "fig_ch2_figure1", "--slurm-status-command", "sacct", timeout=120)
+    out = proc.stdout + proc.stderr
+    assert proc.returncode != 0
+    errors = [line for line in out.splitlines() if line.startswith("geldp: ERROR")]
+    assert len(errors) == 1 and "status query 'sacct' fails here" in errors[0], out[-3000:]
+    assert not _submitted(out)
