@@ -89,3 +89,19 @@ def test_paper_values_are_defined_once():
     table = {symbol: paper for symbol, _, paper, _, _ in C.PARAMETER_TABLE}
     assert table["gamma"] == C.entry("P1").paper and table["h0"] == C.entry("P4").paper
     assert C.entry("S1c ratio").paper == pytest.approx(C.entry("S1c 5M").paper / C.entry("S1c 1M").paper)
+
+
+@pytest.mark.parametrize("zero_end, verdict", [(0.89, H.PASSED), (0.95, H.DIFFERS)])
+def test_s3b_zero_molar_must_end_flow_compressed(zero_end, verdict):
+    """S3b's 0 M half is a sign: the gel ends below h0 (flow-compressed); above h0 it differs,
+    however far it is from the 1-5 M height."""
+    results = {}
+    for molar, end in ((0, zero_end), (1, 0.92), (2, 0.92), (5, 0.92)):
+        case = f"s3_{molar}M"
+        h = np.linspace(0.9, end, 41)
+        results[case] = _result(case, h, np.zeros(41), {"scenario": 3, "acid_fraction": C.MOLAR * molar})
+    ev = H.evidence(results, {}, CFG["figures"], CFG["headline"], CFG["analysis"])
+    assert H.row_of(C.entry("S3b"), ev)["verdict"] == H.PASSED  # 1-5 M: the same end height
+    zero = H.row_of(C.entry("S3b 0 M"), ev)
+    assert zero["verdict"] == verdict, zero
+    assert C.entry_for_row(zero).key == "S3b 0 M"

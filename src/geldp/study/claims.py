@@ -140,6 +140,8 @@ class Check:
     evaluate: Callable[[Evidence], tuple | None]
     study: bool = True
     reported: bool = False  # a value the paper does not give: shown, not judged
+    failed_verdict: str = "check failed"  # "differs" where the claim is a sign the paper states
+    quantity: str = ""  # how its rows' quantity starts, where a claim has more than one check
 
 
 # ------------------------------------------------------------------------------ claims
@@ -407,26 +409,42 @@ def _check_s2c(ev):
             + "relaxation rate (fit of log(h - h_end)) shown for information; pi^2/4 is the slowest linear poroelastic mode at k_f = k_f0")
 
 
-def _check_s3b(ev):
-    chk = ev.headline["checks"]
+def _s3b_heights(ev):
+    """(1-5 M end heights, the 0 M case's metrics, why not) of Scenario 3's figure."""
     ok, bad = ev.select("ch2_figure3")
-    note_bad = "; ".join(bad)
     by_m = _by_param(ok, "acid_fraction", MOLAR)
     acid = [c for mol, c in by_m.items() if mol > 0]
     if not (acid and 0.0 in by_m):
-        return None, "end heights", note_bad or "needs 0 M and at least one acid case"
-    m = ev.metrics
-    ends = np.array([m[c]["h_end"] for c in acid])
+        return None, None, "; ".join(bad) or "needs 0 M and at least one acid case"
+    return np.array([ev.metrics[c]["h_end"] for c in acid]), ev.metrics[by_m[0.0]], "; ".join(bad)
+
+
+def _check_s3b(ev):
+    """1-5 M relax to the same equilibrium height."""
+    chk = ev.headline["checks"]
+    ends, _zero, note = _s3b_heights(ev)
+    if ends is None:
+        return None, "1-5 M end heights", note
     spread = float(ends.max() - ends.min())
-    zero = m[by_m[0.0]]
-    diff0 = float(abs(zero["h_end"] - ends.mean()))
-    passed = spread <= chk["s3b_equal_tol"] and diff0 >= chk["s3b_differ_min"]
-    ours = (f"h_end 1-5 M spread {spread:.3g} (mean {ends.mean():.4f}); h_end(0 M) {zero['h_end']:.4f}, "
-            f"differs by {diff0:.3g}; h0 {zero['h0']:.4f} "
-            f"(0 M: h_end - h0 = {zero['h_end'] - zero['h0']:+.3g}; compressed would be < 0)")
-    return (passed, "end heights", ours,
-            f"spread of the 1-5 M end heights <= {chk['s3b_equal_tol']:g} H and |h_end(0 M) - their mean| >= {chk['s3b_differ_min']:g} H",
-            note_bad)
+    return (spread <= chk["s3b_equal_tol"], "1-5 M end heights",
+            f"spread {spread:.3g} (mean {ends.mean():.4f})",
+            f"spread of the 1-5 M end heights <= {chk['s3b_equal_tol']:g} H", note)
+
+
+def _check_s3b_zero(ev):
+    """0 M reaches a *flow-compressed* equilibrium: it ends below its initial height h0, and
+    apart from the 1-5 M height. Not compressed -> 'differs' (the paper's statement is a sign)."""
+    chk = ev.headline["checks"]
+    ends, zero, note = _s3b_heights(ev)
+    if ends is None:
+        return None, "0 M end height", note
+    change = float(zero["h_end"] - zero["h0"])
+    apart = float(abs(zero["h_end"] - ends.mean()))
+    passed = change < 0 and apart >= chk["s3b_differ_min"]
+    return (passed, "0 M end height: flow-compressed (h_end < h0)",
+            f"h_end(0 M) {zero['h_end']:.4f}, h0 {zero['h0']:.4f}: h_end - h0 = {change:+.3g} "
+            f"({'compressed' if change < 0 else 'not compressed'}); {apart:.3g} from the 1-5 M mean",
+            f"h_end(0 M) - h0 < 0 and |h_end(0 M) - mean h_end(1-5 M)| >= {chk['s3b_differ_min']:g} H", note)
 
 
 def _check_a1(ev):
@@ -491,7 +509,8 @@ ROWS: list[Number | Check] = [
     Number("S3a 5M", "S3a", "s, 5 M flow", 19.30, "relative", _metric("s3_5M", "s"), ("s3_5M",), note=_s3_rates_note, fit=True),
     Number("S3a ratio", "S3a", "s(S3, 5 M)/s(S1, 1 M)", 19.30 / 0.44, "approximate", _ratio("s3_5M", "s1_1M"),
            ("s3_5M", "s1_1M"), note="paper: 'about 44 times'"),
-    Check("S3b", "S3b", _check_s3b),
+    Check("S3b", "S3b", _check_s3b, quantity="1-5 M end heights"),
+    Check("S3b 0 M", "S3b", _check_s3b_zero, failed_verdict="differs", quantity="0 M end height"),
     Number("S3c U", "S3c", "U (median over t, {case})", 0.1, "order_log10", _flow_speed, ("s3_1M",),
            note=_flow_note, choose=_flow_case),
     Number("S3c Pe", "S3c", "Pe = U/xi_Cu ({case})", 1e-3, "order_log10", _peclet, ("s3_1M",),
@@ -541,6 +560,8 @@ def entry_for_row(row: Mapping[str, Any]) -> Number | Check | None:
         if n.claim == row["id"] and re.fullmatch(pattern, str(row["quantity"])):
             return n
     cands = [c for c in checks() if c.claim == row["id"]]
+    if len(cands) > 1:
+        cands = [c for c in cands if c.quantity and str(row["quantity"]).startswith(c.quantity)]
     return cands[0] if len(cands) == 1 else None
 
 

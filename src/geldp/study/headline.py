@@ -86,6 +86,8 @@ def row_of(entry: Number | Check, ev: Evidence) -> dict[str, Any] | None:
                             paper="not given" if entry.reported else "qualitative")
             if entry.reported:
                 row["verdict"] = REPORTED
+            elif passed is False:
+                row["verdict"] = entry.failed_verdict
     row["key"] = entry.key
     return row
 
