@@ -192,6 +192,18 @@ benchmark:
   repeats: 2                    # best of, for runs under 2 s
   explicit: {window: 1.0e-3, dt_start: 1.0e-4, dt_min: 1.0e-9, accept: 1.0e-4}
   gci: {n_gel: [64, 128, 256], rtol: 1.0e-9}
+  # how the cost grows (`snakemake --cores 2 scaling`, not part of `benchmark`): integrator
+  # and total wall time of one case against the grid N (at rtol, tight enough that the finest
+  # grids pass the grid-scale monitor: at the default 1e-5 it flags N = 1024) and against the
+  # time window (fractions of the case's t_end, default grid and tolerances); best of repeats
+  scaling:
+    case: s1_1M
+    solvers: [cvode, scipy_bdf]
+    n_gel: [16, 32, 64, 128, 256, 512, 1024]
+    rtol: 1.0e-7
+    windows: [0.0625, 0.125, 0.25, 0.5, 1.0]
+    repeats: 2
+    max_wall_time: 60
 
 # Stability stress map (`snakemake --cores 2 stress`): blocks of option sweeps (cartesian
 # product of `axes` on top of `set`, from a base case), one job per run, each with a

@@ -189,3 +189,24 @@ def test_run_case_bad_input_raises(tmp_path):
         sim.run_case("s1_1M", str(tmp_path / "x.h5"), ["no_such_option=1"], str(tmp_path / "x.log"))
     assert not (tmp_path / "x.h5").exists()
     assert "error: ParameterError" in (tmp_path / "x.log").read_text()
+
+
+def test_scaling_slopes_find_where_growth_stops_being_linear():
+    import pandas as pd
+
+    from geldp.pipeline.study_jobs import scaling_summary
+
+    n = np.array([16, 32, 64, 128, 256])
+    linear = 1e-3 * n
+    steep = np.where(n > 64, 1e-3 * 64 * (n / 64) ** 3, 1e-3 * n)  # cubic beyond N = 64
+    assert B.loglog_slope(n, linear) == pytest.approx(1.0)
+    assert B.local_slopes(n, steep) == pytest.approx([1, 1, 3, 3])
+    assert np.isnan(B.loglog_slope([16], [1.0]))
+    rows = [{"axis": "n_gel", "value": v, "solver": s, "status": "ok", "integrator_s": t, "steps": 100}
+            for s, ts in (("cvode", linear), ("scipy_bdf", steep)) for v, t in zip(n, ts, strict=True)]
+    rows.append({"axis": "n_gel", "value": 512, "solver": "cvode", "status": "out-of-time", "integrator_s": np.nan,
+                 "steps": np.nan})
+    out = scaling_summary(pd.DataFrame(rows)).set_index("solver")
+    assert out.loc["cvode", "first steeper than 1.5"] == "none" and out.loc["cvode", "points ok"] == "5/6"
+    assert out.loc["scipy_bdf", "first steeper than 1.5"].startswith("64 -> 128")
+    assert out.loc["scipy_bdf", "slope (upper half)"] == pytest.approx(3.0)

@@ -438,3 +438,29 @@ def plot_stress_map(df, cfg: Mapping[str, Any], counts: Mapping[str, int], when:
     fig.suptitle(f"Stability stress map: {len(df)} runs, budget {cfg['max_wall_time']:g} s/run; {when}", fontsize=9)
     fig.tight_layout(rect=(0, 0.03, 1, 0.98))
     fig.savefig(path, dpi=130)
+
+
+# ----------------------------------------------------------------------------- cost scaling
+def plot_scaling(frame, cfg: Mapping[str, Any], when: str, path) -> None:
+    """Integrator wall time against grid N and against the time window, per solver (log-log),
+    with slope-1 guides (the benchmark's scaling figure)."""
+    fig, axes = subplots(1, 2, figsize=(9.0, 4.0), squeeze=False)
+    titles = {"n_gel": f"grid: N gel cells (rtol {cfg['rtol']:g})", "window": "time window: fraction of t_end (default grid)"}
+    for ax, axis in zip(axes[0], ("n_gel", "window"), strict=True):
+        sub = frame[(frame["axis"] == axis) & (frame["status"] == "ok")]
+        for solver, grp in sub.groupby("solver", sort=False):
+            grp = grp.sort_values("value")
+            x, y = grp["value"].to_numpy(float), grp["integrator_s"].to_numpy(float)
+            ax.loglog(x, y, marker="o", ms=4, lw=1, color=SOLVER_COLOR[solver], label=SOLVER_LABEL[solver])
+            ax.loglog(x, y[0] * x / x[0], ls=":", lw=0.8, color=SOLVER_COLOR[solver])
+        failed = frame[(frame["axis"] == axis) & (frame["status"] != "ok")]
+        for _, r in failed.iterrows():
+            ax.axvline(float(r["value"]), color=SOLVER_COLOR[r["solver"]], ls="--", lw=0.6)
+        ax.set_xlabel("N" if axis == "n_gel" else "window / t_end")
+        ax.set_title(titles[axis], fontsize=9)
+        ax.grid(True, which="both", lw=0.2)
+    axes[0][0].set_ylabel("integrator wall time [s]")
+    axes[0][0].legend(fontsize=8, frameon=False, title="dotted: slope 1", title_fontsize=7)
+    fig.suptitle(f"Cost growth, {cfg['case']} (dashed: a run that failed or ran out of time); {when}", fontsize=9)
+    fig.tight_layout(rect=(0, 0, 1, 0.93))
+    fig.savefig(path, dpi=130)

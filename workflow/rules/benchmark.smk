@@ -135,3 +135,40 @@ rule benchmark:
         rules.benchmark_report.input.explicit,
         rules.benchmark_report.input.gci,
     localrule: True
+
+
+rule benchmark_scaling:
+    """Cost against grid N and time window, per solver (config benchmark.scaling)."""
+    input:
+        ENGINE_SOURCES,
+        lib=LIB["study"],
+    output:
+        rows=f"{BENCH_DIR}/scaling/rows.csv",
+        summary=f"{BENCH_DIR}/scaling/summary.csv",
+        summary_md=f"{BENCH_DIR}/scaling/summary.md",
+        summary_html=report(
+            f"{BENCH_DIR}/scaling/summary.html",
+            caption="../report/benchmark_scaling.rst",
+            category="5 Performance",
+        ),
+        png=report(
+            f"{BENCH_DIR}/scaling/scaling.png",
+            caption="../report/benchmark_scaling.rst",
+            category="5 Performance",
+        ),
+    log:
+        f"{BENCH_DIR}/logs/scaling.log",
+    conda:
+        ENV
+    params:
+        cfg=BENCH["scaling"],
+        atol_ratio=BENCH["atol_ratio"],
+    script:
+        "../scripts/benchmark_scaling.py"
+
+
+rule scaling:
+    """Target: how the cost grows with grid size and time window."""
+    input:
+        rules.benchmark_scaling.output,
+    localrule: True

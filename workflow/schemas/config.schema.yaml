@@ -277,8 +277,23 @@ properties:
         properties:
           n_gel: {type: array, items: {type: integer, minimum: 4}, minItems: 1}
           rtol: {type: number, exclusiveMinimum: 0}
+      scaling:
+        type: object
+        additionalProperties: false
+        properties:
+          case: {$ref: "#/definitions/case_name"}
+          solvers:
+            type: array
+            items: {enum: [cvode, scipy_bdf, scipy_bdf_dense]}
+            minItems: 1
+          n_gel: {type: array, items: {type: integer, minimum: 4}, minItems: 2}
+          rtol: {type: number, exclusiveMinimum: 0}
+          windows: {type: array, items: {type: number, exclusiveMinimum: 0, maximum: 1}, minItems: 2}
+          repeats: {type: integer, minimum: 1}
+          max_wall_time: {type: number, exclusiveMinimum: 0}
+        required: [case, solvers, n_gel, rtol, windows, repeats, max_wall_time]
     required: [cases, target_error, reference, atol_ratio, solvers, n_gel, rtol, dense_max_n_gel, max_wall_time,
-               repeats, explicit, gci]
+               repeats, explicit, gci, scaling]
   stress:
     description: the stability stress map (docs/performance.md); read by workflow/rules/stress.smk
     type: object

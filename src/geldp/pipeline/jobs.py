@@ -64,11 +64,43 @@ def in_process(input, output, params, log, wildcards, config):
                            in_process=True)
 
 
+# verified results already read by this process, by file identity: the product jobs of one
+# Snakemake run (figures, tables, headline, in this process) read the same files many times.
+# A file re-made or altered gets a new inode, size or mtime, so it is read and verified again.
+_LOADED: dict[tuple, dict[str, Any]] = {}
+
+
+def _file_key(path) -> tuple:
+    st = os.stat(path)
+    return (os.path.realpath(path), st.st_dev, st.st_ino, st.st_size, st.st_mtime_ns)
+
+
+def _frozen(r: dict[str, Any]) -> dict[str, Any]:
+    """The loaded dict with its arrays read-only (shared between the jobs that read it)."""
+    for group in ("series", "profiles"):
+        for arr in r.get(group, {}).values():
+            arr.setflags(write=False)
+    for key in ("t", "h"):
+        if key in r:
+            r[key].setflags(write=False)
+    return r
+
+
+def _fresh(r: dict[str, Any]) -> dict[str, Any]:
+    """A job's own copy of the dicts around the (read-only) arrays."""
+    return {k: (dict(v) if isinstance(v, dict) else v) for k, v in r.items()}
+
+
 def load_results(paths: Iterable) -> dict[str, dict[str, Any]]:
-    """case -> verified result (or failure marker) for the given files."""
+    """case -> verified result (or failure marker) for the given files, each file read and
+    verified once per process (unless it changed since)."""
     out = {}
     for path in paths:
-        r = load(path)
+        key = _file_key(path)
+        r = _LOADED.get(key)
+        if r is None:
+            r = _LOADED[key] = _frozen(load(path))
+        r = _fresh(r)
         out[r["case"]] = r
     return out
 

@@ -398,3 +398,67 @@ def stress_report(smk) -> None:
                 float_format=lambda x: f"{x:.3g}")
         print(head, file=log)
         plotting.plot_stress_map(df, smk.params.cfg, counts, when, smk.output.png)
+
+
+# ----------------------------------------------------------------------------- cost scaling
+def benchmark_scaling(smk) -> None:
+    """How the cost grows (docs/performance.md): one case, every solver, against the grid N
+    (gel and supernatant refined together) and against the time window; best of `repeats`.
+    Writes the rows (CSV), a summary with log-log slopes (CSV, Markdown, HTML) and the figure."""
+    from .. import plotting
+
+    cfg = dict(smk.params.cfg)
+    case = cfg["case"]
+    warnings.simplefilter("ignore")
+    t_end = case_parameters(case).t_end
+    settings = [("n_gel", n, {**B.grid_options(n), **B.tolerance_options(cfg["rtol"], smk.params.atol_ratio)})
+                for n in cfg["n_gel"]]
+    settings += [("window", w, {"t_end": w * t_end}) for w in cfg["windows"]]
+    rows = []
+    with job_log(smk) as log:
+        for i, (axis, value, opts) in enumerate(settings, 1):
+            for solver in cfg["solvers"]:
+                best = None
+                for _ in range(int(cfg["repeats"])):
+                    outcome = run(case, {**opts, **QUIET, "solver": solver, "max_wall_time": cfg["max_wall_time"]})
+                    summary = outcome.summary()
+                    if best is None or (summary["status"] == "ok" and summary["total_s"] < best["total_s"]):
+                        best = summary
+                    if summary["status"] != "ok" or summary["total_s"] > 5.0:
+                        break
+                row = {"case": case, "axis": axis, "value": value, "solver": solver, **best}
+                rows.append(row)
+                msg = (f"[{i}/{len(settings)}] {axis}={value:g} {solver}: {best['status']}, integrator "
+                       f"{best.get('integrator_s', float('nan')):.3g} s, total {best['total_s']:.3g} s, "
+                       f"{best.get('steps', '')} steps")
+                print(msg, file=log, flush=True)
+                print("scaling " + msg, flush=True)
+        keys = ["case", "axis", "value", "solver", "status", "integrator_s", "total_s", "steps", "rhs", "jac", "reason"]
+        frame = pd.DataFrame([{k: r.get(k, "") for k in keys} for r in rows])
+        frame.to_csv(smk.output.rows, index=False)
+        summary = scaling_summary(frame)
+        T.write(summary, csv=smk.output.summary, md=smk.output.summary_md, html=smk.output.summary_html)
+        plotting.plot_scaling(frame, cfg, f"{_machine()['machine']}; {_machine()['date']}", smk.output.png)
+
+
+def scaling_summary(frame: pd.DataFrame) -> pd.DataFrame:
+    """Per axis and solver: the log-log slope of the integrator time over the whole range and
+    over its upper and lower halves, the time per step at the ends, and the first point where
+    the local slope exceeds 1.5 (where the growth stops being close to linear)."""
+    out = []
+    for (axis, solver), grp in frame.groupby(["axis", "solver"], sort=False):
+        ok = grp[grp["status"] == "ok"].sort_values("value")
+        x, y = ok["value"].to_numpy(float), ok["integrator_s"].to_numpy(float)
+        half = len(x) // 2
+        local = B.local_slopes(x, y)
+        steep = [f"{x[i]:g} -> {x[i + 1]:g} (slope {s:.2f})" for i, s in enumerate(local) if s > 1.5]
+        per_step = (ok["integrator_s"] / ok["steps"].astype(float)).to_numpy(float)
+        out.append({"axis": axis, "solver": solver, "points ok": f"{len(ok)}/{len(grp)}",
+                    "range": f"{x.min():g} ... {x.max():g}" if len(x) else "",
+                    "slope (all)": B.loglog_slope(x, y), "slope (lower half)": B.loglog_slope(x[:half + 1], y[:half + 1]),
+                    "slope (upper half)": B.loglog_slope(x[half:], y[half:]),
+                    "integrator s at ends": f"{y[0]:.3g} / {y[-1]:.3g}" if len(y) else "",
+                    "ms per step at ends": f"{1e3 * per_step[0]:.3g} / {1e3 * per_step[-1]:.3g}" if len(y) else "",
+                    "steps at ends": f"{int(ok['steps'].iloc[0])} / {int(ok['steps'].iloc[-1])}" if len(y) else "",
+                    "first steeper than 1.5": steep[0] if steep else "none"})
+    return pd.DataFrame(out)

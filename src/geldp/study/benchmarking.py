@@ -66,6 +66,23 @@ def max_error(t: Sequence[float], h: Sequence[float], t_ref: Sequence[float], h_
     return float(np.max(np.abs(h - ref)))
 
 
+def local_slopes(x: Sequence[float], y: Sequence[float]) -> list[float]:
+    """d log y / d log x between neighbouring points (nan where either is missing)."""
+    x, y = np.asarray(x, float), np.asarray(y, float)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        out = np.diff(np.log(y)) / np.diff(np.log(x))
+    return [float(v) if math.isfinite(v) else float("nan") for v in out]
+
+
+def loglog_slope(x: Sequence[float], y: Sequence[float]) -> float:
+    """Least-squares slope of log y against log x over the finite points (nan below two)."""
+    x, y = np.asarray(x, float), np.asarray(y, float)
+    ok = np.isfinite(x) & np.isfinite(y) & (x > 0) & (y > 0)
+    if ok.sum() < 2:
+        return float("nan")
+    return float(np.polyfit(np.log(x[ok]), np.log(y[ok]), 1)[0])
+
+
 # ----------------------------------------------------------------------------- work-precision
 def fastest_within(rows: Iterable[Mapping[str, Any]], tol: float, time_key: str = "integrator_s",
                    group_key: str = "solver") -> dict[str, dict[str, Any]]:
