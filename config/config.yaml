@@ -186,9 +186,12 @@ benchmark:
   atol_ratio: 1.0e-4            # atol = atol_ratio * rtol (defaults: 1e-5, 1e-9)
   solvers: [cvode, scipy_bdf, scipy_bdf_dense]   # first = the baseline of the ratios
   n_gel: [16, 32, 64]
-  rtol: [1.0e-3, 1.0e-4, 1.0e-5, 1.0e-6, 1.0e-7]
+  rtol: [1.0e-3, 1.0e-4, 1.0e-5, 1.0e-6]   # 1e-7 added nothing at the target error 1e-3 and cost 40 % of the study
   dense_max_n_gel: 32           # plain scipy BDF (dense FD Jacobian) only up to this grid
-  max_wall_time: 30             # seconds per run (the run fails cleanly beyond)
+  max_wall_time: 3              # seconds per sweep run (the run fails cleanly beyond: "out of time"); 100x
+                                # the slowest CVODE run, and above every solver's fastest run at the target
+                                # error; the reference and GCI runs get 10x. At 30 s, scipy BDF's runs of
+                                # s3_5M took 197 s of the study's 261 s
   repeats: 2                    # best of, for runs under 2 s
   explicit: {window: 1.0e-3, dt_start: 1.0e-4, dt_min: 1.0e-9, accept: 1.0e-4}
   gci: {n_gel: [64, 128, 256], rtol: 1.0e-9}

@@ -153,6 +153,19 @@ def _machine():
                        f"python {platform.python_version()}", "date": time.strftime("%Y-%m-%d %H:%M %Z")}
 
 
+def _best_of(once, repeats, long_s: float) -> dict:
+    """The fastest successful summary of up to ``repeats`` calls of ``once()``; a failed run or
+    one longer than ``long_s`` seconds is not repeated."""
+    best = None
+    for _ in range(int(repeats)):
+        summary = once()
+        if best is None or (summary["status"] == "ok" and summary["total_s"] < best["total_s"]):
+            best = summary
+        if summary["status"] != "ok" or summary["total_s"] > long_s:
+            break
+    return best
+
+
 def benchmark_case(smk) -> None:
     """One job of the work-precision study, for one case.
 
@@ -213,15 +226,15 @@ def benchmark_case(smk) -> None:
                     for solver in cfg["solvers"]:
                         if solver == "scipy_bdf_dense" and n > cfg["dense_max_n_gel"]:
                             continue
-                        best = None
-                        for _ in range(int(cfg["repeats"])):
-                            r, summary = timed(options(n, rtol, solver=solver))
+                        opts = options(n, rtol, solver=solver)
+
+                        def once(opts=opts):
+                            r, summary = timed(opts)
                             if r is not None:
                                 summary["error"] = B.max_error(r.t, r.h, ref["t"], ref["h"])
-                            if best is None or (summary["status"] == "ok" and summary["total_s"] < best["total_s"]):
-                                best = summary
-                            if summary["status"] != "ok" or summary["total_s"] > 2.0:
-                                break
+                            return summary
+
+                        best = _best_of(once, cfg["repeats"], long_s=2.0)
                         row = {"case": case, "solver": solver, "n_gel": n, "rtol": rtol, **best}
                         rows.append(row)
                         print(json.dumps(row), file=log, flush=True)
@@ -418,14 +431,9 @@ def benchmark_scaling(smk) -> None:
     with job_log(smk) as log:
         for i, (axis, value, opts) in enumerate(settings, 1):
             for solver in cfg["solvers"]:
-                best = None
-                for _ in range(int(cfg["repeats"])):
-                    outcome = run(case, {**opts, **QUIET, "solver": solver, "max_wall_time": cfg["max_wall_time"]})
-                    summary = outcome.summary()
-                    if best is None or (summary["status"] == "ok" and summary["total_s"] < best["total_s"]):
-                        best = summary
-                    if summary["status"] != "ok" or summary["total_s"] > 5.0:
-                        break
+                limits = {"solver": solver, "max_wall_time": cfg["max_wall_time"]}
+                best = _best_of(lambda o=opts, lim=limits: run(case, {**o, **QUIET, **lim}).summary(),
+                                cfg["repeats"], long_s=5.0)
                 row = {"case": case, "axis": axis, "value": value, "solver": solver, **best}
                 rows.append(row)
                 msg = (f"[{i}/{len(settings)}] {axis}={value:g} {solver}: {best['status']}, integrator "
