@@ -38,6 +38,10 @@ cluster:
   # pending_s with a reason that never clears; after grace_s it cancels the jobs itself
   guard: {poll_s: 5, down_s: 60, stall_s: 300, pending_s: 60, grace_s: 240}
 
+# A label the headline table, the report and the figure titles show. Empty here: this is the
+# physical reading. config/calibrated.yaml labels its run as fitted to the paper's numbers.
+run_label: ""
+
 # Options applied to every simulation (and to the parameter estimation).
 # Empty = the engine's defaults (its choices for the paper's ambiguous points, NOTES sec. 2).
 # The engine defaults are the reading the fidelity study supports best (docs/fidelity.md;
@@ -175,6 +179,18 @@ sensitivity:
       values: [0.05, 0.1, 0.2, 0.5, 1.0]
       targets: [S3a 5M]
       base: default
+
+# Joint calibration (`snakemake --cores 2 calibrate`, docs/calibration.md): least-squares fit of
+# the constants the paper does not pin down (mixing prefactor, a factor c on k_f, nu_DP, the
+# release threshold of tau_total) to its published numbers (claims registry, fit=True), under
+# each discrete reading below (fidelity registry names, "+" composes); errors, profiles,
+# held-out predictions, leave one out, the verdict. It does not change this configuration:
+# config/calibrated.yaml runs the pipeline under the best fit.
+calibration:
+  readings: [default, scale_copper, inlet_flux, inlet_flux+scale_copper, scale_copper_gel]
+  grid: coarse           # 16/48 cells (Scenario 2: 32/96), short windows (docs/calibration.md)
+  n_profile: 3           # profile points spread over each constant's box (+2 near the optimum)
+  m_max_relaxed: 64000   # the mixing prefactor's bound in the relaxed-bound fit
 
 # Performance study (`snakemake --cores 2 benchmark`, docs/performance.md): work-precision of
 # the headline cases against a converged reference, and the grid convergence index (GCI).

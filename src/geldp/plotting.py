@@ -351,6 +351,35 @@ def plot_scans(scan_rows: Sequence[Mapping[str, Any]], path) -> None:
     fig.savefig(path, dpi=120)
 
 
+# --------------------------------------------------------------------- calibration
+def plot_calibration_profiles(profiles: Mapping[str, Sequence[Mapping[str, Any]]],
+                              bounds: Mapping[str, tuple[float, float]], best: Mapping[str, float],
+                              title: str, path) -> None:
+    """One panel per fitted constant: the profile Delta chi^2 (the other constants refitted at
+    each point) against the constant, the optimum, Delta chi^2 = 1 and the box of the fit."""
+    names = list(profiles)
+    n = max(len(names), 1)
+    fig, axes = subplots(1, n, figsize=(3.3 * n, 3.2), squeeze=False)
+    for ax, name in zip(axes[0], names, strict=False):
+        rows = sorted(profiles[name], key=lambda r: float(r["value"]))
+        x = np.array([float(r["value"]) for r in rows])
+        d = np.array([max(float(r["delta_chi2"]), 1e-3) for r in rows])
+        ax.plot(x, d, "o-", ms=3, color="C0")
+        ax.axhline(1.0, color="k", lw=0.8, ls="--")
+        ax.axvline(float(best[name]), color="C3", lw=0.8)
+        lo, hi = bounds[name]
+        positive = x[x > 0]
+        if lo > 0 or (positive.size and positive.max() / max(positive.min(), 1e-300) > 20):
+            ax.set_xscale("symlog" if lo <= 0 else "log", **({"linthresh": 10.0} if lo <= 0 else {}))
+        ax.set_yscale("log")
+        ax.set_xlim(lo if lo > 0 else 0.0, hi)
+        ax.set_xlabel(name + " (red: best fit)")
+        ax.set_ylabel(r"$\Delta\chi^2$ (others refitted)")
+    fig.suptitle(title, fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+
+
 # -------------------------------------------------------------- work-precision (benchmark)
 SOLVER_LABEL = {"cvode": "CVODE BDF, banded Newton (default)", "scipy_bdf": "scipy BDF, banded sparsity",
                 "scipy_bdf_dense": "scipy BDF, dense FD Jacobian", "explicit": "py-pde explicit Euler (extrapolated)"}

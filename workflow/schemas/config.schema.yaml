@@ -24,6 +24,9 @@ definitions:
   reading_name:
     # Placeholder: replaced by an enum of the fidelity study's readings (geldp.sensitivity.READINGS).
     type: string
+  reading_combination:
+    # Placeholder: replaced by a pattern of fidelity reading names joined by "+" (geldp.study.fidelity.READINGS).
+    type: string
   scan_target:
     # Placeholder: replaced by an enum of the scan targets (geldp.sensitivity.SCAN_METRICS, SCAN_RATIOS).
     type: string
@@ -57,6 +60,13 @@ properties:
     description: re-run simulations when an engine source file (src/geldp/*.py) is newer than their results
     type: boolean
     default: true
+  run_label:
+    description: >-
+      a label that the headline table, the report and the figure titles show (empty: none).
+      config/calibrated.yaml sets it: that run is fitted to the paper's numbers, not the
+      physical reading
+    type: string
+    default: ""
   failed_runs:
     description: >-
       what a simulation that fails (engine exit 3: ill-posed, step-size collapse, unphysical
@@ -239,6 +249,35 @@ properties:
             base: {$ref: "#/definitions/reading_name", default: default}
           required: [option, values, targets]
     required: [readings]
+  calibration:
+    description: the joint calibration (`snakemake calibrate`, docs/calibration.md)
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      readings:
+        description: >-
+          the discrete readings fitted: names of geldp.study.fidelity.READINGS, composed with "+"
+          (overrides merged left to right)
+        type: array
+        items: {$ref: "#/definitions/reading_combination"}
+        minItems: 1
+        default: [default, scale_copper, inlet_flux, inlet_flux+scale_copper, scale_copper_gel]
+      grid:
+        description: per-scenario grids of the fit (geldp.study.calibration.GRIDS; coarse = 16/48 cells, 32/96 for Scenario 2)
+        enum: [coarse, all16, default, fine]
+        default: coarse
+      n_profile:
+        description: points of each profile spread over the box (plus two near the optimum)
+        type: integer
+        minimum: 2
+        maximum: 20
+        default: 3
+      m_max_relaxed:
+        description: upper bound of the mixing prefactor in the relaxed-bound fit
+        type: number
+        exclusiveMinimum: 0
+        default: 64000
   benchmark:
     description: the work-precision and GCI study (docs/performance.md); read by workflow/rules/benchmark.smk
     type: object

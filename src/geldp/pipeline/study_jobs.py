@@ -4,7 +4,9 @@
   study (``snakemake sensitivity``; docs/fidelity.md);
 * :func:`benchmark_case`, :func:`benchmark_report`: the work-precision study and the grid
   convergence index (``snakemake benchmark``; docs/performance.md);
-* :func:`stress_report`: the stability stress map's table and figure (``snakemake stress``).
+* :func:`stress_report`: the stability stress map's table and figure (``snakemake stress``);
+* :func:`calibrate`: the joint calibration of the paper's unstated constants
+  (``snakemake calibrate``; docs/calibration.md).
 
 The computations live in :mod:`geldp.study`, the figures in :mod:`geldp.plotting`; these
 functions only read the job's inputs, call them and write the outputs.
@@ -398,3 +400,84 @@ def stress_report(smk) -> None:
                 float_format=lambda x: f"{x:.3g}")
         print(head, file=log)
         plotting.plot_stress_map(df, smk.params.cfg, counts, when, smk.output.png)
+
+
+# -------------------------------------------------------------------------- calibration
+def calibrate(smk) -> None:
+    """results/calibration/*: the joint calibration (geldp.study.calibration.study) and its
+    tables (geldp.study.calibration_report), the profile figure, the verdict, the overrides
+    of the best fit. Progress lines go to the log and to the terminal."""
+    import yaml
+
+    from .. import plotting
+    from ..study import calibration as CAL
+    from ..study import calibration_report as CR
+
+    cfg = dict(smk.params.cfg)
+    out = smk.output
+    term = os.fdopen(os.dup(2), "w")  # the terminal, before job_log points fd 2 at the log
+    with job_log(smk, c_level=True) as log:
+        t0 = time.perf_counter()
+        c0 = time.process_time()
+        load0 = os.getloadavg()
+
+        def say(*parts):
+            line = f"calibrate [{time.perf_counter() - t0:6.1f} s] " + " ".join(str(p) for p in parts)
+            for stream in (log, term):
+                print(line, file=stream, flush=True)
+
+        say(f"start: readings {', '.join(cfg['readings'])}; {int(smk.threads)} workers; load {load0[0]:.2f}")
+        res = CAL.study(workers=int(smk.threads), grid=cfg["grid"], n_profile=int(cfg["n_profile"]),
+                        readings=list(cfg["readings"]), m_max_relaxed=float(cfg["m_max_relaxed"]), progress=say,
+                        tolerance=smk.params.tolerance, checks=smk.params.checks)
+        res["timing"]["job"] = {"wall_s": round(time.perf_counter() - t0, 2),
+                                "parent_cpu_s": round(time.process_time() - c0, 2)}
+        res["load_average"] = {"start": list(load0), "end": list(os.getloadavg())}
+        res["forward_runs"] = CR.forward_runs(res)
+        with open(out.json, "w") as f:
+            json.dump(res, f, indent=1, default=float)
+        with open(out.md, "w") as f:
+            f.write(CR.markdown(res))
+        head = (f"Fitted to the paper's numbers (claims registry, fit=True). Best reading: {res['best_reading']}. "
+                f"{res['forward_runs']} forward runs, {res['timing']['total']['wall_s']:.0f} s wall "
+                f"(load average {load0[0]:.2f} at the start, {res['load_average']['end'][0]:.2f} at the end).")
+        g = lambda x: f"{x:.4g}"  # noqa: E731
+        for key, rows, title in (("readings", CR.readings_rows(res), "Calibration: chi² per discrete reading"),
+                                 ("constants", CR.constants_rows(res), "Calibration: fitted constants (best reading)"),
+                                 ("residuals", CR.residual_rows(res), "Calibration: every published number at the best fit"),
+                                 ("heldout", CR.heldout_rows(res), "Calibration: held out (fit on Scenario 1 only)"),
+                                 ("loo", CR.loo_rows(res), "Calibration: leave one out"),
+                                 ("timing", CR.timing_rows(res), "Calibration: forward runs and wall time")):
+            T.write(pd.DataFrame(rows), csv=out[f"{key}_csv"], html=out[key], title=title,
+                    html_head=[f"<h2>{title}</h2><p>{head}</p>"], float_format=g)
+        text = CR.verdict(res)
+        with open(out.verdict_md, "w") as f:
+            f.write("# Calibration: verdict\n\n" + text + "\n")
+        with open(out.verdict_rst, "w") as f:
+            f.write(text.replace("`", "``") + "\n")
+        with open(out.verdict, "w") as f:
+            f.write(T.html_page("Calibration: verdict", [f"<h2>Calibration: verdict</h2><p>{head}</p>",
+                                                         f"<p>{_md_to_html(text)}</p>"]))
+        best = res["fits"][res["best_reading"]][0]["values"]
+        bounds = {v.name: (v.lo, v.hi) for v in CAL.VARIABLES}
+        with plotting.LOCK:
+            plotting.plot_calibration_profiles(res["profiles"], bounds, best,
+                                               f"Profiles of the cost, reading {res['best_reading']} "
+                                               "(fitted to the paper's numbers)", out.profiles)
+        overrides = {**CAL.reading_options(res["best_reading"]),
+                     **CAL.engine_overrides({k: best[k] for k in CAL.SIM_VARS})}
+        with open(out.overrides, "w") as f:
+            f.write(f"# best fit of `snakemake calibrate` (reading {res['best_reading']}): fitted to the paper's numbers\n")
+            yaml.safe_dump({"run_label": "calibrated: fitted to the paper's numbers",
+                            "overrides": {k: (float(v) if isinstance(v, float) else v) for k, v in overrides.items()},
+                            "analysis": {"release_threshold": float(best[CAL.THR])}}, f, sort_keys=False)
+        say(f"done: best reading {res['best_reading']}, chi2 {2 * res['fits'][res['best_reading']][0]['cost']:.3f}; "
+            f"{res['forward_runs']} forward runs; {time.perf_counter() - t0:.1f} s")
+    term.close()
+
+
+def _md_to_html(text: str) -> str:
+    import re
+
+    text = re.sub(r"\*\*(.+?)\*\*", r"<b>\1</b>", text)
+    return re.sub(r"`(.+?)`", r"<code>\1</code>", text)

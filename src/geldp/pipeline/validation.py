@@ -22,6 +22,7 @@ from __future__ import annotations
 import copy
 import json
 import math
+import re
 import sys
 from pathlib import Path
 from typing import Any, Mapping
@@ -93,6 +94,10 @@ def full_schema(schema_path: str | Path) -> dict[str, Any]:
 
     defs["reading_name"] = {"type": "string", "enum": list(READINGS),
                             "x-allowed": "a reading of geldp.study.fidelity.READINGS: " + ", ".join(READINGS)}
+    names = "|".join(re.escape(r) for r in READINGS)
+    defs["reading_combination"] = {"type": "string", "pattern": f"^({names})(\\+({names}))*$",
+                                   "x-allowed": "reading names of geldp.study.fidelity.READINGS joined by '+': "
+                                                + ", ".join(READINGS)}
     targets = scan_targets()
     defs["scan_target"] = {"type": "string", "enum": targets, "x-allowed": "one of " + ", ".join(targets)}
     window = _option_schema(OPTIONS["t_end"])
