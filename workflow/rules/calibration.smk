@@ -70,11 +70,11 @@ rule calibrate:
         "results/logs/calibration.log",
     group:
         "calibration"
-    resources:
-        **RESOURCES["table"],
-    threads: 2
     conda:
         ENV
+    threads: 2
+    resources:
+        **RESOURCES["table"],
     params:
         cfg=config["calibration"],
         tolerance=config["headline"]["tolerance"],

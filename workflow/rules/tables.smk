@@ -74,5 +74,6 @@ rule headline:
         analysis=config["analysis"],
         headline=config["headline"],
         figures=config["figures"],
+        run_label=config["run_label"],
     run:
         _jobs.headline(_jobs.in_process(input, output, params, log, wildcards, config))

@@ -74,6 +74,15 @@ def load_results(paths: Iterable) -> dict[str, dict[str, Any]]:
 
 
 # ----------------------------------------------------------------------------- figures
+def run_label(smk) -> str:
+    """The config's ``run_label`` (e.g. config/calibrated.yaml: fitted to the paper's numbers)."""
+    params = getattr(smk, "params", None)
+    label = getattr(params, "run_label", None) if params is not None else None
+    if label is None:
+        label = (getattr(smk, "config", None) or {}).get("run_label", "")
+    return str(label or "")
+
+
 def figure(smk) -> None:
     """Draw one figure of the paper from the simulation files (PNG and PDF)."""
     from .. import plotting
@@ -85,6 +94,9 @@ def figure(smk) -> None:
         pdf_meta = P.figure_metadata(smk.config, "pdf", figure=name)
         with plotting.LOCK:  # matplotlib's mathtext parser is not thread-safe
             fig = plotting.make_figure(name, results, dict(smk.params.spec), dict(smk.params.analysis))
+            label = run_label(smk)
+            if label:  # a run that is not the physical reading says so on every figure
+                fig.text(0.995, 0.995, label, ha="right", va="top", fontsize=7, color="darkred")
             # provenance (code version, config hash, package versions) in the PNG/PDF metadata
             fig.savefig(smk.output.png, dpi=smk.params.dpi, metadata=png_meta)
             fig.savefig(smk.output.pdf, metadata=pdf_meta)
@@ -131,13 +143,18 @@ def headline(smk) -> None:
         summary = ", ".join(f"{v}: {n}" for v, n in counts.items())
         failed = {c: r.get("reason") for c, r in results.items() if not A.is_ok(r)}
         failed_line = ("Failed simulations: " + "; ".join(f"{c}: {why}" for c, why in failed.items())) if failed else ""
-        md_head = (f"# Headline: the paper's claims against this reproduction\n\nRows: {len(df)} ({summary}).\n\n"
-                   + (failed_line + "\n\n" if failed else ""))
-        html_head = [f"<p>Rows: {len(df)} ({summary}).</p>"] + ([f"<p>{failed_line}</p>"] if failed else [])
+        label = run_label(smk)
+        md_label = f"**Run: {label}**\n\n" if label else ""
+        md_head = (f"# Headline: the paper's claims against this reproduction{f' ({label})' if label else ''}\n\n"
+                   f"{md_label}Rows: {len(df)} ({summary}).\n\n" + (failed_line + "\n\n" if failed else ""))
+        html_head = (([f"<p><b>Run: {label}</b></p>"] if label else []) + [f"<p>Rows: {len(df)} ({summary}).</p>"]
+                     + ([f"<p>{failed_line}</p>"] if failed else []))
         T.write(df, csv=smk.output.csv, md=smk.output.md, md_rows=rows, md_columns=H.COLUMNS, md_head=md_head,
-                html=smk.output.html, title="Headline", html_head=html_head, float_format=lambda x: f"{x:+.3g}")
+                html=smk.output.html, title="Headline" + (f" ({label})" if label else ""), html_head=html_head,
+                float_format=lambda x: f"{x:+.3g}")
         with open(smk.output.json, "w") as f:
-            json.dump({"by_claim": H.verdict_summary(rows), "counts": counts, "failed": failed}, f, indent=1)
+            json.dump({"by_claim": H.verdict_summary(rows), "counts": counts, "failed": failed, "run_label": label},
+                      f, indent=1)
         print(summary, file=log)
 
 

@@ -450,14 +450,14 @@ def calibrate(smk) -> None:
                                  ("timing", CR.timing_rows(res), "Calibration: forward runs and wall time")):
             T.write(pd.DataFrame(rows), csv=out[f"{key}_csv"], html=out[key], title=title,
                     html_head=[f"<h2>{title}</h2><p>{head}</p>"], float_format=g)
-        text = CR.verdict(res)
+        text = CR.verdict(res) + "\n\n" + CR.identifiability(res)
         with open(out.verdict_md, "w") as f:
             f.write("# Calibration: verdict\n\n" + text + "\n")
         with open(out.verdict_rst, "w") as f:
             f.write(text.replace("`", "``") + "\n")
         with open(out.verdict, "w") as f:
             f.write(T.html_page("Calibration: verdict", [f"<h2>Calibration: verdict</h2><p>{head}</p>",
-                                                         f"<p>{_md_to_html(text)}</p>"]))
+                                                         *[f"<p>{_md_to_html(p)}</p>" for p in text.split("\n\n")]]))
         best = res["fits"][res["best_reading"]][0]["values"]
         bounds = {v.name: (v.lo, v.hi) for v in CAL.VARIABLES}
         with plotting.LOCK:

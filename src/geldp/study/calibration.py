@@ -1091,7 +1091,7 @@ def study(workers: int = 2, grid: str = "coarse", n_profile: int = 3, starts: Se
             for rd in fits:
                 fits[rd].sort(key=lambda f: f.cost)
         fits = {rd: fits[rd] for rd in readings}
-        say("fits", {rd: round(fl[0].cost, 3) for rd, fl in fits.items()}, timing)
+        say("fits (chi2 per reading)", {rd: round(2 * fl[0].cost, 3) for rd, fl in fits.items()}, timing)
         best_rd = min(fits, key=lambda k: fits[k][0].cost)
         runner_up = sorted((rd for rd in fits if not is_flux(rd)), key=lambda k: fits[k][0].cost)[:2][-1]
         best = fits[best_rd][0]

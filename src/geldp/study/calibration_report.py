@@ -11,6 +11,8 @@ import math
 from collections.abc import Mapping, Sequence
 from typing import Any
 
+import numpy as np
+
 from . import calibration as C
 
 
@@ -203,7 +205,7 @@ def markdown(res: Mapping[str, Any]) -> str:
         "# Joint calibration of the unstated constants\n",
         f"Grid {res['grid']}, window {res['window']}, J cap {res['max_volume_change']}, max steps {res['max_steps']}, "
         f"workers {res['workers']}. Best reading: **{best}**; runner-up: **{res['runner_up_reading']}**.\n",
-        "## Verdict\n", verdict(res) + "\n",
+        "## Verdict\n", verdict(res) + "\n", identifiability(res) + "\n",
         "## Timing and forward runs\n", timing_table(res),
         "## Fitted constants per discrete reading (1σ: tolerance as σ; scaled: × sqrt(chi²/dof) if > 1)\n",
         constants_table(res),
@@ -370,9 +372,44 @@ def forward_runs(res: Mapping[str, Any]) -> int:
 
 
 # ------------------------------------------------------------------------- the verdict
+def _n(x: float) -> str:
+    """A constant for prose: whole numbers from 100 up, else 3 significant digits."""
+    return f"{x:.0f}" if math.isfinite(x) and abs(x) >= 100 else _f(x)
+
+
 def _consts(v: Mapping[str, float]) -> str:
-    return (f"mixing_prefactor {_f(v['mixing_prefactor'])}, c {_f(v['perm_scale'])}, "
-            f"nu_DP {_f(v['nu_dp'])}, release threshold {_f(v['release_threshold'])}")
+    return (f"mixing_prefactor {_n(v['mixing_prefactor'])}, c {_n(v['perm_scale'])}, "
+            f"nu_DP {_n(v['nu_dp'])}, release threshold {_n(v['release_threshold'])}")
+
+
+def identifiability(res: Mapping[str, Any]) -> str:
+    """Which constants the published numbers pin down (best reading): from the profiles
+    (Delta chi² <= 1, others refitted) and the correlations at the optimum."""
+    rd = res["best_reading"]
+    u = res["uncertainty"][rd]
+    names = u["names"]
+    corr = np.array(u["corr"], float)
+    out = []
+    for i, n in enumerate(names):
+        iv = res["profile_intervals"][n]
+        v = C.VAR[n]
+        best = res["fits"][rd][0]["values"][n]
+        partners = [names[j] for j in range(len(names)) if j != i and abs(corr[i, j]) > 0.9]
+        ends = f"[{_n(iv['lo'])}, {_n(iv['hi'])}]"
+        if iv["lo_at_bound"] and iv["hi_at_bound"]:
+            what = f"not pinned: Delta chi² <= 1 over its whole box {ends}"
+        elif iv["lo_at_bound"] or iv["hi_at_bound"]:
+            side = "upper" if iv["hi_at_bound"] else "lower"
+            what = f"pinned on one side only: {ends}, open at the {side} bound of the box"
+        else:
+            what = f"pinned: {ends} (Delta chi² <= 1)"
+        if abs(math.log(max(best, 1e-300) / v.hi)) < 1e-3 or abs(math.log(max(best, 1e-300) / max(v.lo, 1e-300))) < 1e-3:
+            what += ", the optimum at a bound"
+        if partners:
+            what += (", and only jointly with " + ", ".join(partners)
+                     + " (correlation " + ", ".join(f"{corr[i, names.index(p)]:+.2f}" for p in partners) + ")")
+        out.append(f"{n} {_n(best)}: {what}")
+    return f"Identifiability (`{rd}`, profiles with the others refitted): " + "; ".join(out) + "."
 
 
 def verdict(res: Mapping[str, Any]) -> str:
@@ -420,7 +457,7 @@ def verdict(res: Mapping[str, Any]) -> str:
         row = res["predictions"][rd]["rows"].get("S3a 5M")
         if row and math.isfinite(row["ours"]) and row["ours"] > 0 and not row["within"]:
             parts.append(f"Under `{rd}` (the text's flux inlet) S3a is {row['paper'] / row['ours']:.3g}x short "
-                         f"({_f(row['ours'])} against {_f(row['paper'])}) at any constants of the box.")
+                         f"({_f(row['ours'])} against {_f(row['paper'])}) at its best fit.")
     # held out
     ho = res["heldout"]
     s1 = res["heldout_fits"][0]
