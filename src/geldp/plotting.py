@@ -14,6 +14,7 @@ from collections.abc import Mapping, Sequence
 from typing import Any
 
 import matplotlib
+import matplotlib.ticker
 import numpy as np
 from matplotlib.figure import Figure
 
@@ -363,17 +364,23 @@ def plot_calibration_profiles(profiles: Mapping[str, Sequence[Mapping[str, Any]]
     for ax, name in zip(axes[0], names, strict=False):
         rows = sorted(profiles[name], key=lambda r: float(r["value"]))
         x = np.array([float(r["value"]) for r in rows])
-        d = np.array([max(float(r["delta_chi2"]), 1e-3) for r in rows])
+        d = np.array([max(float(r["delta_chi2"]), 0.0) for r in rows])
         ax.plot(x, d, "o-", ms=3, color="C0")
         ax.axhline(1.0, color="k", lw=0.8, ls="--")
-        ax.axvline(float(best[name]), color="C3", lw=0.8)
+        ax.axvline(float(best[name]), color="C3", lw=1.0)
         lo, hi = bounds[name]
-        positive = x[x > 0]
-        if lo > 0 or (positive.size and positive.max() / max(positive.min(), 1e-300) > 20):
-            ax.set_xscale("symlog" if lo <= 0 else "log", **({"linthresh": 10.0} if lo <= 0 else {}))
-        ax.set_yscale("log")
-        ax.set_xlim(lo if lo > 0 else 0.0, hi)
-        ax.set_xlabel(name + " (red: best fit)")
+        if lo > 0:
+            ax.set_xscale("log")
+            ax.set_xlim(lo / 1.1, hi * 1.1)
+        else:  # the mixing prefactor: linear below 10, logarithmic above (its fit coordinate log(1 + m/10))
+            ax.set_xscale("symlog", linthresh=10.0)
+            ax.set_xlim(0.0, hi * 1.1)
+        ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
+        for edge in (lo, hi):
+            ax.axvline(edge, color="0.6", lw=0.8, ls=":")
+        ax.set_yscale("symlog", linthresh=1.0)  # linear up to Delta chi^2 = 1, logarithmic above
+        ax.set_ylim(0.0, None)
+        ax.set_xlabel(name + " (red: best fit; dotted: box)")
         ax.set_ylabel(r"$\Delta\chi^2$ (others refitted)")
     fig.suptitle(title, fontsize=9)
     fig.tight_layout()

@@ -464,8 +464,10 @@ def calibrate(smk) -> None:
             plotting.plot_calibration_profiles(res["profiles"], bounds, best,
                                                f"Profiles of the cost, reading {res['best_reading']} "
                                                "(fitted to the paper's numbers)", out.profiles)
+        # the fit ran with the J cap raised (CAL.MAX_VOLUME_CHANGE): Scenario 2 at 3R passes J = 10 there
         overrides = {**CAL.reading_options(res["best_reading"]),
-                     **CAL.engine_overrides({k: best[k] for k in CAL.SIM_VARS})}
+                     **CAL.engine_overrides({k: best[k] for k in CAL.SIM_VARS}),
+                     "max_volume_change": CAL.MAX_VOLUME_CHANGE}
         with open(out.overrides, "w") as f:
             f.write(f"# best fit of `snakemake calibrate` (reading {res['best_reading']}): fitted to the paper's numbers\n")
             yaml.safe_dump({"run_label": "calibrated: fitted to the paper's numbers",
