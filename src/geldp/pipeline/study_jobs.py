@@ -454,7 +454,7 @@ def calibrate(smk) -> None:
         with open(out.verdict_md, "w") as f:
             f.write("# Calibration: verdict\n\n" + text + "\n")
         with open(out.verdict_rst, "w") as f:
-            f.write(text.replace("`", "``") + "\n")
+            f.write(text.replace("`", "``").replace("|", "\\|") + "\n")  # RST: |x| is a substitution
         with open(out.verdict, "w") as f:
             f.write(T.html_page("Calibration: verdict", [f"<h2>Calibration: verdict</h2><p>{head}</p>",
                                                          *[f"<p>{_md_to_html(p)}</p>" for p in text.split("\n\n")]]))
