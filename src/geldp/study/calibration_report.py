@@ -432,7 +432,8 @@ def verdict(res: Mapping[str, Any]) -> str:
                          + ", ".join(extra) + ".")
     else:
         parts.append(f"**No.** No combination of the constants reproduces every published number under any of the "
-                     f"{len(res['fits'])} readings; the closest is `{best}` (chi² {2 * fb['cost']:.3g}).")
+                     f"{len(res['fits'])} readings; the closest is `{best}` (chi² {2 * fb['cost']:.3g}, "
+                     f"{_consts(fb['values'])}).")
     others = []
     for rd in sorted(res["fits"], key=lambda r: res["fits"][r][0]["cost"]):
         if rd in full:
@@ -473,7 +474,7 @@ def verdict(res: Mapping[str, Any]) -> str:
     parts.append(f"Fitted to the Scenario 1 numbers alone (chi² {2 * s1['cost']:.3g} for {len(C.S1_IDS)} numbers), "
                  "the constants predict " + "; ".join(pr) + ".")
     v = fb["values"]
-    causes = [f"the printed nu_DP = 900 is {v['nu_dp'] / 900:.2g}x below the fitted {_f(v['nu_dp'])} "
+    causes = [f"the printed nu_DP = 900 is {v['nu_dp'] / 900:.2g}x below the fitted {_n(v['nu_dp'])} "
               f"(NOTES 1: 900 follows from k_f0 = 4e-19 m², while the fitted c = {_f(v['perm_scale'])} puts "
               f"k_f0 at ≈ {v['perm_scale'] * 1e-19:.2g} m², the Table's 1e-19 (c = 1) rather than the appendix's "
               "4e-19 (c = 4))"]
@@ -481,7 +482,7 @@ def verdict(res: Mapping[str, Any]) -> str:
         causes.append(f"tau_total is defined by a release threshold of ≈ {_f(v['release_threshold'], 2)}, "
                       "not the default 0.01")
     if v["mixing_prefactor"] > 1000:
-        causes.append(f"the mixing stress acts with a prefactor near the Table's units ({_f(v['mixing_prefactor'])})")
+        causes.append(f"the mixing stress acts with a prefactor near the Table's units ({_n(v['mixing_prefactor'])})")
     from .fidelity import READINGS
 
     desc = "; ".join(READINGS[p].description for p in best.split("+") if p in READINGS and p != "default")
