@@ -6,7 +6,6 @@
 # in-process on a pool of 2 forked workers with a shared cache of runs.
 #
 #   snakemake --cores 2 calibrate      results/calibration/* (category "Calibration")
-CAL = "results/calibration/"
 
 
 rule calibrate:
@@ -15,57 +14,57 @@ rule calibrate:
         ENGINE_SOURCES,
         lib=LIB["study"],
     output:
-        json=CAL + "calibration.json",
-        md=CAL + "calibration.md",
+        json="results/calibration/calibration.json",
+        md="results/calibration/calibration.md",
         readings=report(
-            CAL + "readings.html",
+            "results/calibration/readings.html",
             caption="../report/calibration_readings.rst",
             category="Calibration",
         ),
-        readings_csv=CAL + "readings.csv",
+        readings_csv="results/calibration/readings.csv",
         constants=report(
-            CAL + "constants.html",
+            "results/calibration/constants.html",
             caption="../report/calibration_constants.rst",
             category="Calibration",
         ),
-        constants_csv=CAL + "constants.csv",
+        constants_csv="results/calibration/constants.csv",
         residuals=report(
-            CAL + "residuals.html",
+            "results/calibration/residuals.html",
             caption="../report/calibration_residuals.rst",
             category="Calibration",
         ),
-        residuals_csv=CAL + "residuals.csv",
+        residuals_csv="results/calibration/residuals.csv",
         profiles=report(
-            CAL + "profiles.png",
+            "results/calibration/profiles.png",
             caption="../report/calibration_profiles.rst",
             category="Calibration",
         ),
         heldout=report(
-            CAL + "heldout.html",
+            "results/calibration/heldout.html",
             caption="../report/calibration_heldout.rst",
             category="Calibration",
         ),
-        heldout_csv=CAL + "heldout.csv",
+        heldout_csv="results/calibration/heldout.csv",
         loo=report(
-            CAL + "loo.html",
+            "results/calibration/loo.html",
             caption="../report/calibration_loo.rst",
             category="Calibration",
         ),
-        loo_csv=CAL + "loo.csv",
+        loo_csv="results/calibration/loo.csv",
         timing=report(
-            CAL + "timing.html",
+            "results/calibration/timing.html",
             caption="../report/calibration_timing.rst",
             category="Calibration",
         ),
-        timing_csv=CAL + "timing.csv",
+        timing_csv="results/calibration/timing.csv",
         verdict=report(
-            CAL + "verdict.html",
-            caption=os.path.abspath(CAL + "verdict.rst"),
+            "results/calibration/verdict.html",
+            caption=os.path.abspath("results/calibration/verdict.rst"),
             category="Calibration",
         ),
-        verdict_md=CAL + "verdict.md",
-        verdict_rst=CAL + "verdict.rst",
-        overrides=CAL + "calibrated_overrides.yaml",
+        verdict_md="results/calibration/verdict.md",
+        verdict_rst="results/calibration/verdict.rst",
+        overrides="results/calibration/calibrated_overrides.yaml",
     log:
         "results/logs/calibration.log",
     group:
