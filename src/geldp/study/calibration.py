@@ -386,7 +386,6 @@ class Forward:
         self.max_wall_time = float(max_wall_time)
         self.workers = int(workers)
         self.cache: dict[tuple, dict[str, Any]] = {}
-        self.long_signatures: set[tuple] = set()  # (case, discrete options) whose maximum needed t_end 2
         self.n_runs = 0
         self.n_hits = 0
         self.n_failed = 0
@@ -405,10 +404,6 @@ class Forward:
         ov = get_case(case).overrides
         return int(ov.get("scenario", 1)), float(ov.get("exclusion_radius_ratio", 1.0))
 
-    @staticmethod
-    def _signature(case: str, ov: Mapping[str, Any]) -> tuple:
-        return (case,) + tuple(sorted((k, v) for k, v in ov.items() if isinstance(v, (str, bool))))
-
     def overrides(self, case: str, reading: Mapping[str, Any], sim: Mapping[str, float]) -> dict[str, Any]:
         scenario, radius = self._case_info(case)
         ov: dict[str, Any] = {**FIXED_OPTIONS, **self.grids[scenario], **engine_overrides(sim),
@@ -419,8 +414,10 @@ class Forward:
             acts = ACTS_ON.get(k)
             if acts is None or (acts == "scenario3" and scenario == 3) or (acts == "radius" and radius != 1.0):
                 ov[k] = v
-        long = self._signature(case, ov) in self.long_signatures
-        ov.update(self.long_window if long else self.windows[scenario])
+        # the window depends on the request alone, never on what ran before: a run that needs
+        # the long window is extended by itself (_run_case), so a result is a function of its
+        # key and the fit does not depend on the order in which threads asked
+        ov.update(self.windows[scenario])
         return ov
 
     @staticmethod
@@ -479,7 +476,6 @@ class Forward:
                     self.n_fallback += 1 if out.get("fallback") else 0
                     if out.get("extended"):
                         self.n_extended += 1
-                        self.long_signatures.add(self._signature(c, ov))
                         self.cache[self.key(c, {**ov, **self.long_window})] = out
         with self._lock:
             self.n_hits += hits
