@@ -36,12 +36,17 @@ def main() -> int:
     empty = headline[headline["verdict"].isna() | (headline["verdict"].astype(str).str.strip() == "")]
     if len(empty):
         problems.append(f"claims without a verdict: {', '.join(empty['id'])}")
+    for name in ("verdict.md", "constants.csv", "residuals.csv", "heldout.csv", "loo.csv", "profiles.png"):
+        path = Path("results/calibration") / name
+        if not path.exists() or path.stat().st_size < 100:
+            problems.append(f"calibration output missing or empty: {path}")
     if not Path("results/report.html").exists():
         problems.append("results/report.html missing")
     for p in problems:
         print("CHECK FAILED:", p)
     if not problems:
-        print(f"outputs complete: {len(FIGURES)} figures (png+pdf), {len(expected)} claims with verdicts, report.html")
+        print(f"outputs complete: {len(FIGURES)} figures (png+pdf), {len(expected)} claims with verdicts, calibration, "
+              "report.html")
     return 1 if problems else 0
 
 
