@@ -41,6 +41,8 @@ def test_corrupt_results_are_remade(tmp_path_factory, tmp_path):
     (sims / "s1_5M.h5").write_bytes(data[: len(data) // 3])  # truncated
     (sims / "s2_R1.00.h5").write_bytes(b"\x89HDF\r\n\x1a\n" + b"\0" * 100)  # garbage with an HDF5 magic
     (sims / ".s3_0M.h5.abc123.part").write_bytes(b"partial")  # a killed run's temporary file
+    check_part = d / "results" / "checks" / ".s1_5M.json.def456.part"  # kill -9 while a check was written
+    check_part.write_bytes(b"{")
     import h5py
 
     stamp = (sims / "s1_1M.h5").stat().st_mtime_ns
@@ -51,8 +53,9 @@ def test_corrupt_results_are_remade(tmp_path_factory, tmp_path):
     os.utime(sims / "s1_1M.h5", ns=(stamp, stamp))  # not even newer than its products
     proc = wfutil.smk(d, "-n")
     err = proc.stderr
-    assert err.count("integrity:") == 4, err
-    assert "s1_5M.h5" in err and "s2_R1.00.h5" in err and "stale temporary" in err
+    assert err.count("integrity:") == 5, err
+    assert "s1_5M.h5" in err and "s2_R1.00.h5" in err and err.count("stale temporary") == 2
+    assert not check_part.exists()
     assert "s1_1M.h5: content does not match its digest" in err
     assert len(list((d / "results" / "quarantine").iterdir())) == 3
     stats = wfutil.dry_run_jobs(proc.stdout)

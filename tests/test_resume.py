@@ -10,6 +10,7 @@ final run, so neither interrupted run can have finished (the signal is never lat
 
 import base64
 import os
+import re
 import signal
 import subprocess
 import time
@@ -68,6 +69,12 @@ def run_and_kill(d: Path, sig: int, ready, timeout=240) -> int:
     return rc
 
 
+def finished_jobs_logged(log: Path, rule_prefix: str = "") -> int:
+    """Jobs of rules starting with ``rule_prefix`` that a run's log reports finished."""
+    text = log.read_text() if log.exists() else ""
+    return len(re.findall(r"Finished jobid: \d+ \(Rule: " + re.escape(rule_prefix), text))
+
+
 def count(d: Path, pattern: str) -> int:
     return len(list((d / "results").glob(pattern)))
 
@@ -118,9 +125,10 @@ def test_interrupt_and_resume(tmp_path_factory):
     assert 0 < len(before) < len(outputs)
     planned = wfutil.dry_run_jobs(wfutil.smk(d, "-n").stdout)
 
-    # 2. resume, and SIGKILL that run once it has drawn another figure
-    figures_before = count(d, "figures/*.png")  # the interrupted run may have drawn some already
-    rc = run_and_kill(d, signal.SIGKILL, lambda d: count(d, "figures/*.png") >= figures_before + 1)
+    # 2. resume, and SIGKILL that run once it has finished a figure job. Snakemake logs
+    # "Finished jobid" after it has recorded the job as complete; a new PNG alone is not
+    # enough (the job may still be writing its PDF, and is then planned again)
+    rc = run_and_kill(d, signal.SIGKILL, lambda d: finished_jobs_logged(d / f"run-{signal.SIGKILL}.log", "plot_") >= 1)
     assert rc == -signal.SIGKILL
     # SIGKILL leaves Snakemake's lock behind: the one manual step
     wfutil.smk(d, "--unlock")

@@ -130,6 +130,9 @@ def startup_pass(sims="results/sims", quarantine="results/quarantine", locks=".s
             (Path(checks) / f"{src.stem}.json").unlink(missing_ok=True)
     lockdir = Path(locks)
     if not (lockdir.is_dir() and any(lockdir.iterdir())):
-        for tmp in remove_stale_parts(sims):
-            print(f"integrity: removed stale temporary file {tmp}", file=out)
+        # every folder written with write_bytes_atomic: results and markers, check records
+        for folder in (sims, checks):
+            if folder is not None and Path(folder).is_dir():
+                for tmp in remove_stale_parts(folder):
+                    print(f"integrity: removed stale temporary file {tmp}", file=out)
     return len(moved)
