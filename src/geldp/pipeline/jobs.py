@@ -64,15 +64,16 @@ def in_process(input, output, params, log, wildcards, config):
                            in_process=True)
 
 
-# verified results already read by this process, by file identity: the product jobs of one
-# Snakemake run (figures, tables, headline, in this process) read the same files many times.
-# A file re-made or altered gets a new inode, size or mtime, so it is read and verified again.
-_LOADED: dict[tuple, dict[str, Any]] = {}
+# verified results already read by this process: path -> (file identity, result). The product
+# jobs of one Snakemake run (figures, tables, headline, in this process) read the same files
+# many times. A file re-made or altered gets a new inode, size or mtime, so it is read and
+# verified again (and replaces the old entry: one per path).
+_LOADED: dict[str, tuple[tuple, dict[str, Any]]] = {}
 
 
-def _file_key(path) -> tuple:
+def _identity(path) -> tuple:
     st = os.stat(path)
-    return (os.path.realpath(path), st.st_dev, st.st_ino, st.st_size, st.st_mtime_ns)
+    return (st.st_dev, st.st_ino, st.st_size, st.st_mtime_ns)
 
 
 def _frozen(r: dict[str, Any]) -> dict[str, Any]:
@@ -96,11 +97,11 @@ def load_results(paths: Iterable) -> dict[str, dict[str, Any]]:
     verified once per process (unless it changed since)."""
     out = {}
     for path in paths:
-        key = _file_key(path)
-        r = _LOADED.get(key)
-        if r is None:
-            r = _LOADED[key] = _frozen(load(path))
-        r = _fresh(r)
+        real, ident = os.path.realpath(path), _identity(path)
+        cached = _LOADED.get(real)
+        if cached is None or cached[0] != ident:
+            cached = _LOADED[real] = (ident, _frozen(load(path)))
+        r = _fresh(cached[1])
         out[r["case"]] = r
     return out
 

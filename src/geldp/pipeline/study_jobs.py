@@ -551,7 +551,10 @@ def calibrate(smk) -> None:
 
 
 def _md_to_html(text: str) -> str:
+    """The verdict's Markdown paragraphs (bold, code) as HTML, the text escaped."""
+    import html
     import re
 
-    text = re.sub(r"\*\*(.+?)\*\*", r"<b>\1</b>", text)
+    text = re.sub(r"\*\*(.+?)\*\*", r"<b>\1</b>", html.escape(text, quote=False))
     return re.sub(r"`(.+?)`", r"<code>\1</code>", text)
+
