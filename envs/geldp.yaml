@@ -20,8 +20,9 @@ dependencies:
   - pip:
       - scikit-sundae==1.2.0
       - snakemake-executor-plugin-slurm==2.8.0      # profiles/slurm
-      - snakemake-executor-plugin-kubernetes==0.5.1 # profiles/kubernetes
-      - snakemake-storage-plugin-fs==1.1.3          # profiles/kubernetes (shared volume)
+      # profiles/kubernetes only: add snakemake-executor-plugin-kubernetes==0.5.1 and
+      # snakemake-storage-plugin-fs==1.1.3 (envs/requirements-kubernetes.txt; every
+      # installed executor plugin is imported at each snakemake start, ~1.2 s for this one)
       - websocket-client==1.9.2                     # tests/test_browser.py (DevTools protocol)
       - snakefmt==2.1.0                             # CI: snakefmt --check .
       - ruff==0.17.7                                # CI: ruff check .

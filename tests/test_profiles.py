@@ -11,7 +11,21 @@ import yaml
 
 pytestmark = pytest.mark.skipif(not wfutil.HAVE_GELDP, reason="geldp CLI not installed")
 
-PROFILES = {"slurm": "snakemake_executor_plugin_slurm", "kubernetes": "snakemake_executor_plugin_kubernetes"}
+PLUGINS = {"slurm": "snakemake_executor_plugin_slurm", "kubernetes": "snakemake_executor_plugin_kubernetes"}
+
+
+def _installed(module: str) -> bool:
+    import importlib.util
+
+    return importlib.util.find_spec(module) is not None
+
+
+# the Kubernetes plugin is optional (envs/requirements-kubernetes.txt; .ci/run installs it
+# and runs these tests again): without it the kubernetes cases are skipped with the reason
+PROFILES = [pytest.param(name, marks=pytest.mark.skipif(
+    name == "kubernetes" and not _installed(module),
+    reason="snakemake-executor-plugin-kubernetes not installed (pip install -r envs/requirements-kubernetes.txt)"))
+    for name, module in PLUGINS.items()]
 
 
 @pytest.mark.parametrize("name", PROFILES)
@@ -20,7 +34,7 @@ def test_profile_parses_and_plugin_installed(name):
 
     cfg = yaml.safe_load((wfutil.ROOT / "profiles" / name / "config.yaml").read_text())
     assert cfg["executor"] == name
-    importlib.import_module(PROFILES[name])
+    importlib.import_module(PLUGINS[name])
     # one job per family of cases; the per-rule resources come from the config, not here
     assert "cluster={simulation_jobs: family}" in cfg["config"]
     assert "set-resources" not in cfg

@@ -84,8 +84,9 @@ def test_save_result_safe_while_children_inherit_descriptors(tmp_path, monkeypat
     real_write_result, real_fsync = gio.write_result, os.fsync
 
     def write_result_forking(f, *a, **k):
-        real_write_result(f, *a, **k)
+        written = real_write_result(f, *a, **k)
         children.append(_child_inheriting_descriptors())  # while the HDF5 file is open (in memory)
+        return written
 
     def fsync_forking(fd):
         children.append(_child_inheriting_descriptors())  # while the temporary file is open
@@ -364,8 +365,11 @@ def test_sigterm_stops_the_pipeline_within_seconds(tmp_path):
     d = wfutil.copy_workflow(tmp_path / "wf", cfg)
     log_path = d / "run.log"
     with open(log_path, "w") as log:
-        proc = subprocess.Popen(wfutil.smk_cmd(d), stdout=log, stderr=subprocess.STDOUT, env=wfutil.env(),
-                                start_new_session=True)
+        # only the two runs as targets: the rest of the pipeline would run first (minutes)
+        # and adds nothing to what is tested here
+        targets = [f"results/sims/{c}.h5" for c in ("s1_1M", "s3_5M")]
+        proc = subprocess.Popen(wfutil.smk_cmd(d, *targets), stdout=log, stderr=subprocess.STDOUT,
+                                env=wfutil.env(), start_new_session=True)
         start = time.time()
         while not all(f"case={c}" in log_path.read_text() for c in ("s1_1M", "s3_5M")):
             assert proc.poll() is None and time.time() - start < 180, log_path.read_text()[-3000:]
@@ -374,7 +378,12 @@ def test_sigterm_stops_the_pipeline_within_seconds(tmp_path):
         assert proc.poll() is None
         sent = time.time()
         proc.send_signal(signal.SIGTERM)
-        proc.wait(timeout=120)
+        try:
+            proc.wait(timeout=120)
+        except subprocess.TimeoutExpired:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait()
+            pytest.fail(f"still running 120 s after SIGTERM:\n{log_path.read_text()[-4000:]}")
         took = time.time() - sent
     text = log_path.read_text()
     assert proc.returncode != 0 and took < 15, (took, text[-2000:])

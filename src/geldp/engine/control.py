@@ -81,7 +81,7 @@ class RunGuard:
         if _STOP.is_set():
             raise RunInterrupted(_STOP_REASON["why"], self.t)
         if time.perf_counter() > self.deadline:
-            from .solver import SimulationError
+            from .errors import SimulationError
 
             raise SimulationError(
                 f"wall-clock budget of {self.max_wall_time:g} s used up at t = {self.t:.6g} "

@@ -49,6 +49,7 @@ from typing import Any, BinaryIO
 
 import h5py
 import numpy as np
+from h5py import h5d, h5o, h5s, h5t
 
 from .. import __version__
 
@@ -86,11 +87,30 @@ def read_attrs(f: h5py.File) -> dict[str, Any]:
     return _decode(dict(f.attrs.items()))
 
 
+def _read_dataset(f: h5py.File, name: str) -> np.ndarray:
+    """One dataset as a contiguous array: numbers through h5py's low-level API straight into
+    the array (about 5x less overhead per dataset than ``f[name][()]``), anything else as h5py
+    reads it."""
+    dset = h5d.open(f.id, name.encode())
+    dtype = dset.dtype
+    if dtype.kind in "biuf" and dset.get_space().get_simple_extent_type() == h5s.SIMPLE:
+        out = np.empty(dset.shape, dtype=dtype)
+        if out.size:
+            dset.read(h5s.ALL, h5s.ALL, out)
+        return out
+    return np.ascontiguousarray(f[name][()])
+
+
 def _read_all(f: h5py.File) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
     """Every dataset (name -> array, read once) and every raw root attribute of an open file."""
     names: list[str] = []
-    f.visititems(lambda name, obj: names.append(name) if isinstance(obj, h5py.Dataset) else None)
-    return {name: np.ascontiguousarray(f[name][()]) for name in names}, dict(f.attrs.items())
+
+    def visit(name, info):
+        if info.type == h5o.TYPE_DATASET:
+            names.append(name.decode() if isinstance(name, bytes) else name)
+
+    h5o.visit(f.id, visit, info=True)
+    return {name: _read_dataset(f, name) for name in names}, dict(f.attrs.items())
 
 
 def _digest(datasets: dict[str, np.ndarray], raw_attrs: dict[str, Any]) -> str:
@@ -98,7 +118,7 @@ def _digest(datasets: dict[str, np.ndarray], raw_attrs: dict[str, Any]) -> str:
     for name in sorted(datasets):
         data = datasets[name]
         h.update(f"{name}|{data.dtype.str}|{data.shape}|".encode())
-        h.update(data.tobytes())
+        h.update(np.ascontiguousarray(data).reshape(-1).view(np.uint8))  # its bytes, not copied
     for key in sorted(raw_attrs):
         if key == DIGEST_ATTR:
             continue
@@ -163,12 +183,32 @@ def write_bytes_atomic(path: str | os.PathLike, data: bytes) -> None:
 
 
 def _finish(build) -> bytes:
-    """Run ``build(f)`` on an in-memory HDF5 file, add the digest, return the bytes."""
+    """Run ``build(f)`` on an in-memory HDF5 file, add the digest, return the bytes.
+
+    ``build`` returns every dataset it wrote (name -> the array it passed to HDF5), so the
+    digest is computed from those arrays instead of reading the file back; the read-back
+    (:func:`verify_result` of the bytes, by the caller) then checks that HDF5 stored exactly
+    them: a dataset written but not returned, or stored differently, fails it."""
     buf = io.BytesIO()
     with h5py.File(buf, "w") as f:
-        build(f)
-        f.attrs[DIGEST_ATTR] = _encode(content_digest(f))
+        datasets = build(f) or {}
+        f.attrs[DIGEST_ATTR] = _encode(_digest(datasets, dict(f.attrs.items())))
     return buf.getvalue()
+
+
+def _put(f: h5py.Group, datasets: dict[str, np.ndarray], name: str, data, **kwargs) -> None:
+    """Create dataset ``name`` and remember the array (for the digest). A plain array of
+    numbers goes through h5py's low-level API (contiguous layout, as ``create_dataset``
+    makes it; about half its overhead); options (``maxshape``) through ``create_dataset``."""
+    data = np.ascontiguousarray(data)
+    path = f"{f.name.rstrip('/')}/{name}".lstrip("/")
+    if kwargs or data.dtype.kind not in "biuf" or data.ndim == 0:
+        f.create_dataset(name, data=data, **kwargs)
+    else:
+        dset = h5d.create(f.id, name.encode(), h5t.py_create(data.dtype), h5s.create_simple(data.shape))
+        if data.size:
+            dset.write(h5s.ALL, h5s.ALL, data)
+    datasets[path] = data
 
 
 # ----------------------------------------------------------------------------- results
@@ -212,36 +252,39 @@ def write_attrs(f: h5py.File, result, case: str, extra: dict[str, Any] | None = 
         f.attrs[key] = _encode(value)
 
 
-def _write_trajectory(f: h5py.File, trajectory) -> None:
+def _write_trajectory(f: h5py.File, trajectory, datasets: dict[str, np.ndarray]) -> None:
     """The raw py-pde trajectory (a ``pde.MemoryStorage``) in ``pde.FileStorage``'s layout."""
     from pde.tools.misc import hdf_write_attributes
 
     data = np.asarray(trajectory.data)
-    f.create_dataset("times", data=np.asarray(trajectory.times, dtype=float), maxshape=(None,))
-    f.create_dataset("data", data=data, maxshape=(None, *data.shape[1:]))
+    _put(f, datasets, "times", np.asarray(trajectory.times, dtype=float), maxshape=(None,))
+    _put(f, datasets, "data", data, maxshape=(None, *data.shape[1:]))
     info = dict(trajectory.info)
     info["data_length"] = len(data)
     hdf_write_attributes(f, info)
 
 
-def write_result(f: h5py.File, result, case: str, extra: dict[str, Any] | None = None) -> None:
-    """The datasets and attributes of a result, into an open (in-memory) HDF5 file."""
-    f.create_dataset("t", data=result.t)
-    f.create_dataset("h", data=result.h)
+def write_result(f: h5py.File, result, case: str, extra: dict[str, Any] | None = None) -> dict[str, np.ndarray]:
+    """The datasets and attributes of a result, into an open (in-memory) HDF5 file; returns
+    the datasets written (name -> array)."""
+    datasets: dict[str, np.ndarray] = {}
+    _put(f, datasets, "t", result.t)
+    _put(f, datasets, "h", result.h)
     g = f.create_group("series")
     for key, value in result.series.items():
-        g.create_dataset(key, data=value)
+        _put(g, datasets, key, value)
     g = f.create_group("profiles")
-    g.create_dataset("Z", data=result.model.Z)
+    _put(g, datasets, "Z", result.model.Z)
     wanted = result.params.profile_names
     if wanted:
         for key, value in profiles(result).items():
             if key in wanted:
-                g.create_dataset(key, data=value)  # uncompressed: gzip saves ~12 % on these floats and costs 5x the write
+                _put(g, datasets, key, value)  # uncompressed: gzip saves ~12 % on these floats and costs 5x the write
     trajectory = getattr(result, "trajectory", None)
     if trajectory is not None and len(trajectory) > 0:
-        _write_trajectory(f, trajectory)
+        _write_trajectory(f, trajectory, datasets)
     write_attrs(f, result, case, extra)
+    return datasets
 
 
 def result_bytes(result, case: str, extra: dict[str, Any] | None = None) -> bytes:

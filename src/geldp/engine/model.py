@@ -205,6 +205,15 @@ class GelDiffusiophoresisPDE(PDEBase):
         out[1 : 1 + self.nvs, N:] = sup.T / self.cell_widths(y[self.i_height])
         return out
 
+    def unpack_all(self, Y: np.ndarray) -> np.ndarray:
+        """:meth:`unpack` of stacked states (nt, size): FieldCollection data (nt, n_fields, N + M)."""
+        N, nt = self.N, len(Y)
+        out = np.zeros((nt, self.nvg, N + self.M))
+        out[:, 0, N:] = 1.0
+        out[:, :, :N] = self.gel_states(Y).transpose(0, 2, 1)
+        out[:, 1 : 1 + self.nvs, N:] = self.supernatant_fractions_all(Y).transpose(0, 2, 1)
+        return out
+
     def bottom_face(self, h: float) -> float:
         """Lower end of the supernatant: h(t) (moving) or 1 (fixed)."""
         return h if self.moving else 1.0

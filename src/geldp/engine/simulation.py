@@ -98,9 +98,12 @@ def simulate(
             rec_t.append(float(t))
 
         trackers.append(pde.CallbackTracker(record, interrupts=FixedInterrupts(times)))
-    trajectory = None
-    if storage is None and params.store_trajectory:
-        storage = trajectory = pde.MemoryStorage()
+    # store_trajectory: the raw fields at the output times are unpacked from the recorded
+    # states after the run (the same states a storage tracker would see, without stopping
+    # the integrator at every output); a storage passed in is filled as the run goes
+    trajectory = pde.MemoryStorage() if storage is None and params.store_trajectory else None
+    if trajectory is not None and not compact:
+        storage = trajectory
     if storage is not None:
         trackers.append(storage.tracker(interrupts=FixedInterrupts(times)))
     if progress:
@@ -122,6 +125,10 @@ def simulate(
 
     t = np.array(rec_t)
     states = np.array(rows)
+    if trajectory is not None and compact:
+        trajectory.start_writing(state, info=controller.diagnostics)
+        trajectory.times, trajectory.data = list(t), list(model.unpack_all(states))
+        trajectory.end_writing()
     series = dict(model.totals(states))
     gels = model.gel_states(states)
     series["parabolicity_margin"] = model.parabolicity_margin(gels).min(axis=1)

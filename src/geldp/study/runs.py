@@ -13,15 +13,17 @@ from __future__ import annotations
 import time
 from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ..engine.cases import case_parameters
+from ..engine.errors import SimulationError
 from ..engine.io import STATUS_FAILED, STATUS_OK, profiles
 from ..engine.parameters import Parameters
-from ..engine.simulation import Result, simulate
-from ..engine.solver import SimulationError
+
+if TYPE_CHECKING:  # the engine (py-pde, the compiled kernels) loads on the first run, not on import
+    from ..engine.simulation import Result
 
 
 @dataclass
@@ -84,6 +86,8 @@ def run(case: str, overrides: Mapping[str, Any] | None = None, limits: Mapping[s
         ParameterError: bad input.
         RunInterrupted: a stop was requested.
     """
+    from ..engine.simulation import simulate
+
     start = time.perf_counter()
     params = case_parameters(case, {**dict(overrides or {}), **dict(limits or {})})
     outcome = Outcome(case, params, timing={"setup_s": time.perf_counter() - start})
