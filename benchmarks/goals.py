@@ -1,6 +1,6 @@
 """The performance goals of issue 12, measured side by side (a benchmark, not a test).
 
-    python benchmarks/goals.py [--runs 3] [--skip-pipeline] [--out results/benchmark/goals.md]
+    python benchmarks/goals.py [--runs 3] [--skip-pipeline] [--baseline REV] [--out results/benchmark/goals.md]
 
 1. From-empty ``snakemake --cores 2`` wall time (median of --runs, each in a fresh copy of
    the committed tree with an empty results/ and the warm numba cache), with where it goes:
@@ -34,7 +34,12 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def _copy_tree(dest: Path) -> None:
+def _copy_tree(dest: Path, rev: str | None = None) -> None:
+    """The working tree (tracked and untracked, not ignored files), or commit ``rev`` of it."""
+    if rev is not None:
+        archive = subprocess.run(["git", "archive", rev], cwd=ROOT, check=True, capture_output=True).stdout
+        subprocess.run(["tar", "x", "-C", str(dest)], input=archive, check=True)
+        return
     files = subprocess.run(["git", "ls-files", "-co", "--exclude-standard"], cwd=ROOT, check=True,
                            capture_output=True, text=True).stdout.split("\n")
     for rel in filter(None, files):
@@ -44,10 +49,19 @@ def _copy_tree(dest: Path) -> None:
             (dest / rel).write_bytes(src.read_bytes())
 
 
-def _snakemake(cwd: Path, *args: str) -> float:
+def _env(tree: Path | None) -> dict:
+    """The environment for a run of ``tree``'s code: its ``src`` first on the path (a baseline
+    commit's package instead of the installed one)."""
+    env = dict(os.environ)
+    if tree is not None:
+        env["PYTHONPATH"] = str(tree / "src") + os.pathsep + env.get("PYTHONPATH", "")
+    return env
+
+
+def _snakemake(cwd: Path, *args: str, env=None) -> float:
     t0 = time.perf_counter()
     subprocess.run([sys.executable, "-m", "snakemake", "--cores", "2", *args], cwd=cwd, check=True,
-                   capture_output=True, text=True)
+                   capture_output=True, text=True, env=env)
     return time.perf_counter() - t0
 
 
@@ -61,56 +75,116 @@ def _job_timing(results: Path) -> dict[str, float]:
     return tot
 
 
-def goal1(runs: int) -> list[str]:
-    walls, dry, parts = [], [], []
+def _pipeline_once(rev: str | None, code: Path | None) -> tuple[float, float, dict]:
+    """One from-empty run in a fresh copy of the workflow (``rev``'s, or this tree's), with the
+    package of ``code`` (a fixed copy of ``rev``, so its numba cache stays warm) or the installed one."""
+    with tempfile.TemporaryDirectory() as tmp:
+        work = Path(tmp)
+        _copy_tree(work, rev)
+        env = _env(code)
+        dry = _snakemake(work, "-n", env=env)
+        wall = _snakemake(work, env=env)
+        return wall, dry, _job_timing(work / "results")
+
+
+def goal1(runs: int, baseline: str | None = None, base_code: Path | None = None) -> list[str]:
+    """From-empty runs of this tree (and of ``baseline``), alternating, so both see the same machine."""
+    sides = {"this tree": (None, None)} | ({f"baseline {baseline}": (baseline, base_code)} if baseline else {})
+    if baseline:
+        _pipeline_once(baseline, base_code)  # not counted: fills the baseline package's numba cache
+    got: dict[str, list] = {k: [] for k in sides}
     for _ in range(runs):
-        with tempfile.TemporaryDirectory() as tmp:
-            work = Path(tmp)
-            _copy_tree(work)
-            dry.append(_snakemake(work, "-n"))
-            walls.append(_snakemake(work))
-            parts.append(_job_timing(work / "results"))
-    med = statistics.median(walls)
-    i = walls.index(sorted(walls)[len(walls) // 2])
-    p = parts[i]
-    sims = p.get("total_s", 0.0)
-    integ = p.get("integrator_s", 0.0)
-    out = ["## Goal 1: from-empty `snakemake --cores 2` (goal <= 6 s)", "",
-           f"wall: median **{med:.1f} s** of {runs} ({', '.join(f'{w:.1f}' for w in walls)} s)", "",
-           "| part | seconds |", "|---|---|",
-           f"| `snakemake -n` (start, import, parse, DAG) | {statistics.median(dry):.2f} |",
-           f"| simulate jobs, integrator (sum over 21 cases) | {integ:.2f} |",
-           f"| simulate jobs, everything else (sum: controller, diagnostics, write) | {sims - integ:.2f} |",
-           f"| the rest: figures, tables, checks, scheduling (wall - dry run - simulate sum) | "
-           f"{med - statistics.median(dry) - sims:.2f} |", ""]
+        for label, (rev, code) in sides.items():
+            got[label].append(_pipeline_once(rev, code))
+    out = ["## Goal 1: from-empty `snakemake --cores 2` (goal <= 6 s)", ""]
+    meds: dict[str, float] = {}
+    for label, samples in got.items():
+        walls = [s[0] for s in samples]
+        med = meds[label] = statistics.median(walls)
+        wall, dry, p = sorted(samples, key=lambda s: s[0])[len(samples) // 2]
+        sims, integ = p.get("total_s", 0.0), p.get("integrator_s", 0.0)
+        out += [f"### {label}", "", f"wall: median **{med:.1f} s** of {runs} ({', '.join(f'{w:.1f}' for w in walls)} s)",
+                "", "| part | seconds |", "|---|---|",
+                f"| `snakemake -n` (start, import, parse, DAG) | {dry:.2f} |",
+                f"| simulate jobs, integrator (sum over 21 cases) | {integ:.2f} |",
+                f"| simulate jobs, everything else (sum: controller, diagnostics, write) | {sims - integ:.2f} |",
+                f"| the rest: figures, tables, checks, scheduling (wall - dry run - simulate sum) | {wall - dry - sims:.2f} |", ""]
+    if baseline:
+        ratio = meds[f"baseline {baseline}"] / meds["this tree"]
+        out += [f"ratio baseline / this tree: **{ratio:.2f}x**", ""]
     return out
 
 
-def goal2(repeats: int = 3) -> list[str]:
-    from geldp.engine.cases import CASES
-    from geldp.engine.io import save_result
-    from geldp.study.runs import run
+# goal 2 is measured in a child process, so a baseline commit's package can be imported
+_GOAL2_CHILD = """
+import json, os, statistics, sys, tempfile, time
+from geldp.engine.cases import CASES
+from geldp.engine.io import save_result
+from geldp.study.runs import run
+opts, repeats = json.loads(sys.argv[1]), int(sys.argv[2])
+rows = {}
+with tempfile.TemporaryDirectory() as tmp:
+    for case in CASES:
+        run(case, opts)  # warm: compiled kernels loaded, caches filled
+        samples = []
+        for _ in range(repeats):
+            o = run(case, opts)
+            t0 = time.perf_counter()
+            save_result(os.path.join(tmp, case + ".h5"), o.result, case)
+            write = time.perf_counter() - t0
+            samples.append((o.timing["integrator_s"], o.timing["total_s"] - o.timing["integrator_s"], write))
+        rows[case] = [statistics.median(s[k] for s in samples) for k in range(3)]
+print(json.dumps(rows))
+"""
 
-    rows = ["## Goal 2: per case, everything around the integrator (goal <= 50 % of it)", "",
-            "| case | integrator [ms] | simulate() rest [ms] | write [ms] | overhead / integrator |",
-            "|---|---|---|---|---|"]
-    worst = 0.0
-    with tempfile.TemporaryDirectory() as tmp:
-        for case in CASES:
-            run(case, {})  # warm: compiled kernels loaded, caches filled
-            samples = []
-            for _ in range(repeats):
-                o = run(case, {})
-                t0 = time.perf_counter()
-                save_result(os.path.join(tmp, f"{case}.h5"), o.result, case)
-                write = time.perf_counter() - t0
-                samples.append((o.timing["integrator_s"], o.timing["total_s"] - o.timing["integrator_s"], write))
-            integ, rest, write = (statistics.median(s[k] for s in samples) for k in range(3))
+
+def _pipeline_options() -> dict:
+    """The options a pipeline simulation gets from its consumers (config ``consumers.tables``,
+    which reads every case: its profiles, no trajectory)."""
+    import yaml
+
+    cfg = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
+    return {"profiles": ",".join(cfg["consumers"]["tables"]["profiles"]), "store_trajectory": False}
+
+
+def _goal2_rows(opts: dict, tree: Path | None, repeats: int) -> dict:
+    proc = subprocess.run([sys.executable, "-c", _GOAL2_CHILD, json.dumps(opts), str(repeats)], check=True,
+                          capture_output=True, text=True, env=_env(tree), cwd=tree or ROOT)
+    return json.loads(proc.stdout.strip().splitlines()[-1])
+
+
+def goal2(repeats: int = 3, baseline: str | None = None, base_code: Path | None = None) -> list[str]:
+    configs = {"as the pipeline runs it (its consumers' profiles, no trajectory)": _pipeline_options(),
+               "`geldp simulate` defaults (every profile and the raw trajectory)": {}}
+    out = ["## Goal 2: per case, everything around the integrator (goal <= 50 % of it)", "",
+           "integrator: CVODE's steps, the output interpolation and the per-output well-posedness checks "
+           "(the stepper's own clock); rest: everything else `simulate()` does (model set-up, py-pde's "
+           "Controller, post-processing); write: `save_result` (build in memory, digest, read-back "
+           "verification, one write, fsync, rename). Median of 3 runs per case, in one process.", ""]
+    base_tree = base_code if baseline else None
+    for title, opts in configs.items():
+        rows = _goal2_rows(opts, None, repeats)
+        base = _goal2_rows(opts, base_tree, repeats) if base_tree else {}
+        head = "| case | integrator [ms] | simulate() rest [ms] | write [ms] | overhead / integrator |"
+        line = "|---|---|---|---|---|"
+        if base:
+            head += f" baseline {baseline}: overhead / integrator |"
+            line += "---|"
+        out += [f"### {title}", "", head, line]
+        worst = worst_base = 0.0
+        for case, (integ, rest, write) in rows.items():
             ratio = (rest + write) / integ
             worst = max(worst, ratio)
-            rows.append(f"| {case} | {1e3 * integ:.1f} | {1e3 * rest:.1f} | {1e3 * write:.1f} | {100 * ratio:.0f} % |")
-    rows += ["", f"worst case: {100 * worst:.0f} % ({'met' if worst <= 0.5 else 'NOT met'})", ""]
-    return rows
+            cell = f"| {case} | {1e3 * integ:.1f} | {1e3 * rest:.1f} | {1e3 * write:.1f} | {100 * ratio:.0f} % |"
+            if base:
+                bi, br, bw = base[case]
+                worst_base = max(worst_base, (br + bw) / bi)
+                cell += f" {100 * (br + bw) / bi:.0f} % |"
+            out.append(cell)
+        met = sum((r[1] + r[2]) / r[0] <= 0.5 for r in rows.values())
+        out += ["", f"worst case: {100 * worst:.0f} %; goal met for {met} of {len(rows)} cases"
+                + (f" (baseline worst: {100 * worst_base:.0f} %)" if base else ""), ""]
+    return out
 
 
 def _table(path: Path, columns: list[str]) -> list[str]:
@@ -131,13 +205,19 @@ def main(argv=None) -> int:
     ap.add_argument("--runs", type=int, default=3)
     ap.add_argument("--skip-pipeline", action="store_true", help="goal 1 off (it runs the pipeline --runs times)")
     ap.add_argument("--out", type=Path)
+    ap.add_argument("--baseline", metavar="REV", help="also measure goals 1 and 2 for this commit, side by side")
     args = ap.parse_args(argv)
     load = os.getloadavg()[0]
     lines = [f"# Performance goals ({time.strftime('%Y-%m-%d %H:%M %Z')}, {os.cpu_count()} cores, "
              f"load average {load:.2f} at the start)", ""]
-    if not args.skip_pipeline:
-        lines += goal1(args.runs)
-    lines += goal2()
+    with tempfile.TemporaryDirectory() as tmp:
+        base_code = None
+        if args.baseline:  # the baseline's package, one fixed copy for every run
+            base_code = Path(tmp)
+            _copy_tree(base_code, args.baseline)
+        if not args.skip_pipeline:
+            lines += goal1(args.runs, args.baseline, base_code)
+        lines += goal2(baseline=args.baseline, base_code=base_code)
     lines += ["## Goal 3: at equal error, scipy BDF banded / CVODE (goal >= 3x)", "",
               *_table(ROOT / "results/benchmark/summary.csv",
                       ["case", "speedup_vs_scipy_bdf_integrator", "speedup_vs_scipy_bdf_total",
