@@ -349,16 +349,3 @@ def monitor_batch_kernel(gels, prm, flg, margin, out):
         out[k, 4] = arg
         out[k, 5] = d1
         out[k, 6] = d2
-
-
-@njit(cache=True, error_model="numpy")
-def details_batch_kernel(Y, prm, flg, zeta_faces, zeta, zeta_gap, dzeta, press, w, kperm, nu, scal, dy,
-                         U_out, nu_out):
-    """The algebraic by-products of :func:`rhs_kernel` for stacked states ``Y`` (n_states,
-    size): the Scenario 3 flow speed U (Eq. flow) and the mobility nu_DP per gel cell."""
-    for k in range(Y.shape[0]):
-        rhs_kernel(Y[k], prm, flg, zeta_faces, zeta, zeta_gap, dzeta, False, 0.0, False, 0.0, 0.0,
-                   dy, press, w, kperm, nu, scal)
-        U_out[k] = scal[0]
-        for i in range(nu.shape[0]):
-            nu_out[k, i] = nu[i]

@@ -38,7 +38,6 @@ from pde.pdes.base import PDEBase
 
 from .kernel import (
     banded_jacobian_kernel,
-    details_batch_kernel,
     margin_kernel,
     monitor_batch_kernel,
     monitor_kernel,
@@ -362,13 +361,19 @@ class GelDiffusiophoresisPDE(PDEBase):
         return sup / widths[:, :, None]
 
     def details_all(self, Y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """The flow speed U (nt,) and the mobility nu_DP (nt, N) of stacked states, in one
-        compiled call (the by-products of the right-hand side)."""
+        """The flow speed U (nt,) and the mobility nu_DP (nt, N) of stacked states: the
+        by-products of the right-hand side, one compiled :func:`rhs_kernel` call per state
+        (a separate batch kernel would cost ~4 s of compilation with a cold numba cache,
+        for ~10 ms of Python calls it saves per run)."""
         Y = np.ascontiguousarray(Y, dtype=float)
         U, nu_all = np.empty(len(Y)), np.empty((len(Y), self.N))
         press, w, kperm, nu, scal = self._work
-        details_batch_kernel(Y, self._prm, self._flg, self.zeta_faces, self.zeta, self.zeta_gap, self.dzeta,
-                             press, w, kperm, nu, scal, np.empty(self.size), U, nu_all)
+        dy = np.empty(self.size)
+        for k in range(len(Y)):
+            rhs_kernel(Y[k], self._prm, self._flg, self.zeta_faces, self.zeta, self.zeta_gap, self.dzeta,
+                       False, 0.0, False, 0.0, 0.0, dy, press, w, kperm, nu, scal)
+            U[k] = scal[0]
+            nu_all[k] = nu
         return U, nu_all
 
     def totals(self, y: np.ndarray) -> dict[str, np.ndarray]:
