@@ -19,7 +19,10 @@ dependencies:
   - pip
   - pip:
       - scikit-sundae==1.2.0
-      - snakemake-executor-plugin-slurm==2.8.0      # profiles/slurm
+      # profiles/slurm only: add snakemake-executor-plugin-slurm==2.8.0 and
+      # snakemake-executor-plugin-slurm-jobstep==0.6.1 (envs/requirements-slurm.txt: where
+      # SLURM's client tools are installed but no controller answers, importing it waits
+      # 10 s at every snakemake start)
       # profiles/kubernetes only: add snakemake-executor-plugin-kubernetes==0.5.1 and
       # snakemake-storage-plugin-fs==1.1.3 (envs/requirements-kubernetes.txt; every
       # installed executor plugin is imported at each snakemake start, ~1.2 s for this one)

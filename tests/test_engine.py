@@ -249,3 +249,26 @@ def test_all_paper_cases_resolve():
     for name, case in CASES.items():
         case_parameters(name)  # validates
         assert case.description
+
+
+def test_each_kernel_is_compiled_once():
+    """Every call of a compiled kernel, from Python (CVODE's read-only state, scipy's
+    writable one, the post-processing) and from inside the Jacobian kernel, has the same
+    argument types: one compilation per kernel (each costs seconds with a cold numba
+    cache). Run in a fresh process, so that nothing else in this session has compiled."""
+    import subprocess
+    import sys
+
+    code = """
+from geldp.engine import kernel
+from geldp.engine.cases import case_parameters
+from geldp.engine.simulation import simulate
+for case, sets in [("model1_alpha80", {}), ("s3_5M", {}), ("s1_1M", {"solver": "scipy_bdf"})]:
+    simulate(case_parameters(case, {"t_end": 0.05, **sets}))
+for name in ("rhs_kernel", "banded_jacobian_kernel", "margin_kernel", "monitor_kernel"):
+    print(name, len(getattr(kernel, name).overloads))
+"""
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=600)
+    assert out.returncode == 0, out.stderr
+    counts = dict(line.split() for line in out.stdout.splitlines())
+    assert counts == {k: "1" for k in ("rhs_kernel", "banded_jacobian_kernel", "margin_kernel", "monitor_kernel")}

@@ -20,11 +20,11 @@ def _installed(module: str) -> bool:
     return importlib.util.find_spec(module) is not None
 
 
-# the Kubernetes plugin is optional (envs/requirements-kubernetes.txt; .ci/run installs it
-# and runs these tests again): without it the kubernetes cases are skipped with the reason
+# both plugins are optional (envs/requirements-{slurm,kubernetes}.txt; .ci/run installs them
+# and runs these tests again): without one, its cases are skipped with the reason
 PROFILES = [pytest.param(name, marks=pytest.mark.skipif(
-    name == "kubernetes" and not _installed(module),
-    reason="snakemake-executor-plugin-kubernetes not installed (pip install -r envs/requirements-kubernetes.txt)"))
+    not _installed(module),
+    reason=f"snakemake-executor-plugin-{name} not installed (pip install -r envs/requirements-{name}.txt)"))
     for name, module in PLUGINS.items()]
 
 

@@ -13,6 +13,7 @@ up is left up. Never run two sessions of these tests at once on one machine.
 
 from __future__ import annotations
 
+import importlib.util
 import os
 import re
 import shutil
@@ -30,6 +31,8 @@ pytestmark = [
     pytest.mark.skipif(not wfutil.HAVE_GELDP, reason="geldp CLI not installed"),
     pytest.mark.skipif(os.environ.get("GELDP_SLURM_TESTS") != "1",
                        reason="real-SLURM tests are opt-in: GELDP_SLURM_TESTS=1 (root, apt-get, ~6 min)"),
+    pytest.mark.skipif(importlib.util.find_spec("snakemake_executor_plugin_slurm") is None,
+                       reason="snakemake-executor-plugin-slurm not installed (pip install -r envs/requirements-slurm.txt)"),
 ]
 # what differs between two runs by design: solver timings (measurements of the machine)
 NOT_COMPARED = {"timings.csv"}

@@ -1,4 +1,4 @@
-# SLURM (snakemake-executor-plugin-slurm 2.8, pinned in envs/requirements.txt):
+# SLURM (snakemake-executor-plugin-slurm 2.8: pip install -r envs/requirements-slurm.txt):
 #   snakemake --profile profiles/slurm [TARGET ...]
 # Tested on a real one-node cluster (tools/slurm-local/start; tests/test_slurm.py) and
 # described in docs/cluster.md. profiles/default is still read as the workflow profile

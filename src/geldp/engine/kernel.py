@@ -283,10 +283,17 @@ def banded_jacobian_kernel(y, prm, flg, zeta_faces, zeta, zeta_gap, dzeta, bw, f
     have the length of ``y``).
     """
     n = y.shape[0]
-    rhs_kernel(y, prm, flg, zeta_faces, zeta, zeta_gap, dzeta, False, 0.0, False, 0.0, 0.0,
+    # Every call below has the argument types of the callers' calls from Python (a writable
+    # y and run-time booleans: the constants True/False would be typed as literals), so
+    # rhs_kernel is compiled once, not once per call site (~3.5 s each with a cold cache).
+    frozen = n > 0
+    free = not frozen
+    for i in range(n):
+        yd[i] = y[i]
+    rhs_kernel(yd, prm, flg, zeta_faces, zeta, zeta_gap, dzeta, free, 0.0, free, 0.0, 0.0,
                f0, press, w, kperm, nu, scal)  # the global couplings at y
     U, h_t, L = scal[0], scal[1], scal[2]
-    rhs_kernel(y, prm, flg, zeta_faces, zeta, zeta_gap, dzeta, True, U, True, L, h_t,
+    rhs_kernel(yd, prm, flg, zeta_faces, zeta, zeta_gap, dzeta, frozen, U, frozen, L, h_t,
                f0, press, w, kperm, nu, scal)
     width = 2 * bw + 1
     for g in range(min(width, n)):
@@ -294,7 +301,7 @@ def banded_jacobian_kernel(y, prm, flg, zeta_faces, zeta, zeta_gap, dzeta, bw, f
             yd[i] = y[i]
         for j in range(g, n, width):
             yd[j] += 1.5e-8 * max(abs(y[j]), floor)
-        rhs_kernel(yd, prm, flg, zeta_faces, zeta, zeta_gap, dzeta, True, U, True, L, h_t,
+        rhs_kernel(yd, prm, flg, zeta_faces, zeta, zeta_gap, dzeta, frozen, U, frozen, L, h_t,
                    df, press, w, kperm, nu, scal)
         for j in range(g, n, width):
             delta = 1.5e-8 * max(abs(y[j]), floor)
@@ -334,18 +341,3 @@ def monitor_kernel(gel, prm, flg, margin):
     for i in range(n - 2):
         d2 = max(d2, abs(gel[i + 2, 0] - 2.0 * gel[i + 1, 0] + gel[i, 0]))
     return min_J, max_J, min_fluid, margin_min, arg, d1, d2
-
-
-@njit(cache=True, error_model="numpy")
-def monitor_batch_kernel(gels, prm, flg, margin, out):
-    """:func:`monitor_kernel` for a stack of states (``gels``: (n_states, N, n_vars));
-    ``out`` (n_states, 7) receives its values per state."""
-    for k in range(gels.shape[0]):
-        min_J, max_J, min_fluid, margin_min, arg, d1, d2 = monitor_kernel(gels[k], prm, flg, margin)
-        out[k, 0] = min_J
-        out[k, 1] = max_J
-        out[k, 2] = min_fluid
-        out[k, 3] = margin_min
-        out[k, 4] = arg
-        out[k, 5] = d1
-        out[k, 6] = d2

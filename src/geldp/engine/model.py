@@ -39,7 +39,6 @@ from pde.pdes.base import PDEBase
 from .kernel import (
     banded_jacobian_kernel,
     margin_kernel,
-    monitor_batch_kernel,
     monitor_kernel,
     rhs_kernel,
 )
@@ -158,6 +157,7 @@ class GelDiffusiophoresisPDE(PDEBase):
         self._work = (np.empty(N), np.empty(N + 1), np.empty(N), np.empty(N), np.empty(6))
         self._jac_work = (np.empty(self.size), np.empty(self.size), np.empty(self.size))
         self._margin_work = np.empty(N)
+        self._y_work = np.empty(self.size)
 
     # ------------------------------------------------------------------ constitutive
     def permeability(self, solid_true: np.ndarray) -> np.ndarray:
@@ -298,9 +298,9 @@ class GelDiffusiophoresisPDE(PDEBase):
         press, w, kperm, nu = np.empty(N), np.empty(N + 1), np.empty(N), np.empty(N)
         scal = np.empty(6)
         rhs_kernel(
-            np.asarray(y, dtype=float), self._prm, self._flg, self.zeta_faces, self.zeta, self.zeta_gap,
-            self.dzeta, flow is not None, 0.0 if flow is None else float(flow), mesh is not None,
-            0.0 if mesh is None else float(mesh[0]), 0.0 if mesh is None else float(mesh[1]),
+            self._kernel_state(np.ascontiguousarray(y, dtype=float)), self._prm, self._flg, self.zeta_faces,
+            self.zeta, self.zeta_gap, self.dzeta, flow is not None, 0.0 if flow is None else float(flow),
+            mesh is not None, 0.0 if mesh is None else float(mesh[0]), 0.0 if mesh is None else float(mesh[1]),
             dy, press, w, kperm, nu, scal,
         )
         if detail:
@@ -310,13 +310,21 @@ class GelDiffusiophoresisPDE(PDEBase):
             }
         return dy
 
+    def _kernel_state(self, y: np.ndarray) -> np.ndarray:
+        """``y`` as the kernels take it: a writable array (CVODE's is read-only, a type of its
+        own to numba: one more compilation of every kernel, ~4 s each with a cold cache)."""
+        if y.flags.writeable:
+            return y
+        np.copyto(self._y_work, y)
+        return self._y_work
+
     def rhs_into(self, t: float, y: np.ndarray, out: np.ndarray) -> None:
         """The solvers' fast path: d y / d t written into ``out`` (no allocation, no details)."""
         if self.guard is not None:  # every solver calls this many times per step
             self.guard.check(t)
         press, w, kperm, nu, scal = self._work
-        rhs_kernel(y, self._prm, self._flg, self.zeta_faces, self.zeta, self.zeta_gap, self.dzeta,
-                   False, 0.0, False, 0.0, 0.0, out, press, w, kperm, nu, scal)
+        rhs_kernel(self._kernel_state(y), self._prm, self._flg, self.zeta_faces, self.zeta, self.zeta_gap,
+                   self.dzeta, False, 0.0, False, 0.0, 0.0, out, press, w, kperm, nu, scal)
 
     def jacobian_into(self, t: float, y: np.ndarray, JJ: np.ndarray, floor: float) -> None:
         """The band of the finite-difference Jacobian (global couplings frozen, so c^T J = 0)
@@ -325,8 +333,8 @@ class GelDiffusiophoresisPDE(PDEBase):
             self.guard.check(t)
         press, w, kperm, nu, scal = self._work
         f0, yd, df = self._jac_work
-        banded_jacobian_kernel(y, self._prm, self._flg, self.zeta_faces, self.zeta, self.zeta_gap, self.dzeta,
-                               self.bandwidth(), floor, JJ, press, w, kperm, nu, scal, f0, yd, df)
+        banded_jacobian_kernel(self._kernel_state(y), self._prm, self._flg, self.zeta_faces, self.zeta, self.zeta_gap,
+                               self.dzeta, self.bandwidth(), floor, JJ, press, w, kperm, nu, scal, f0, yd, df)
 
     # ------------------------------------------------------------------ py-pde interface
     def evolution_rate(self, state: pde.FieldCollection, t: float = 0.0) -> pde.FieldCollection:
@@ -428,12 +436,13 @@ class GelDiffusiophoresisPDE(PDEBase):
         return out
 
     def checks_batch(self, Y: np.ndarray) -> list[dict[str, float]]:
-        """:meth:`checks` for stacked states ``Y`` (n_states, size), in one compiled call."""
+        """:meth:`checks` for stacked states ``Y`` (n_states, size): one compiled
+        :func:`monitor_kernel` call per state (a batch kernel would cost ~1.5 s of compilation
+        with a cold numba cache, for well under a millisecond of Python calls per run)."""
         gels = np.ascontiguousarray(Y[:, self.i_gel : self.i_gel + self.n_gel_state]).reshape(len(Y), self.N, self.nvg)
-        vals = np.empty((len(Y), 7))
-        monitor_batch_kernel(gels, self._prm, self._flg, self._margin_work, vals)
         out = []
-        for min_J, max_J, min_fluid, margin, arg, d1, d2 in vals:
+        for gel in gels:
+            min_J, max_J, min_fluid, margin, arg, d1, d2 = monitor_kernel(gel, self._prm, self._flg, self._margin_work)
             out.append({"min_J": float(min_J), "max_J": float(max_J), "min_fluid": float(min_fluid),
                         "margin": float(margin), "margin_Z": float(self.Z[int(arg)]) if arg >= 0 else float("nan"),
                         "oscillation": self._oscillation(d1, d2)})

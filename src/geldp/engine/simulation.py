@@ -73,7 +73,9 @@ def simulate(
     # call: do that before the run's clock starts, so the budget measures the run itself
     y0 = model.initial_vector()
     model.rhs(0.0, y0)
+    model.jacobian_into(0.0, y0, np.zeros((model.size, model.size)), 1e-9)
     model.parabolicity_margin(y0[model.i_gel : model.i_gel + model.n_gel_state].reshape(model.N, model.nvg))
+    model.checks(y0)
     guard = RunGuard(params.max_wall_time)
     guard.check(0.0)
     model.guard = guard
