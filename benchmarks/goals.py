@@ -1,9 +1,10 @@
 """The performance goals of issue 12, measured side by side (a benchmark, not a test).
 
-    python benchmarks/goals.py [--runs 3] [--skip-pipeline] [--baseline REV] [--out results/benchmark/goals.md]
+    python benchmarks/goals.py [--runs 3] [--skip-pipeline] [--baseline REV] [--cold] [--out results/benchmark/goals.md]
 
 1. From-empty ``snakemake --cores 2`` wall time (median of --runs, each in a fresh copy of
-   the committed tree with an empty results/ and the warm numba cache), with where it goes:
+   the committed tree with an empty results/ and the warm numba cache, or with an empty one:
+   --cold), with where it goes:
    ``snakemake -n`` (Python start, Snakemake import, parsing, DAG), the simulate jobs'
    integrator and everything else they do (from their timing log lines), and the rest
    (figures, tables, scheduling).
@@ -75,28 +76,37 @@ def _job_timing(results: Path) -> dict[str, float]:
     return tot
 
 
-def _pipeline_once(rev: str | None, code: Path | None) -> tuple[float, float, dict]:
+def _pipeline_once(rev: str | None, code: Path | None, cold: bool = False) -> tuple[float, float, dict]:
     """One from-empty run in a fresh copy of the workflow (``rev``'s, or this tree's), with the
-    package of ``code`` (a fixed copy of ``rev``, so its numba cache stays warm) or the installed one."""
+    package of ``code`` (a fixed copy of ``rev``, so its numba cache stays warm) or the installed one;
+    ``cold``: with an empty numba cache (``NUMBA_CACHE_DIR``), as a new user's first run."""
     with tempfile.TemporaryDirectory() as tmp:
-        work = Path(tmp)
+        work = Path(tmp) / "work"
+        work.mkdir()
         _copy_tree(work, rev)
         env = _env(code)
+        if cold:
+            env["NUMBA_CACHE_DIR"] = str(Path(tmp) / "numba-cache")
         dry = _snakemake(work, "-n", env=env)
         wall = _snakemake(work, env=env)
         return wall, dry, _job_timing(work / "results")
 
 
-def goal1(runs: int, baseline: str | None = None, base_code: Path | None = None) -> list[str]:
-    """From-empty runs of this tree (and of ``baseline``), alternating, so both see the same machine."""
+def goal1(runs: int, baseline: str | None = None, base_code: Path | None = None, cold: bool = False) -> list[str]:
+    """From-empty runs of this tree (and of ``baseline``), alternating, so both see the same machine;
+    ``cold``: every run with an empty numba cache."""
     sides = {"this tree": (None, None)} | ({f"baseline {baseline}": (baseline, base_code)} if baseline else {})
-    if baseline:
+    if baseline and not cold:
         _pipeline_once(baseline, base_code)  # not counted: fills the baseline package's numba cache
     got: dict[str, list] = {k: [] for k in sides}
     for _ in range(runs):
         for label, (rev, code) in sides.items():
-            got[label].append(_pipeline_once(rev, code))
-    out = ["## Goal 1: from-empty `snakemake --cores 2` (goal <= 6 s)", ""]
+            got[label].append(_pipeline_once(rev, code, cold))
+    cache = "an empty numba cache in every run (a first run)" if cold else "a warm numba cache"
+    out = ["## Goal 1: from-empty `snakemake --cores 2` (goal <= 6 s)", "", f"With {cache}.", ""]
+    if cold:
+        out += ["numba compilation counts as the integrator's time where the engine compiles inside the "
+                "stepper's clock (before 641127f), and as 'everything else' where it compiles first.", ""]
     meds: dict[str, float] = {}
     for label, samples in got.items():
         walls = [s[0] for s in samples]
@@ -206,6 +216,8 @@ def main(argv=None) -> int:
     ap.add_argument("--skip-pipeline", action="store_true", help="goal 1 off (it runs the pipeline --runs times)")
     ap.add_argument("--out", type=Path)
     ap.add_argument("--baseline", metavar="REV", help="also measure goals 1 and 2 for this commit, side by side")
+    ap.add_argument("--cold", action="store_true",
+                    help="goal 1 with an empty numba cache in every run (NUMBA_CACHE_DIR), as a new user's first run")
     args = ap.parse_args(argv)
     load = os.getloadavg()[0]
     lines = [f"# Performance goals ({time.strftime('%Y-%m-%d %H:%M %Z')}, {os.cpu_count()} cores, "
@@ -216,7 +228,7 @@ def main(argv=None) -> int:
             base_code = Path(tmp)
             _copy_tree(base_code, args.baseline)
         if not args.skip_pipeline:
-            lines += goal1(args.runs, args.baseline, base_code)
+            lines += goal1(args.runs, args.baseline, base_code, cold=args.cold)
         lines += goal2(baseline=args.baseline, base_code=base_code)
     lines += ["## Goal 3: at equal error, scipy BDF banded / CVODE (goal >= 3x)", "",
               *_table(ROOT / "results/benchmark/summary.csv",
