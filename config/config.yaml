@@ -208,6 +208,10 @@ benchmark:
                                 # the slowest CVODE run, and above every solver's fastest run at the target
                                 # error; the reference and GCI runs get 10x. At 30 s, scipy BDF's runs of
                                 # s3_5M took 197 s of the study's 261 s
+  skip_dominated: true          # a setting is not run (row "not run") when one of the same solver with a grid
+                                # no finer and a tolerance no tighter ran out of max_wall_time: it could only
+                                # be slower. It changes no ratio at equal error (a run out of time is never the
+                                # fastest one meeting it); it took 18 of the 39 s of scipy BDF's s3_5M sweep
   repeats: 2                    # best of, for runs under 2 s
   explicit: {window: 1.0e-3, dt_start: 1.0e-4, dt_min: 1.0e-9, accept: 1.0e-4}
   gci: {n_gel: [64, 128, 256], rtol: 1.0e-9}

@@ -73,6 +73,35 @@ def test_fastest_within():
     assert "dense" not in best
 
 
+def test_sweep_skips_only_settings_dominated_by_a_run_out_of_time():
+    settings = B.sweep_settings([64, 16, 32], [1e-4, 1e-3, 1e-5])
+    assert settings[:3] == [(16, 1e-3), (16, 1e-4), (16, 1e-5)]  # least demanding first
+    assert len(settings) == 9
+    failed = [(16, 1e-4)]
+    # a finer grid and/or a tighter tolerance than a run out of time: skipped
+    assert B.dominating_failure(16, 1e-5, failed) == (16, 1e-4)
+    assert B.dominating_failure(32, 1e-4, failed) == (16, 1e-4)
+    assert B.dominating_failure(64, 1e-6, failed) == (16, 1e-4)
+    # less demanding in either direction: still run
+    assert B.dominating_failure(16, 1e-3, failed) is None
+    assert B.dominating_failure(64, 1e-3, failed) is None
+    assert B.dominating_failure(8, 1e-6, failed) is None
+    assert B.dominating_failure(64, 1e-6, []) is None
+    # a sweep in this order, with a run time that grows with grid and tolerance: the skipped
+    # settings are exactly those that would have run out of time too
+    cost = {s: s[0] / s[1] for s in settings}  # grows with n and 1/rtol
+    budget = 32 / 1e-4
+    ran_out, skipped = [], []
+    for s in settings:
+        if B.dominating_failure(*s, ran_out):
+            skipped.append(s)
+        elif cost[s] > budget:
+            ran_out.append(s)
+    assert skipped and set(skipped) | set(ran_out) == {s for s in settings if cost[s] > budget}
+    assert ran_out == [(16, 1e-5), (64, 1e-4)]  # the frontier was run, the rest skipped
+    assert skipped == [(32, 1e-5), (64, 1e-5)]
+
+
 def test_pareto_and_extrapolate():
     assert B.extrapolate(2.0, 1e-3, 2.0) == pytest.approx(4000.0)
 

@@ -6,7 +6,16 @@ BENCH_DIR = "results/benchmark"
 # the settings each kind of job reads (params: a change re-runs only the jobs that read it)
 _BENCH_KEYS = {
     "reference": ["reference", "atol_ratio", "max_wall_time"],
-    "sweep": ["n_gel", "rtol", "solvers", "dense_max_n_gel", "repeats", "atol_ratio", "max_wall_time"],
+    "sweep": [
+        "n_gel",
+        "rtol",
+        "solvers",
+        "dense_max_n_gel",
+        "repeats",
+        "atol_ratio",
+        "max_wall_time",
+        "skip_dominated",
+    ],
     "explicit": ["explicit"],
     "gci": ["gci", "reference", "atol_ratio", "max_wall_time"],
 }

@@ -292,6 +292,7 @@ properties:
       n_gel: {type: array, items: {type: integer, minimum: 4}, minItems: 1}
       rtol: {type: array, items: {type: number, exclusiveMinimum: 0}, minItems: 1}
       max_wall_time: {type: number, exclusiveMinimum: 0}
+      skip_dominated: {type: boolean}
       reference:
         type: object
         additionalProperties: false
@@ -332,7 +333,7 @@ properties:
           max_wall_time: {type: number, exclusiveMinimum: 0}
         required: [case, solvers, n_gel, rtol, windows, repeats, max_wall_time]
     required: [cases, target_error, reference, atol_ratio, solvers, n_gel, rtol, dense_max_n_gel, max_wall_time,
-               repeats, explicit, gci, scaling]
+               skip_dominated, repeats, explicit, gci, scaling]
   stress:
     description: the stability stress map (docs/performance.md); read by workflow/rules/stress.smk
     type: object

@@ -223,23 +223,33 @@ def benchmark_case(smk) -> None:
             with open(smk.input.reference) as f:
                 ref = json.load(f)["runs"][0]
             rows = []
-            for n in cfg["n_gel"]:
-                for rtol in cfg["rtol"]:
-                    for solver in cfg["solvers"]:
-                        if solver == "scipy_bdf_dense" and n > cfg["dense_max_n_gel"]:
-                            continue
-                        opts = options(n, rtol, solver=solver)
-
-                        def once(opts=opts):
-                            r, summary = timed(opts)
-                            if r is not None:
-                                summary["error"] = B.max_error(r.t, r.h, ref["t"], ref["h"])
-                            return summary
-
-                        best = _best_of(once, cfg["repeats"], long_s=2.0)
-                        row = {"case": case, "solver": solver, "n_gel": n, "rtol": rtol, **best}
+            out_of_time: dict[str, list[tuple[int, float]]] = {s: [] for s in cfg["solvers"]}
+            for n, rtol in B.sweep_settings(cfg["n_gel"], cfg["rtol"]):
+                for solver in cfg["solvers"]:
+                    if solver == "scipy_bdf_dense" and n > cfg["dense_max_n_gel"]:
+                        continue
+                    dominating = B.dominating_failure(n, rtol, out_of_time[solver]) if cfg["skip_dominated"] else None
+                    if dominating:  # it would run out of time too: recorded, not run
+                        row = {"case": case, "solver": solver, "n_gel": n, "rtol": rtol, "status": "not run",
+                               "reason": f"n_gel={dominating[0]}, rtol={dominating[1]:g} (no more demanding) "
+                                         f"ran out of its {cfg['max_wall_time']:g} s"}
                         rows.append(row)
                         print(json.dumps(row), file=log, flush=True)
+                        continue
+                    opts = options(n, rtol, solver=solver)
+
+                    def once(opts=opts):
+                        r, summary = timed(opts)
+                        if r is not None:
+                            summary["error"] = B.max_error(r.t, r.h, ref["t"], ref["h"])
+                        return summary
+
+                    best = _best_of(once, cfg["repeats"], long_s=2.0)
+                    if best["status"] == "out of time":
+                        out_of_time[solver].append((n, rtol))
+                    row = {"case": case, "solver": solver, "n_gel": n, "rtol": rtol, **best}
+                    rows.append(row)
+                    print(json.dumps(row), file=log, flush=True)
             keys = ["case", "solver", "n_gel", "rtol", "status", "error", "integrator_s", "controller_s", "total_s",
                     "steps", "rhs", "jac", "reason"]
             with open(smk.output[0], "w", newline="") as f:

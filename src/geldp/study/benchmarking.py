@@ -9,6 +9,8 @@ Pure library (no Snakemake): the benchmark and stress rules (``workflow/rules/
 * :func:`max_error` is max_t |h - h_ref| on the common output times;
 * :func:`fastest_within`: the fastest run of each solver whose error
   meets a target, and the ratios between solvers at that equal error;
+  :func:`sweep_settings`, :func:`dominating_failure`: the sweep's order, and the settings
+  it need not run because a less demanding one of the same solver ran out of time;
 * :func:`observed_order`, :func:`gci`: Roache's grid convergence index for three
   grids with a constant refinement ratio (Roache 1994; Celik et al. 2008, J. Fluids
   Eng. 130, 078001), with the Richardson-extrapolated value and the asymptotic-range
@@ -99,6 +101,23 @@ def fastest_within(rows: Iterable[Mapping[str, Any]], tol: float, time_key: str 
             if g not in best or float(wall) < float(best[g][time_key]):
                 best[g] = dict(row)
     return best
+
+
+def sweep_settings(n_gel: Iterable[int], rtol: Iterable[float]) -> list[tuple[int, float]]:
+    """The (grid, tolerance) settings of a sweep, least demanding first: coarse grids before
+    fine ones, loose tolerances before tight ones (the order :func:`dominating_failure` needs)."""
+    return [(int(n), float(r)) for n in sorted(set(n_gel)) for r in sorted(set(rtol), reverse=True)]
+
+
+def dominating_failure(n_gel: int, rtol: float, out_of_time: Iterable[tuple[int, float]]) -> tuple[int, float] | None:
+    """A setting among ``out_of_time`` (runs of the same solver that used up their wall-clock
+    budget) that is no more demanding than (``n_gel``, ``rtol``): a grid no finer and a tolerance
+    no tighter. Its cost is a lower bound of this setting's (more unknowns and more steps cost
+    more), so this one would run out of time too; ``None`` when there is none."""
+    for n, r in out_of_time:
+        if n <= n_gel and r >= rtol:
+            return n, r
+    return None
 
 
 def extrapolate(wall_s: float, window: float, t_end: float) -> float:
