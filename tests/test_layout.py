@@ -66,3 +66,16 @@ def test_public_api_resolves():
         assert getattr(geldp, name) is not None, name
     with pytest.raises(AttributeError):
         geldp.no_such_thing  # noqa: B018
+
+
+def test_simulation_jobs_do_not_import_the_table_stack():
+    """The benchmark's and the fidelity study's simulation jobs are fresh processes (Snakemake
+    ``script:``), one per case: importing their module must not pull in pandas, matplotlib or
+    Snakemake (pandas alone is 0.4 s of each job's start here)."""
+    import subprocess
+    import sys
+
+    code = ("import sys; import geldp.pipeline.study_jobs, geldp.study.runs; "
+            "print(sorted(m for m in ('pandas', 'matplotlib', 'snakemake') if m in sys.modules))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip() == "[]", out

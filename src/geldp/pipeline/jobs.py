@@ -23,13 +23,10 @@ from collections.abc import Iterable
 from pathlib import Path
 from typing import Any
 
-import pandas as pd
-
 from ..engine.io import load
 from ..study import analysis as A
 from ..study import headline as H
 from . import provenance as P
-from . import tables as T
 
 
 @contextlib.contextmanager
@@ -145,6 +142,10 @@ PROFILE_COLUMNS = ["case", "t_requested", "t", "Z", "F_DP", "strain_rate", "elas
 def tables(smk) -> None:
     """Tidy tables of every simulated case (failed cases appear with their reason), and the
     solver timings (measurements of the machine) apart from them."""
+    import pandas as pd
+
+    from . import tables as T
+
     cfg = smk.params.analysis
     with job_log(smk) as log:
         results = load_results(smk.input.sims)
@@ -166,6 +167,10 @@ def tables(smk) -> None:
 
 def headline(smk) -> None:
     """results/tables/headline.{csv,md,html,json}: every claim, paper vs ours, verdict."""
+    import pandas as pd
+
+    from . import tables as T
+
     with job_log(smk) as log:
         results = load_results(smk.input.sims)
         estimates = json.loads(Path(smk.input.estimates).read_text())
@@ -203,7 +208,10 @@ def estimates(smk) -> None:
 
 def parameter_table(smk) -> None:
     """results/tables/parameters.{csv,md,html}: the paper's Table next to our values."""
+    import pandas as pd
+
     from ..engine.parameters import Parameters, parse_assignments
+    from . import tables as T
 
     with job_log(smk) as log:
         values = Parameters(parse_assignments(list(smk.params.sets))).as_dict()
@@ -220,6 +228,10 @@ def provenance_table(smk) -> None:
     """Provenance table of the report: one row per simulated case (status, and for results the
     code and py-pde versions that made them, the options hash, the config hash they were made
     under), headed by this workflow's code version, config hash and package versions."""
+    import pandas as pd
+
+    from . import tables as T
+
     with job_log(smk) as log:
         rec = P.record(smk.config)
         rows = []

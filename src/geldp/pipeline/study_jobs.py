@@ -20,17 +20,22 @@ import os
 import platform
 import time
 import warnings
+from typing import TYPE_CHECKING
 
 import numpy as np
-import pandas as pd
 
 from ..engine.cases import case_parameters
 from ..study import benchmarking as B
 from ..study import fidelity as F
 from ..study import scans as S
 from ..study.runs import estimates, run
-from . import tables as T
 from .jobs import job_log
+
+if TYPE_CHECKING:
+    import pandas as pd
+
+# pandas and the table writer are imported by the functions that write tables: the
+# simulation jobs (benchmark_case, fidelity_reading) start 0.4 s sooner without them
 
 
 # ----------------------------------------------------------------------------- fidelity
@@ -57,6 +62,8 @@ def fidelity_reading(smk) -> None:
 def fidelity_scan(smk) -> None:
     """results/sensitivity/scans/{scan}.csv: a one-parameter scan of the registry numbers it
     targets (config sensitivity.scans.<scan>: option, values, targets, base reading)."""
+    import pandas as pd
+
     spec = dict(smk.params.spec)
     with job_log(smk, c_level=True) as log:
         base = F.get_reading(spec.get("base", "default")).overrides
@@ -71,7 +78,10 @@ def fidelity_table(smk) -> None:
     """The fidelity study's outputs: results/tables/sensitivity.{csv,md,html,json} (one row per
     reading), scan_account.csv (per scanned number, the value that reproduces it or how close a
     scan gets), differences.{md,html} ("Where we differ from the paper"), the scan figure."""
+    import pandas as pd
+
     from .. import plotting
+    from . import tables as T
 
     with job_log(smk) as log:
         tol_cons = float(smk.params.conservation_tol)
@@ -292,7 +302,10 @@ def benchmark_case(smk) -> None:
 
 def benchmark_report(smk) -> None:
     """Aggregate the work-precision study: rows CSV, summary at equal error, GCI table, plot."""
+    import pandas as pd
+
     from .. import plotting
+    from . import tables as T
 
     cfg = dict(smk.params.cfg)
     tol = float(cfg["target_error"])
@@ -398,7 +411,10 @@ def benchmark_report(smk) -> None:
 
 def stress_report(smk) -> None:
     """The stability stress map: one row per run (CSV, HTML) and a map per block (PNG)."""
+    import pandas as pd
+
     from .. import plotting
+    from . import tables as T
 
     with job_log(smk) as log:
         rows = []
@@ -430,7 +446,10 @@ def benchmark_scaling(smk) -> None:
     """How the cost grows (docs/performance.md): one case, every solver, against the grid N
     (gel and supernatant refined together) and against the time window; best of `repeats`.
     Writes the rows (CSV), a summary with log-log slopes (CSV, Markdown, HTML) and the figure."""
+    import pandas as pd
+
     from .. import plotting
+    from . import tables as T
 
     cfg = dict(smk.params.cfg)
     case = cfg["case"]
@@ -465,6 +484,8 @@ def scaling_summary(frame: pd.DataFrame) -> pd.DataFrame:
     """Per axis and solver: the log-log slope of the integrator time over the whole range and
     over its upper and lower halves, the time per step at the ends, and the first point where
     the local slope exceeds 1.5 (where the growth stops being close to linear)."""
+    import pandas as pd
+
     out = []
     for (axis, solver), grp in frame.groupby(["axis", "solver"], sort=False):
         ok = grp[grp["status"] == "ok"].sort_values("value")
@@ -489,11 +510,13 @@ def calibrate(smk) -> None:
     """results/calibration/*: the joint calibration (geldp.study.calibration.study) and its
     tables (geldp.study.calibration_report), the profile figure, the verdict, the overrides
     of the best fit. Progress lines go to the log and to the terminal."""
+    import pandas as pd
     import yaml
 
     from .. import plotting
     from ..study import calibration as CAL
     from ..study import calibration_report as CR
+    from . import tables as T
 
     cfg = dict(smk.params.cfg)
     out = smk.output
