@@ -240,23 +240,21 @@ def benchmark_case(smk) -> None:
                         continue
                     dominating = B.dominating_failure(n, rtol, out_of_time[solver]) if cfg["skip_dominated"] else None
                     if dominating:  # it would run out of time too: recorded, not run
-                        row = {"case": case, "solver": solver, "n_gel": n, "rtol": rtol, "status": "not run",
-                               "reason": f"n_gel={dominating[0]}, rtol={dominating[1]:g} (no more demanding) "
-                                         f"ran out of its {cfg['max_wall_time']:g} s"}
-                        rows.append(row)
-                        print(json.dumps(row), file=log, flush=True)
-                        continue
-                    opts = options(n, rtol, solver=solver)
+                        best = {"status": "not run",
+                                "reason": f"n_gel={dominating[0]}, rtol={dominating[1]:g} (no more demanding) "
+                                          f"ran out of its {cfg['max_wall_time']:g} s"}
+                    else:
+                        opts = options(n, rtol, solver=solver)
 
-                    def once(opts=opts):
-                        r, summary = timed(opts)
-                        if r is not None:
-                            summary["error"] = B.max_error(r.t, r.h, ref["t"], ref["h"])
-                        return summary
+                        def once(opts=opts):
+                            r, summary = timed(opts)
+                            if r is not None:
+                                summary["error"] = B.max_error(r.t, r.h, ref["t"], ref["h"])
+                            return summary
 
-                    best = _best_of(once, cfg["repeats"], long_s=2.0)
-                    if best["status"] == "out of time":
-                        out_of_time[solver].append((n, rtol))
+                        best = _best_of(once, cfg["repeats"], long_s=2.0)
+                        if best["status"] == "out of time":
+                            out_of_time[solver].append((n, rtol))
                     row = {"case": case, "solver": solver, "n_gel": n, "rtol": rtol, **best}
                     rows.append(row)
                     print(json.dumps(row), file=log, flush=True)
