@@ -64,7 +64,16 @@ def run_and_kill(d: Path, sig: int, ready, timeout=240) -> int:
         assert time.time() - t0 < timeout
         time.sleep(0.05)
     os.killpg(proc.pid, sig)
-    rc = proc.wait(timeout=120)
+    try:
+        rc = proc.wait(timeout=120)
+    except subprocess.TimeoutExpired:
+        alive = subprocess.run(["ps", "-o", "pid,stat,etime,args", "-g", str(proc.pid)],
+                               capture_output=True, text=True).stdout
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait()
+        log.close()
+        tail = (d / f"run-{sig}.log").read_text()[-3000:]
+        pytest.fail(f"the run did not stop within 120 s of signal {sig}; still alive:\n{alive}\nlog tail:\n{tail}")
     log.close()
     return rc
 
@@ -91,13 +100,16 @@ def resume_exactly_missing(d: Path, outputs: set[str], before: dict[str, int]) -
     return done, missing
 
 
+# The trap matters: without it bash ignores a SIGINT that arrives while its ``sleep`` child
+# is exiting normally (bash's wait-and-cooperative-exit rule), keeps looping, and Snakemake
+# waits for it for ever (about 1 in 100 signals; CI hit it on 2026-12-17).
 GATE = """
 
 rule gate:
     output:
         "results/gate.done",
     shell:
-        "while [ ! -e release ]; do sleep 0.05; done; touch {output}"
+        "trap 'exit 130' INT TERM; while [ ! -e release ]; do sleep 0.05; done; touch {output}"
 """
 
 
