@@ -16,6 +16,7 @@ dependencies:
   - sundials
   - snakemake-minimal=9.27
   - pytest
+  - pytest-xdist=3.9
   - pip
   - pip:
       - scikit-sundae==1.2.0

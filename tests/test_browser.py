@@ -119,8 +119,8 @@ IMAGE = """(name) => { const im = [...document.querySelectorAll('img')]
 
 
 @pytest.fixture(scope="module")
-def report(tmp_path_factory):
-    d, _ = wfutil.faults_run(tmp_path_factory)
+def report(faults_run):
+    d, _ = faults_run
     return d / "results" / "report.html"
 
 

@@ -8,8 +8,8 @@ import wfutil
 pytestmark = pytest.mark.skipif(not wfutil.HAVE_GELDP, reason="geldp CLI not installed")
 
 
-def test_two_runs_from_scratch_identical_tables(tmp_path_factory, tmp_path):
-    first = wfutil.clean_run(tmp_path_factory)
+def test_two_runs_from_scratch_identical_tables(clean_run, tmp_path):
+    first = clean_run
     second = wfutil.copy_workflow(tmp_path / "second", wfutil.small_config())
     # the second run makes only the tables (its simulations from scratch, no figures)
     wfutil.smk(second, "tables", "headline", "parameter_table", "provenance")

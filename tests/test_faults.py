@@ -21,8 +21,8 @@ pytestmark = pytest.mark.skipif(not wfutil.HAVE_GELDP, reason="geldp CLI not ins
 
 
 @pytest.fixture(scope="module")
-def run(tmp_path_factory):
-    return wfutil.faults_run(tmp_path_factory)
+def run(faults_run):
+    return faults_run
 
 
 def test_each_fault_fails_its_job_naming_case_time_cause(run):

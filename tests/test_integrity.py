@@ -13,8 +13,8 @@ from geldp.pipeline.integrity import classify, startup_pass
 pytestmark = pytest.mark.skipif(not wfutil.HAVE_GELDP, reason="geldp CLI not installed")
 
 
-def test_loaders_refuse_truncated_files(tmp_path_factory, tmp_path):
-    clean = wfutil.clean_run(tmp_path_factory)
+def test_loaders_refuse_truncated_files(clean_run, tmp_path):
+    clean = clean_run
     for case in ("s1_5M", "model1_alpha20"):
         good = clean / "results" / "sims" / f"{case}.h5"
         assert classify(good) == "result"
@@ -28,10 +28,10 @@ def test_loaders_refuse_truncated_files(tmp_path_factory, tmp_path):
                 classify(bad)
 
 
-def test_corrupt_results_are_remade(tmp_path_factory, tmp_path):
+def test_corrupt_results_are_remade(clean_run, tmp_path):
     # in place on the shared clean run (a copy elsewhere would change the absolute paths of
     # its library inputs and re-run everything); its tables are kept to compare with
-    d = wfutil.clean_run(tmp_path_factory)
+    d = clean_run
     clean = tmp_path / "before"
     for name in wfutil.TABLES:
         (clean / "results" / name).parent.mkdir(parents=True, exist_ok=True)
@@ -70,8 +70,8 @@ def test_corrupt_results_are_remade(tmp_path_factory, tmp_path):
     assert "Nothing to be done" in wfutil.smk(d, "-n").stdout
 
 
-def test_startup_pass_keeps_markers_and_results(tmp_path_factory, tmp_path):
-    faults, _ = wfutil.faults_run(tmp_path_factory)
+def test_startup_pass_keeps_markers_and_results(faults_run, tmp_path):
+    faults, _ = faults_run
     sims = tmp_path / "sims"
     shutil.copytree(faults / "results" / "sims", sims)
     assert startup_pass(sims, tmp_path / "q", tmp_path / "locks", checks=tmp_path / "checks") == 0

@@ -335,10 +335,10 @@ def test_every_option_with_extreme_values_is_refused_or_usable():
 
 # ------------------------------------------------------------------------ the pipeline
 @pytest.mark.skipif(not wfutil.HAVE_GELDP, reason="geldp CLI not installed")
-def test_deleted_result_is_remade_with_its_figures(tmp_path_factory):
+def test_deleted_result_is_remade_with_its_figures(clean_run):
     """9. `rm results/sims/X.h5` then `snakemake` re-makes X and everything that shows it
     (was: 'Nothing to be done', for the default target and for a figure target)."""
-    d = wfutil.clean_run(tmp_path_factory)
+    d = clean_run
     sim = d / "results" / "sims" / "s1_5M.h5"
     backup = sim.read_bytes()
     stamp = sim.stat().st_mtime_ns

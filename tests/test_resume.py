@@ -122,8 +122,8 @@ def add_gate(d: Path) -> None:
     snakefile.write_text(text + GATE)
 
 
-def test_interrupt_and_resume(tmp_path_factory):
-    clean = wfutil.clean_run(tmp_path_factory)
+def test_interrupt_and_resume(clean_run, tmp_path_factory):
+    clean = clean_run
     d = tmp_path_factory.mktemp("resume")
     wfutil.copy_workflow(d, wfutil.small_config())
     add_gate(d)

@@ -109,8 +109,8 @@ def _no_partial_results(results: Path) -> None:
 
 
 @pytest.fixture(scope="module")
-def local_run(tmp_path_factory):
-    return wfutil.clean_run(tmp_path_factory)  # the small configuration, run locally
+def local_run(clean_run):
+    return clean_run  # the small configuration, run locally
 
 
 def test_slurm_run_matches_local_run(tmp_path, local_run, slurm_cluster):

@@ -1,0 +1,46 @@
+"""The pipeline runs several test modules share, and how the suite runs in parallel.
+
+`python -m pytest` runs with pytest-xdist (pyproject.toml: ``-n auto --dist loadgroup``):
+one worker process per core. A shared run is made once per worker, in place, and some
+tests modify it in place and restore it (a copy elsewhere would change the absolute paths
+of its library inputs and re-run everything). So every test that uses a shared run goes
+to the same worker (its xdist group): the run is made once, and no test reads it while
+another one modifies it. ``SHARED_RUNS`` is the one list of them; a new shared run
+fixture only needs an entry here.
+"""
+
+from __future__ import annotations
+
+import pytest
+import wfutil
+
+# fixture -> the group of every test that uses it (directly or through another fixture)
+SHARED_RUNS = {
+    "clean_run": "clean-run",        # the small configuration from scratch (wfutil.clean_run)
+    "faults_run": "faults-run",      # four injected faults, then the report (wfutil.faults_run)
+    "workdir": "workflow-run",       # tests/test_workflow.py's quick configuration
+    "slurm_cluster": "clean-run",    # tests/test_slurm.py: one local cluster, compared with the clean run
+}
+
+
+@pytest.fixture(scope="session")
+def clean_run(tmp_path_factory):
+    return wfutil.clean_run(tmp_path_factory)
+
+
+@pytest.fixture(scope="session")
+def faults_run(tmp_path_factory):
+    """(dir, the run's CompletedProcess)."""
+    return wfutil.faults_run(tmp_path_factory)
+
+
+def shared_run_group(fixturenames) -> str | None:
+    groups = sorted({SHARED_RUNS[name] for name in fixturenames if name in SHARED_RUNS})
+    return "+".join(groups) or None
+
+
+def pytest_collection_modifyitems(config, items):
+    for item in items:
+        group = shared_run_group(item.fixturenames)
+        if group:
+            item.add_marker(pytest.mark.xdist_group(group))
