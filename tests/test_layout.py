@@ -79,3 +79,18 @@ def test_simulation_jobs_do_not_import_the_table_stack():
             "print(sorted(m for m in ('pandas', 'matplotlib', 'snakemake') if m in sys.modules))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert out.strip() == "[]", out
+
+
+def test_shared_runs_are_reached_through_their_fixtures():
+    """A test that made a shared pipeline run by calling wfutil directly would escape its
+    xdist group (tests/conftest.py: SHARED_RUNS) and could read the run on one worker while
+    a test on the other modifies it in place, or make it twice."""
+    tests = Path(__file__).resolve().parent
+    offenders = []
+    for path in sorted(tests.glob("test_*.py")):
+        for node in ast.walk(ast.parse(path.read_text())):
+            if (isinstance(node, ast.Call) and isinstance(node.func, ast.Attribute)
+                    and isinstance(node.func.value, ast.Name) and node.func.value.id == "wfutil"
+                    and node.func.attr in ("clean_run", "faults_run", "cached_run")):
+                offenders.append(f"{path.name}:{node.lineno} wfutil.{node.func.attr}()")
+    assert offenders == [], "use the session fixtures of tests/conftest.py instead: " + ", ".join(offenders)
