@@ -1,7 +1,7 @@
 """The pipeline runs several test modules share, and how the suite runs in parallel.
 
 `python -m pytest` runs with pytest-xdist (pyproject.toml: ``-n auto --dist loadgroup``):
-one worker process per core. A shared run is made once per worker, in place, and some
+one worker process per usable core (at most MAX_WORKERS). A shared run is made once per worker, in place, and some
 tests modify it in place and restore it (a copy elsewhere would change the absolute paths
 of its library inputs and re-run everything). So every test that uses a shared run goes
 to the same worker (its xdist group): the run is made once, and no test reads it while
@@ -11,8 +11,13 @@ fixture only needs an entry here.
 
 from __future__ import annotations
 
+import os
+from pathlib import Path
+
 import pytest
 import wfutil
+
+MAX_WORKERS = 4  # three big groups and many small tests: more workers add memory, not speed
 
 # fixture -> the group of every test that uses it (directly or through another fixture)
 SHARED_RUNS = {
@@ -32,6 +37,34 @@ def clean_run(tmp_path_factory):
 def faults_run(tmp_path_factory):
     """(dir, the run's CompletedProcess)."""
     return wfutil.faults_run(tmp_path_factory)
+
+
+def usable_cores(cgroup: Path = Path("/sys/fs/cgroup")) -> int:
+    """The cores this process may run on: its CPU affinity, lowered by a cgroup CPU quota
+    (containers often see every core of the host but may use only a few)."""
+    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
+    for path, parse in ((cgroup / "cpu.max", lambda t: t.split()),  # cgroup v2: "quota period"
+                        (cgroup / "cpu" / "cpu.cfs_quota_us", None)):  # cgroup v1
+        try:
+            if parse:
+                quota, period = parse(path.read_text())
+            else:
+                quota, period = path.read_text().strip(), (path.parent / "cpu.cfs_period_us").read_text().strip()
+            if quota not in ("max", "-1") and int(period) > 0:
+                cores = min(cores, max(1, int(quota) // int(period)))
+            break
+        except (OSError, ValueError):
+            continue
+    return max(1, cores)
+
+
+def pytest_xdist_auto_num_workers(config):
+    """``-n auto``: one worker per usable core, at most MAX_WORKERS
+    (PYTEST_XDIST_AUTO_NUM_WORKERS still decides when set)."""
+    env = os.environ.get("PYTEST_XDIST_AUTO_NUM_WORKERS")
+    if env:
+        return int(env)
+    return min(MAX_WORKERS, usable_cores())
 
 
 def shared_run_group(fixturenames) -> str | None:

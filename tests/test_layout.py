@@ -94,3 +94,24 @@ def test_shared_runs_are_reached_through_their_fixtures():
                     and node.func.attr in ("clean_run", "faults_run", "cached_run")):
                 offenders.append(f"{path.name}:{node.lineno} wfutil.{node.func.attr}()")
     assert offenders == [], "use the session fixtures of tests/conftest.py instead: " + ", ".join(offenders)
+
+
+def test_test_workers_respect_a_cpu_quota(tmp_path):
+    """-n auto starts one test worker per usable core: a container's CPU quota lowers it."""
+    from conftest import usable_cores
+
+    free = usable_cores(tmp_path / "none")  # no cgroup files: the CPU affinity
+    assert free >= 1
+    v2 = tmp_path / "v2"
+    v2.mkdir()
+    (v2 / "cpu.max").write_text("100000 100000\n")  # one core's worth
+    assert usable_cores(v2) == 1
+    (v2 / "cpu.max").write_text("max 100000\n")  # no quota
+    assert usable_cores(v2) == free
+    v1 = tmp_path / "v1" / "cpu"
+    v1.mkdir(parents=True)
+    (v1 / "cpu.cfs_quota_us").write_text("50000\n")
+    (v1 / "cpu.cfs_period_us").write_text("100000\n")
+    assert usable_cores(v1.parent) == 1
+    (v1 / "cpu.cfs_quota_us").write_text("-1\n")
+    assert usable_cores(v1.parent) == free
