@@ -43,19 +43,17 @@ def usable_cores(cgroup: Path = Path("/sys/fs/cgroup")) -> int:
     """The cores this process may run on: its CPU affinity, lowered by a cgroup CPU quota
     (containers often see every core of the host but may use only a few)."""
     cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
-    for path, parse in ((cgroup / "cpu.max", lambda t: t.split()),  # cgroup v2: "quota period"
-                        (cgroup / "cpu" / "cpu.cfs_quota_us", None)):  # cgroup v1
-        try:
-            if parse:
-                quota, period = parse(path.read_text())
-            else:
-                quota, period = path.read_text().strip(), (path.parent / "cpu.cfs_period_us").read_text().strip()
-            if quota not in ("max", "-1") and int(period) > 0:
-                cores = min(cores, max(1, int(quota) // int(period)))
-            break
-        except (OSError, ValueError):
-            continue
-    return max(1, cores)
+    try:  # cgroup v2: "quota period", quota "max" when there is none
+        quota, period = (cgroup / "cpu.max").read_text().split()
+    except (OSError, ValueError):
+        try:  # cgroup v1: quota -1 when there is none
+            quota = (cgroup / "cpu" / "cpu.cfs_quota_us").read_text().strip()
+            period = (cgroup / "cpu" / "cpu.cfs_period_us").read_text().strip()
+        except OSError:
+            return cores
+    if quota.lstrip("-").isdigit() and int(quota) > 0 and period.isdigit() and int(period) > 0:
+        cores = min(cores, max(1, int(quota) // int(period)))
+    return cores
 
 
 def pytest_xdist_auto_num_workers(config):

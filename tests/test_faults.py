@@ -20,13 +20,8 @@ from geldp.pipeline.integrity import CorruptResultError, check_case, classify
 pytestmark = pytest.mark.skipif(not wfutil.HAVE_GELDP, reason="geldp CLI not installed")
 
 
-@pytest.fixture(scope="module")
-def run(faults_run):
-    return faults_run
-
-
-def test_each_fault_fails_its_job_naming_case_time_cause(run):
-    d, proc = run
+def test_each_fault_fails_its_job_naming_case_time_cause(faults_run):
+    d, proc = faults_run
     assert proc.returncode != 0
     text = proc.stdout + proc.stderr
     for case, (_opts, cause) in wfutil.FAULTS.items():
@@ -38,8 +33,8 @@ def test_each_fault_fails_its_job_naming_case_time_cause(run):
     assert len(re.findall(r"Error in rule check_simulation", text)) == len(wfutil.FAULTS)
 
 
-def test_no_partial_result_left(run):
-    d, _ = run
+def test_no_partial_result_left(faults_run):
+    d, _ = faults_run
     sims = d / "results" / "sims"
     assert not list(sims.glob(".*part")) and not list(sims.glob("*.tmp"))
     for case in wfutil.FAULTS:
@@ -50,8 +45,8 @@ def test_no_partial_result_left(run):
         assert classify(sims / f"{case}.h5") == "result"
 
 
-def test_rest_of_pipeline_finished_and_marks_not_computed(run):
-    d, _ = run
+def test_rest_of_pipeline_finished_and_marks_not_computed(faults_run):
+    d, _ = faults_run
     res = d / "results"
     for fig in wfutil.SMALL_FIGURES:
         for ext in ("png", "pdf"):
@@ -76,8 +71,8 @@ def test_rest_of_pipeline_finished_and_marks_not_computed(run):
     assert {c["case"] for c in checks} == (set(wfutil.SMALL_CASES) | {"s2_R2.75", "s2_R3.00"}) - set(wfutil.FAULTS)
 
 
-def test_rerun_re_simulates_nothing_and_fails_the_same(run, tmp_path):
-    d, _ = run
+def test_rerun_re_simulates_nothing_and_fails_the_same(faults_run, tmp_path):
+    d, _ = faults_run
     stats = wfutil.dry_run_jobs(wfutil.smk(d, "-n").stdout)
     assert stats == {"check_simulation": 4, "all": 1}, stats
     # the marker policy accepts the recorded failures: the (cheap) checks re-run, no simulation
@@ -85,8 +80,8 @@ def test_rerun_re_simulates_nothing_and_fails_the_same(run, tmp_path):
     assert stats == {"check_simulation": len(wfutil.SMALL_CASES) + 2, "all": 1}, stats
 
 
-def test_check_case_policies(run, tmp_path):
-    d, _ = run
+def test_check_case_policies(faults_run, tmp_path):
+    d, _ = faults_run
     marker = d / "results" / "sims" / "s2_R3.00.h5"
     rec = check_case("s2_R3.00", marker, "marker", tmp_path / "c.json", tmp_path / "c.log")
     assert rec["status"] == "not computed" and "parabolicity" in rec["reason"]

@@ -91,7 +91,7 @@ def test_shared_runs_are_reached_through_their_fixtures():
         for node in ast.walk(ast.parse(path.read_text())):
             if (isinstance(node, ast.Call) and isinstance(node.func, ast.Attribute)
                     and isinstance(node.func.value, ast.Name) and node.func.value.id == "wfutil"
-                    and node.func.attr in ("clean_run", "faults_run", "cached_run")):
+                    and node.func.attr in ("clean_run", "faults_run")):
                 offenders.append(f"{path.name}:{node.lineno} wfutil.{node.func.attr}()")
     assert offenders == [], "use the session fixtures of tests/conftest.py instead: " + ", ".join(offenders)
 

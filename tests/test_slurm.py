@@ -108,12 +108,7 @@ def _no_partial_results(results: Path) -> None:
         integrity.verify(path)  # raises on a corrupt or truncated file
 
 
-@pytest.fixture(scope="module")
-def local_run(clean_run):
-    return clean_run  # the small configuration, run locally
-
-
-def test_slurm_run_matches_local_run(tmp_path, local_run, slurm_cluster):
+def test_slurm_run_matches_local_run(tmp_path, clean_run, slurm_cluster):
     remote = wfutil.copy_workflow(tmp_path / "slurm", wfutil.small_config())
     t0 = time.perf_counter()
     proc = _slurm(remote, "all")
@@ -128,14 +123,14 @@ def test_slurm_run_matches_local_run(tmp_path, local_run, slurm_cluster):
     ran = wfutil.finished_jobs(out)
     assert {"simulate_s1", "check_s1", "parameters", "headline", "plot_ch2_figure1"} <= set(ran), ran
     assert "simulate" not in ran  # one job per family of cases, not per case
-    local, slurm = _products(local_run / "results"), _products(remote / "results")
+    local, slurm = _products(clean_run / "results"), _products(remote / "results")
     assert sorted(local) == sorted(slurm)
     assert [name for name in local if local[name] != slurm[name]] == []
     _no_partial_results(remote / "results")
     print(f"SLURM run of the small configuration: {wall:.0f} s, {len(jobs)} SLURM jobs")
 
 
-def test_cancelled_job_fails_the_run_and_is_remade(tmp_path, local_run, slurm_cluster):
+def test_cancelled_job_fails_the_run_and_is_remade(tmp_path, clean_run, slurm_cluster):
     """scancel of a running simulation job: reported as failed, nothing partial, re-made."""
     work = wfutil.copy_workflow(tmp_path / "w", wfutil.small_config())
     proc = subprocess.Popen(_slurm_cmd(work, "all", "--retries", "0"), cwd=work, env=wfutil.env(),
@@ -159,7 +154,7 @@ def test_cancelled_job_fails_the_run_and_is_remade(tmp_path, local_run, slurm_cl
     again = _slurm(work, "all")
     assert again.returncode == 0, (again.stdout + again.stderr)[-6000:]
     _no_partial_results(work / "results")
-    local, slurm = _products(local_run / "results"), _products(work / "results")
+    local, slurm = _products(clean_run / "results"), _products(work / "results")
     assert [name for name in local if local.get(name) != slurm.get(name)] == []
 
 

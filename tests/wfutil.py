@@ -1,6 +1,6 @@
 """Shared helpers of the reliability tests: a private copy of the workflow, a small
-configuration, snakemake runs, and runs cached for the whole session (each is made once
-even when several test modules use it)."""
+configuration, snakemake runs, and the makers of the pipeline runs several test modules
+share (made once per test process by the session fixtures of tests/conftest.py)."""
 
 from __future__ import annotations
 
@@ -159,26 +159,13 @@ def table_differences(a: Path, b: Path, tol=1e-12) -> list[str]:
     return out
 
 
-_RUNS: dict[str, Path] = {}
-
-
-def cached_run(name: str, factory, make):
-    """A run made once per session: ``make(dir)`` builds it under a session temp dir."""
-    if name not in _RUNS:
-        d = factory.mktemp(name)
-        make(d)
-        _RUNS[name] = d
-    return _RUNS[name]
-
-
 def clean_run(factory) -> Path:
-    """The small configuration, run to completion from scratch (shared by several tests)."""
-
-    def make(d):
-        copy_workflow(d, small_config())
-        smk(d)
-
-    return cached_run("clean", factory, make)
+    """The small configuration, run to completion from scratch (tests/conftest.py's
+    ``clean_run`` fixture shares it)."""
+    d = factory.mktemp("clean")
+    copy_workflow(d, small_config())
+    smk(d)
+    return d
 
 
 # --- injected faults: one per failure class of the engine -------------------------------
@@ -202,15 +189,10 @@ def faults_config() -> dict:
 
 def faults_run(factory):
     """The small configuration with four injected faults, failed_runs=fail, --keep-going;
-    then the report. Returns (dir, the run's CompletedProcess)."""
-    out = {}
-
-    def make(d):
-        copy_workflow(d, faults_config())
-        out["proc"] = smk(d, "--keep-going", check=False)
-        smk(d, "--report", "results/report.html")
-
-    d = cached_run("faults", factory, make)
-    if "proc" in out:
-        _RUNS["faults_proc"] = out["proc"]
-    return d, _RUNS["faults_proc"]
+    then the report. Returns (dir, the run's CompletedProcess); tests/conftest.py's
+    ``faults_run`` fixture shares it."""
+    d = factory.mktemp("faults")
+    copy_workflow(d, faults_config())
+    proc = smk(d, "--keep-going", check=False)
+    smk(d, "--report", "results/report.html")
+    return d, proc
