@@ -8,6 +8,8 @@ it is listed in a red note on the figure with the engine's one-line reason.
 
 from __future__ import annotations
 
+import contextlib
+import contextvars
 import textwrap
 import threading
 from collections.abc import Mapping, Sequence
@@ -16,6 +18,7 @@ from typing import Any
 import matplotlib
 import matplotlib.ticker
 import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from .engine.cases import MOLAR_ACID_FRACTION as MOLAR
@@ -29,10 +32,29 @@ matplotlib.rcParams.update({"font.size": 9, "axes.titlesize": 9, "legend.fontsiz
 LOCK = threading.Lock()
 
 
+# the resolution figures are laid out at (make_figure's dpi: the PNG's). Text is sized in
+# points, so the drawing is the same at any dpi; laid out at the PNG's, the layout pass
+# (tight_layout) and the PNG share one Agg renderer and its text metrics and mathtext
+# parses, instead of measuring every label again (docs/performance.md)
+_DPI = contextvars.ContextVar("figure_dpi", default=100.0)
+
+
+@contextlib.contextmanager
+def drawing_dpi(dpi: float):
+    """Lay the figures made inside out at ``dpi`` (the PNG's, to reuse its text layout)."""
+    token = _DPI.set(float(dpi))
+    try:
+        yield
+    finally:
+        _DPI.reset(token)
+
+
 def subplots(*args, figsize=None, **kwargs):
     """``plt.subplots`` without pyplot: a standalone :class:`~matplotlib.figure.Figure` (no global
-    figure manager), so figures can be drawn in several threads of one process."""
-    fig = Figure(figsize=figsize)
+    figure manager), so figures can be drawn in several threads of one process. Its Agg canvas
+    keeps one renderer for the layout and the PNG (at the figure's dpi, see ``drawing_dpi``)."""
+    fig = Figure(figsize=figsize, dpi=_DPI.get())
+    FigureCanvasAgg(fig)
     return fig, fig.subplots(*args, **kwargs)
 
 
@@ -311,12 +333,14 @@ FIGURE_FUNCTIONS = {
 }
 
 
-def make_figure(name: str, results, spec, analysis_cfg):
+def make_figure(name: str, results, spec, analysis_cfg, dpi: float = 100.0):
+    """Figure ``name``, laid out at ``dpi`` (pass the PNG's: see ``drawing_dpi``)."""
     try:
         func = FIGURE_FUNCTIONS[name]
     except KeyError:
         raise ValueError(f"unknown figure {name!r}; known: {', '.join(FIGURE_FUNCTIONS)}") from None
-    return func(results, spec, analysis_cfg)
+    with drawing_dpi(dpi):
+        return func(results, spec, analysis_cfg)
 
 
 # ------------------------------------------------------------------ fidelity scans

@@ -9,9 +9,15 @@ from geldp.pipeline import integrity as _integrity
 from geldp.pipeline import jobs as _jobs
 from geldp.pipeline import provenance as _provenance
 from geldp.pipeline import runner as _runner
+from geldp.pipeline import workers as _workers
 from geldp.report import FIGURES
 
 ROOT = Path(workflow.basedir)
+# figures are drawn in worker processes when this process runs several jobs at once (a local
+# run's main process with --cores >= 2): matplotlib holds the interpreter lock that the
+# in-process jobs share (geldp.pipeline.workers)
+_LOCAL_CORES = workflow.resource_settings.cores if workflow.is_main_process and workflow.local_exec else 0
+_workers.configure(min(_LOCAL_CORES or 0, len(FIGURES)))
 PKG = ROOT / "src" / "geldp"
 ENV = "../../envs/geldp.yaml"
 # what each kind of job asks a cluster for (config cluster.resources; docs/cluster.md)

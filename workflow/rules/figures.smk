@@ -23,6 +23,10 @@ for _fig, _spec in FIGURES.items():
             f"results/logs/figures/{_fig}.log",
         group:
             "figures"
+        # drawn in the worker pool (geldp.pipeline.workers), which bounds them to --cores
+        # processes: the job's own thread only waits, and does not hold a core from the
+        # simulations
+        threads: 0 if _workers.configured() else 1
         resources:
             **RESOURCES["figure"],
         params:

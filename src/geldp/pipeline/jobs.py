@@ -114,24 +114,35 @@ def run_label(smk) -> str:
 
 
 def figure(smk) -> None:
-    """Draw one figure of the paper from the simulation files (PNG and PDF)."""
-    from .. import plotting
+    """Draw one figure of the paper from the simulation files (PNG and PDF); in a worker
+    process where this run has them (:mod:`geldp.pipeline.workers`)."""
+    from . import workers
 
     with job_log(smk) as log:
-        results = load_results(smk.input.sims)
         name = smk.params.figure
-        png_meta = P.figure_metadata(smk.config, "png", figure=name)
-        pdf_meta = P.figure_metadata(smk.config, "pdf", figure=name)
-        with plotting.LOCK:  # matplotlib's mathtext parser is not thread-safe
-            fig = plotting.make_figure(name, results, dict(smk.params.spec), dict(smk.params.analysis))
-            label = run_label(smk)
-            if label:  # a run that is not the physical reading says so on every figure
-                fig.text(0.995, 0.995, label, ha="right", va="top", fontsize=7, color="darkred")
+        summary = workers.call(
+            draw_figure, name=name, sims=[str(p) for p in smk.input.sims], spec=dict(smk.params.spec),
+            analysis=dict(smk.params.analysis), dpi=smk.params.dpi, png=str(smk.output.png), pdf=str(smk.output.pdf),
             # provenance (code version, config hash, package versions) in the PNG/PDF metadata
-            fig.savefig(smk.output.png, dpi=smk.params.dpi, metadata=png_meta)
-            fig.savefig(smk.output.pdf, metadata=pdf_meta)
-        failed = [c for c, r in results.items() if not A.is_ok(r)]
-        print(f"{name}: {len(results)} cases, failed: {failed or 'none'}", file=log)
+            png_meta=P.figure_metadata(smk.config, "png", figure=name),
+            pdf_meta=P.figure_metadata(smk.config, "pdf", figure=name), label=run_label(smk))
+        print(summary, file=log)
+
+
+def draw_figure(name, sims, spec, analysis, dpi, png, pdf, png_meta, pdf_meta, label="") -> str:
+    """Figure ``name`` from the result files ``sims``, written to ``png`` and ``pdf``; returns
+    the job's log line."""
+    from .. import plotting
+
+    results = load_results(sims)
+    with plotting.LOCK:  # matplotlib's mathtext parser is not thread-safe
+        fig = plotting.make_figure(name, results, spec, analysis, dpi=dpi)
+        if label:  # a run that is not the physical reading says so on every figure
+            fig.text(0.995, 0.995, label, ha="right", va="top", fontsize=7, color="darkred")
+        fig.savefig(png, dpi=dpi, metadata=png_meta)
+        fig.savefig(pdf, metadata=pdf_meta)
+    failed = [c for c, r in results.items() if not A.is_ok(r)]
+    return f"{name}: {len(results)} cases, failed: {failed or 'none'}"
 
 
 # ------------------------------------------------------------------------------ tables
