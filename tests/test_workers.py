@@ -36,16 +36,21 @@ def pool_of_two():
     control.clear_stop()
 
 
+def in_worker() -> bool:
+    return workers.in_worker()
+
+
 def test_without_a_pool_the_call_runs_here():
     workers.configure(1)  # --cores 1, a cluster job, a dry run
     assert not workers.configured()
     assert workers.call(pid) == os.getpid()
+    assert not workers.call(in_worker)
 
 
 def test_with_a_pool_the_call_runs_in_a_worker_that_ignores_sigint(pool_of_two):
     assert workers.configured()
     child = workers.call(pid)
-    assert child != os.getpid()
+    assert child != os.getpid() and workers.call(in_worker)
     os.kill(child, signal.SIGINT)  # Ctrl-C reaches the whole process group
     assert workers.call(pid) == child  # the worker is still there, and is reused
 

@@ -81,6 +81,8 @@ def test_outputs_exist_and_are_sane(workdir):
         for ext in ("png", "pdf"):
             p = res / "figures" / f"{name}.{ext}"
             assert p.exists() and p.stat().st_size > 5000, p
+        # --cores 2 in the main process: drawn in the worker pool (geldp.pipeline.workers)
+        assert "drawn in a worker process" in (res / "logs" / "figures" / f"{name}.log").read_text()
     est = json.loads((res / "parameters.json").read_text())
     assert est["gamma"] == pytest.approx(6.08, rel=2e-3)
     with open(res / "tables" / "metrics.csv") as f:

@@ -133,6 +133,7 @@ def draw_figure(name, sims, spec, analysis, dpi, png, pdf, png_meta, pdf_meta, l
     """Figure ``name`` from the result files ``sims``, written to ``png`` and ``pdf``; returns
     the job's log line."""
     from .. import plotting
+    from . import workers
 
     results = load_results(sims)
     with plotting.LOCK:  # matplotlib's mathtext parser is not thread-safe
@@ -142,7 +143,8 @@ def draw_figure(name, sims, spec, analysis, dpi, png, pdf, png_meta, pdf_meta, l
         fig.savefig(png, dpi=dpi, metadata=png_meta)
         fig.savefig(pdf, metadata=pdf_meta)
     failed = [c for c, r in results.items() if not A.is_ok(r)]
-    return f"{name}: {len(results)} cases, failed: {failed or 'none'}"
+    where = "a worker process" if workers.in_worker() else "the job's thread"
+    return f"{name}: {len(results)} cases, failed: {failed or 'none'}; drawn in {where}"
 
 
 # ------------------------------------------------------------------------------ tables

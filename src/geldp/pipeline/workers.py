@@ -50,6 +50,11 @@ def configured() -> bool:
     return _STATE["workers"] >= 2 and "forkserver" in multiprocessing.get_all_start_methods()
 
 
+def in_worker() -> bool:
+    """Whether this process is one of the pool's workers."""
+    return _WORKER_STOP is not None
+
+
 def _start_worker(stop) -> None:
     global _WORKER_STOP
     signal.signal(signal.SIGINT, signal.SIG_IGN)
