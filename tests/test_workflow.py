@@ -176,3 +176,34 @@ def test_lint_and_report(workdir):
     smk(workdir, "--report", "results/report.html")
     html = (workdir / "results" / "report.html").read_text()
     assert "Verdict:" in html and "check passed" in html
+
+
+def test_a_figure_drawn_in_a_worker_is_the_one_drawn_in_a_thread(workdir, tmp_path):
+    """A figure worker (forked from the pool's forkserver, geldp.pipeline.workers) draws the
+    pixels a job's thread draws: the same settings, fonts and code in either place."""
+    import numpy as np
+    from PIL import Image
+
+    from geldp.pipeline import jobs, workers
+
+    cfg = yaml.safe_load((workdir / "config" / "config.yaml").read_text())
+    name = "ch2_figure3"  # log axes, legends, mathtext in labels, ticks and legend entries
+    spec = cfg["figures"][name]
+    cases = list(dict.fromkeys([*spec["cases"], *([spec["profile_case"]] if spec.get("profile_case") else [])]))
+    kwargs = dict(name=name, sims=[str(workdir / "results" / "sims" / f"{c}.h5") for c in cases], spec=spec,
+                  analysis=cfg["analysis"], dpi=cfg["plot"]["dpi"], png_meta={}, pdf_meta={})
+    pixels = {}
+    for where, n in (("thread", 0), ("worker", 2)):
+        workers.configure(n)
+        try:
+            png = tmp_path / f"{where}.png"
+            log = workers.call(jobs.draw_figure, png=str(png), pdf=str(tmp_path / f"{where}.pdf"), **kwargs)
+            assert log.endswith("drawn in a worker process" if where == "worker" else "drawn in the job's thread")
+            pixels[where] = np.asarray(Image.open(png).convert("RGB"))
+        finally:
+            pool = workers._STATE["pool"]
+            workers.configure(0)
+            if pool is not None:
+                workers._discard(pool)
+    assert pixels["thread"].shape == pixels["worker"].shape
+    assert (pixels["thread"] == pixels["worker"]).all()
