@@ -46,6 +46,14 @@ onstart:
     from geldp.engine import control as _control
 
     _control.install_signal_handlers(chain=True)
+    # the figure workers' imports overlap the simulations (geldp.pipeline.workers); without
+    # the DAG's job list (another Snakemake) the first figure job starts them
+    try:
+        _figures_pending = any(j.rule.name.startswith("plot_") for j in workflow.dag.needrun_jobs())
+    except AttributeError:
+        _figures_pending = False
+    if _figures_pending:
+        _workers.prestart()
 
 
 onsuccess:

@@ -55,6 +55,14 @@ def test_with_a_pool_the_call_runs_in_a_worker_that_ignores_sigint(pool_of_two):
     assert workers.call(pid) == child  # the worker is still there, and is reused
 
 
+def test_prestart_starts_the_pool_in_the_background(pool_of_two):
+    t0 = time.monotonic()
+    workers.prestart()
+    assert time.monotonic() - t0 < 0.5  # the forkserver's imports do not hold up the caller
+    assert workers._STATE["pool"] is not None
+    assert workers.call(pid) != os.getpid()
+
+
 def test_a_dead_worker_fails_its_job_with_the_reason_and_the_next_job_gets_a_new_pool(pool_of_two):
     with pytest.raises(RuntimeError, match="figure worker process died"):
         workers.call(die)

@@ -92,6 +92,19 @@ def _discard(pool: ProcessPoolExecutor) -> None:
     pool.shutdown(wait=False, cancel_futures=True)
 
 
+def _nothing() -> None:
+    return None
+
+
+def prestart() -> None:
+    """Start the pool now, in the background: its forkserver's imports (about 1.4 s here)
+    then overlap the simulations instead of delaying the first figure (the Snakefile's
+    onstart, when the run has figure jobs)."""
+    got = _pool()
+    if got is not None:
+        threading.Thread(target=got[0].submit, args=(_nothing,), name="figure-pool-start", daemon=True).start()
+
+
 def call(func, /, **kwargs):
     """``func(**kwargs)`` in a worker process when a pool is configured, else here.
 
