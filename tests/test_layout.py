@@ -69,9 +69,9 @@ def test_public_api_resolves():
 
 
 def test_simulation_jobs_do_not_import_the_table_stack():
-    """The benchmark's and the fidelity study's simulation jobs are fresh processes (Snakemake
-    ``script:``), one per case: importing their module must not pull in pandas, matplotlib or
-    Snakemake (pandas alone is 0.4 s of each job's start here)."""
+    """The fidelity study's simulation jobs are fresh processes (Snakemake ``script:``), one per
+    case, and the benchmark's workers import this module once each: importing it must not pull
+    in pandas, matplotlib or Snakemake (pandas alone is 0.4 s of each job's start here)."""
     import subprocess
     import sys
 

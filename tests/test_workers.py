@@ -27,12 +27,10 @@ def die() -> None:
 
 @pytest.fixture
 def pool_of_two():
-    workers.configure(2)
+    workers.configure(figures=2, engine=2)
     yield
-    pool = workers._STATE["pool"]
-    workers.configure(0)
-    if pool is not None:
-        workers._discard(pool)
+    workers.configure(figures=0, engine=0)
+    workers.discard_all()
     control.clear_stop()
 
 
@@ -41,32 +39,32 @@ def in_worker() -> bool:
 
 
 def test_without_a_pool_the_call_runs_here():
-    workers.configure(1)  # --cores 1, a cluster job, a dry run
+    workers.configure(figures=1)  # --cores 1, a cluster job, a dry run
     assert not workers.configured()
-    assert workers.call(pid) == os.getpid()
-    assert not workers.call(in_worker)
+    assert workers.call("figures", pid) == os.getpid()
+    assert not workers.call("figures", in_worker)
 
 
 def test_with_a_pool_the_call_runs_in_a_worker_that_ignores_sigint(pool_of_two):
     assert workers.configured()
-    child = workers.call(pid)
-    assert child != os.getpid() and workers.call(in_worker)
+    child = workers.call("figures", pid)
+    assert child != os.getpid() and workers.call("figures", in_worker)
     os.kill(child, signal.SIGINT)  # Ctrl-C reaches the whole process group
-    assert workers.call(pid) == child  # the worker is still there, and is reused
+    assert workers.call("figures", pid) == child  # the worker is still there, and is reused
 
 
 def test_prestart_starts_the_pool_in_the_background(pool_of_two):
     t0 = time.monotonic()
     workers.prestart()
     assert time.monotonic() - t0 < 0.5  # the forkserver's imports do not hold up the caller
-    assert workers._STATE["pool"] is not None
-    assert workers.call(pid) != os.getpid()
+    assert workers.POOLS["figures"].executor is not None
+    assert workers.call("figures", pid) != os.getpid()
 
 
 def test_a_dead_worker_fails_its_job_with_the_reason_and_the_next_job_gets_a_new_pool(pool_of_two):
     with pytest.raises(RuntimeError, match="figure worker process died"):
-        workers.call(die)
-    assert workers.call(pid) != os.getpid()
+        workers.call("figures", die)
+    assert workers.call("figures", pid) != os.getpid()
 
 
 def test_a_stop_request_drops_the_figures_not_yet_begun(pool_of_two):
@@ -74,8 +72,8 @@ def test_a_stop_request_drops_the_figures_not_yet_begun(pool_of_two):
     none is drawn. The one the pool's queue has already handed on (concurrent.futures queues
     one more call than it has workers) is dropped by the worker that takes it, once the
     figure being drawn is finished: the stop waits for that figure, as with threads."""
-    workers.call(pid)  # the pool is up
-    busy = [threading.Thread(target=workers.call, args=(slow_pid,), kwargs={"seconds": 3.0}) for _ in range(2)]
+    workers.call("figures", pid)  # the pool is up
+    busy = [threading.Thread(target=workers.call, args=("figures", slow_pid), kwargs={"seconds": 3.0}) for _ in range(2)]
     for b in busy:
         b.start()
     time.sleep(0.5)  # both workers are drawing
@@ -83,7 +81,7 @@ def test_a_stop_request_drops_the_figures_not_yet_begun(pool_of_two):
 
     def wait(i):
         try:
-            workers.call(pid)
+            workers.call("figures", pid)
             outcome[i] = ("ran", time.monotonic())
         except control.RunInterrupted:
             outcome[i] = ("dropped", time.monotonic())
@@ -99,3 +97,66 @@ def test_a_stop_request_drops_the_figures_not_yet_begun(pool_of_two):
     dropped = [t - t0 for kind, t in outcome.values() if kind == "dropped"]
     assert len(dropped) == 4, outcome
     assert max(dropped) < 2.7, dropped  # the busy calls had 2.2 s left
+
+
+def until_stopped(limit: float) -> None:
+    """A study run's view of a stop request: the engine checks it at every right-hand side."""
+    t0 = time.monotonic()
+    while time.monotonic() - t0 < limit:
+        if control.stop_requested():
+            raise control.RunInterrupted(control.stop_reason())
+        time.sleep(0.02)
+    raise AssertionError("no stop request reached the worker")
+
+
+def test_a_stop_request_reaches_a_study_run_in_progress(pool_of_two):
+    """A benchmark job can run for many seconds: on Ctrl-C it stops inside its current run
+    (RunInterrupted, so Snakemake removes its outputs), it is not waited for."""
+    workers.call("engine", pid)  # the pool is up
+    outcome = {}
+
+    def job():
+        t0 = time.monotonic()
+        try:
+            workers.call("engine", until_stopped, limit=20.0)
+            outcome["job"] = "finished"
+        except control.RunInterrupted as err:
+            outcome["job"] = time.monotonic() - t0
+            outcome["message"] = str(err)
+
+    thread = threading.Thread(target=job)
+    thread.start()
+    time.sleep(0.5)
+    control.request_stop("test")
+    thread.join(10)
+    assert isinstance(outcome.get("job"), float) and outcome["job"] < 3.0, outcome
+    assert outcome["message"] == "interrupted (the workflow was interrupted)"  # as raised in the worker
+
+
+def test_a_benchmark_job_runs_in_an_engine_worker(pool_of_two, tmp_path):
+    """The job gets what a script job would have read of ``snakemake`` (Snakemake's own named
+    lists, made picklable), runs in a worker of the engine pool and writes its output."""
+    import json
+
+    from snakemake.iocontainers import InputFiles, Log, OutputFiles, Params, Wildcards
+
+    from geldp.pipeline import jobs
+
+    def named(cls, items, **names):
+        nl = cls(list(items) + list(names.values()))
+        for i, name in enumerate(names, start=len(items)):
+            nl._set_name(name, i)
+        return nl
+
+    out, log = tmp_path / "reference.json", tmp_path / "reference.log"
+    cfg = {"reference": {"n_gel": 16, "rtol": 1e-6}, "atol_ratio": 1e-4, "max_wall_time": 30}
+    jobs.study_job("benchmark_case", named(InputFiles, ["engine.py"]), named(OutputFiles, [str(out)]),
+                   named(Params, [], cfg=cfg, mode="reference"), named(Log, [str(log)]),
+                   named(Wildcards, [], bcase="model1_alpha20"))
+    ref = json.loads(out.read_text())
+    assert ref["case"] == "model1_alpha20" and ref["runs"][0]["n_gel"] == 16 and len(ref["runs"][0]["h"]) > 2
+    text = log.read_text()
+    assert "reference n_gel=16" in text
+    where = text.strip().splitlines()[-1]
+    assert where.startswith("benchmark_case: ran in a worker process (pid "), where
+    assert f"(pid {os.getpid()})" not in where

@@ -194,16 +194,14 @@ def test_a_figure_drawn_in_a_worker_is_the_one_drawn_in_a_thread(workdir, tmp_pa
                   analysis=cfg["analysis"], dpi=cfg["plot"]["dpi"], png_meta={}, pdf_meta={})
     pixels = {}
     for where, n in (("thread", 0), ("worker", 2)):
-        workers.configure(n)
+        workers.configure(figures=n)
         try:
             png = tmp_path / f"{where}.png"
-            log = workers.call(jobs.draw_figure, png=str(png), pdf=str(tmp_path / f"{where}.pdf"), **kwargs)
+            log = workers.call("figures", jobs.draw_figure, png=str(png), pdf=str(tmp_path / f"{where}.pdf"), **kwargs)
             assert log.endswith("drawn in a worker process" if where == "worker" else "drawn in the job's thread")
             pixels[where] = np.asarray(Image.open(png).convert("RGB"))
         finally:
-            pool = workers._STATE["pool"]
-            workers.configure(0)
-            if pool is not None:
-                workers._discard(pool)
+            workers.configure(figures=0)
+            workers.discard_all()
     assert pixels["thread"].shape == pixels["worker"].shape
     assert (pixels["thread"] == pixels["worker"]).all()

@@ -1,6 +1,11 @@
 # Work-precision study and grid convergence (GCI) of the headline cases: `snakemake benchmark`
 # (not part of `all`). One job per case and kind; the sweep runs every solver side by side in
-# one process. Settings: config `benchmark`. See docs/performance.md.
+# one process. The runs' jobs go to the engine's worker processes (geldp.pipeline.workers:
+# their timings share no interpreter lock, and the engine is imported once per worker, not
+# once per job). The longest chain first: the references, then the sweeps (most of the
+# study's time), then the GCI and explicit jobs fill the cores (priority:; without it the
+# greedy scheduler started the explicit jobs first and the last sweep ran alone at the end).
+# Settings: config `benchmark`. See docs/performance.md.
 BENCH = config["benchmark"]
 BENCH_DIR = "results/benchmark"
 # the settings each kind of job reads (params: a change re-runs only the jobs that read it)
@@ -36,13 +41,12 @@ rule benchmark_reference:
         BENCH_RUN["reference"],
     log:
         f"{BENCH_DIR}/logs/reference_{{bcase}}.log",
-    conda:
-        ENV
+    priority: 3
     params:
         cfg=BENCH_CFG["reference"],
         mode="reference",
-    script:
-        "../scripts/benchmark_case.py"
+    run:
+        _jobs.study_job("benchmark_case", input, output, params, log, wildcards)
 
 
 rule benchmark_sweep:
@@ -54,13 +58,12 @@ rule benchmark_sweep:
         BENCH_RUN["sweep"],
     log:
         f"{BENCH_DIR}/logs/sweep_{{bcase}}.log",
-    conda:
-        ENV
+    priority: 2
     params:
         cfg=BENCH_CFG["sweep"],
         mode="sweep",
-    script:
-        "../scripts/benchmark_case.py"
+    run:
+        _jobs.study_job("benchmark_case", input, output, params, log, wildcards)
 
 
 rule benchmark_explicit:
@@ -71,13 +74,12 @@ rule benchmark_explicit:
         BENCH_RUN["explicit"],
     log:
         f"{BENCH_DIR}/logs/explicit_{{bcase}}.log",
-    conda:
-        ENV
+    priority: 0
     params:
         cfg=BENCH_CFG["explicit"],
         mode="explicit",
-    script:
-        "../scripts/benchmark_case.py"
+    run:
+        _jobs.study_job("benchmark_case", input, output, params, log, wildcards)
 
 
 rule benchmark_gci:
@@ -89,13 +91,12 @@ rule benchmark_gci:
         BENCH_RUN["gci"],
     log:
         f"{BENCH_DIR}/logs/gci_{{bcase}}.log",
-    conda:
-        ENV
+    priority: 1
     params:
         cfg=BENCH_CFG["gci"],
         mode="gci",
-    script:
-        "../scripts/benchmark_case.py"
+    run:
+        _jobs.study_job("benchmark_case", input, output, params, log, wildcards)
 
 
 rule benchmark_report:

@@ -13,11 +13,11 @@ from geldp.pipeline import workers as _workers
 from geldp.report import FIGURES
 
 ROOT = Path(workflow.basedir)
-# figures are drawn in worker processes when this process runs several jobs at once (a local
-# run's main process with --cores >= 2): matplotlib holds the interpreter lock that the
-# in-process jobs share (geldp.pipeline.workers)
-_LOCAL_CORES = workflow.resource_settings.cores if workflow.is_main_process and workflow.local_exec else 0
-_workers.configure(min(_LOCAL_CORES or 0, len(FIGURES)))
+# figures and study runs go to worker processes when this process runs several jobs at once
+# (a local run's main process with --cores >= 2): matplotlib holds the interpreter lock that
+# the in-process jobs share, and a benchmark's timings must not share it (geldp.pipeline.workers)
+_LOCAL_CORES = (workflow.resource_settings.cores if workflow.is_main_process and workflow.local_exec else 0) or 0
+_workers.configure(figures=min(_LOCAL_CORES, len(FIGURES)), engine=_LOCAL_CORES)
 PKG = ROOT / "src" / "geldp"
 ENV = "../../envs/geldp.yaml"
 # what each kind of job asks a cluster for (config cluster.resources; docs/cluster.md)

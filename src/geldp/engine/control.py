@@ -38,6 +38,9 @@ class RunInterrupted(Exception):
         self.why = why
         self.t = t
 
+    def __reduce__(self):  # from a worker process (geldp.pipeline.workers), the same message
+        return type(self), (self.why, self.t)
+
 
 def request_stop(why: str = "stop requested") -> None:
     """Ask every run in this process to stop at its next right-hand-side evaluation."""

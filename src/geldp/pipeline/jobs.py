@@ -19,8 +19,10 @@ import contextlib
 import json
 import os
 import sys
+import warnings
 from collections.abc import Iterable
 from pathlib import Path
+from types import SimpleNamespace
 from typing import Any
 
 from ..engine.io import load
@@ -51,12 +53,49 @@ def job_log(smk, c_level: bool = False):
             sys.stderr = previous
 
 
+class Named(list):
+    """A picklable copy of one of Snakemake's named lists (``input``, ``params``, ...): its
+    items, and its named items as attributes (what a study job reads of ``snakemake``)."""
+
+
+def _plain(value):
+    if isinstance(value, str):
+        return str(value)  # Snakemake's file names are str subclasses that carry their rule
+    if isinstance(value, list):
+        named = Named(_plain(v) for v in value)
+        for key, item in getattr(value, "items", lambda: [])():
+            setattr(named, key, _plain(item))
+        return named
+    return value
+
+
+def study_job(function: str, input, output, params, log, wildcards) -> None:
+    """A study job (``run:``): ``geldp.pipeline.study_jobs.<function>(snakemake)`` in a worker
+    process of the engine pool where this run has one (:mod:`geldp.pipeline.workers`), so its
+    timings share no interpreter lock and it does not pay the engine's imports; else here."""
+    from . import workers
+
+    smk = SimpleNamespace(input=_plain(input), output=_plain(output), params=_plain(params), log=_plain(log),
+                          wildcards=_plain(wildcards))
+    where = workers.call("engine", _study_job, function=function, smk=smk)
+    with open(smk.log[0], "a") as f:
+        print(f"{function}: ran in {where}", file=f)
+
+
+def _study_job(function: str, smk) -> str:
+    from . import study_jobs, workers
+
+    # in a worker the process is the job's own (its log may take over sys.stderr)
+    smk.in_process = not workers.in_worker()
+    with warnings.catch_warnings():  # a job's warning filters stay its own
+        getattr(study_jobs, function)(smk)
+    return f"a worker process (pid {os.getpid()})" if workers.in_worker() else "the job's thread"
+
+
 def in_process(input, output, params, log, wildcards, config):
     """What a script job receives as ``snakemake``, for a job run in the Snakemake process
     (a ``run:`` directive: ``jobs.figure(jobs.in_process(input, output, params, log,
     wildcards, config))``)."""
-    from types import SimpleNamespace
-
     return SimpleNamespace(input=input, output=output, params=params, log=log, wildcards=wildcards, config=config,
                            in_process=True)
 
@@ -121,7 +160,7 @@ def figure(smk) -> None:
     with job_log(smk) as log:
         name = smk.params.figure
         summary = workers.call(
-            draw_figure, name=name, sims=[str(p) for p in smk.input.sims], spec=dict(smk.params.spec),
+            "figures", draw_figure, name=name, sims=[str(p) for p in smk.input.sims], spec=dict(smk.params.spec),
             analysis=dict(smk.params.analysis), dpi=smk.params.dpi, png=str(smk.output.png), pdf=str(smk.output.pdf),
             # provenance (code version, config hash, package versions) in the PNG/PDF metadata
             png_meta=P.figure_metadata(smk.config, "png", figure=name),

@@ -189,7 +189,8 @@ def benchmark_case(smk) -> None:
                       (halving from dt_start until h agrees with CVODE on that window), its wall
                       time extrapolated to the case's window (labelled as such) -> JSON
            gci:       the GCI grids at tight tolerances (the finest is the reference) -> JSON
-    Runs are separate processes (script:), so timings do not share an interpreter lock.
+    The job runs in a worker process of the engine pool (``geldp.pipeline.jobs.study_job``), so
+    timings do not share an interpreter lock with other jobs.
     """
     cfg = dict(smk.params.cfg)
     case = smk.wildcards.bcase
