@@ -160,3 +160,44 @@ def test_a_benchmark_job_runs_in_an_engine_worker(pool_of_two, tmp_path):
     where = text.strip().splitlines()[-1]
     assert where.startswith("benchmark_case: ran in a worker process (pid "), where
     assert f"(pid {os.getpid()})" not in where
+
+
+MAIN_SCRIPT = '''
+import os, sys, threading, time
+print("main script ran:", os.getpid(), __name__, flush=True)
+
+
+def slow_pid():
+    time.sleep(1.0)
+    return os.getpid()
+
+
+if __name__ == "__main__":
+    from geldp.pipeline import workers
+
+    workers.configure(figures=2)
+    pids = []
+    calls = [threading.Thread(target=lambda: pids.append(workers.call("figures", slow_pid))) for _ in range(2)]
+    for c in calls:
+        c.start()
+    for c in calls:
+        c.join()
+    print("workers:", sorted(set(pids)), flush=True)
+'''
+
+
+def test_the_main_script_runs_once_for_all_workers(tmp_path):
+    """multiprocessing re-runs the parent's main script in each worker (the ``snakemake``
+    console script: 0.7 s of imports each); the forkserver runs it once, and the workers
+    forked from it skip it."""
+    import subprocess
+    import sys
+
+    script = tmp_path / "main_script.py"
+    script.write_text(MAIN_SCRIPT)
+    out = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, timeout=120, check=True).stdout
+    ran = [line.split()[3:] for line in out.splitlines() if line.startswith("main script ran:")]
+    pids = out.split("workers:")[1].strip()
+    assert len(eval(pids)) == 2, out  # two workers drew at once
+    assert [name for _, name in ran] == ["__main__", "__mp_main__"], out  # here, and once in the forkserver
+    assert all(pid not in pids for pid, _ in ran[1:]), out

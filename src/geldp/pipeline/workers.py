@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import importlib
 import multiprocessing
+import os
 import signal
 import threading
 from concurrent.futures import ProcessPoolExecutor
@@ -36,6 +37,7 @@ from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass, field
 
 from ..engine import control
+from . import _forkserver_main
 
 
 @dataclass
@@ -113,11 +115,26 @@ def _pool(name: str):
             if pool.executor is not None:
                 pool.executor.shutdown(wait=False, cancel_futures=True)
             ctx = multiprocessing.get_context("forkserver")
-            ctx.set_forkserver_preload(pool.preload)  # only the first pool started sets it
+            ctx.set_forkserver_preload([_forkserver_main.__name__, *pool.preload])  # the first pool's, once
+            _start_forkserver()
             pool.stop = ctx.Event()
             pool.executor = ProcessPoolExecutor(pool.workers, mp_context=ctx, initializer=_start_worker,
                                                 initargs=(pool.stop, pool.preload))
         return pool
+
+
+def _start_forkserver() -> None:
+    """Start the forkserver (if it is not running), with the path of this process's main
+    script for it to run once (:mod:`geldp.pipeline._forkserver_main`)."""
+    from multiprocessing import forkserver, spawn
+
+    main_path = spawn.get_preparation_data("geldp-workers").get("init_main_from_path")
+    if main_path:
+        os.environ[_forkserver_main.ENV] = main_path
+    try:
+        forkserver.ensure_running()
+    finally:
+        os.environ.pop(_forkserver_main.ENV, None)
 
 
 def _discard(pool: Pool, executor: ProcessPoolExecutor | None = None) -> None:
