@@ -133,9 +133,13 @@ def test_a_stop_request_reaches_a_study_run_in_progress(pool_of_two):
     assert outcome["message"] == "interrupted (the workflow was interrupted)"  # as raised in the worker
 
 
-def test_a_benchmark_job_runs_in_an_engine_worker(pool_of_two, tmp_path):
+@pytest.mark.parametrize("where", ["worker", "thread"])
+def test_a_benchmark_job_runs_in_an_engine_worker(pool_of_two, tmp_path, where):
     """The job gets what a script job would have read of ``snakemake`` (Snakemake's own named
-    lists, made picklable), runs in a worker of the engine pool and writes its output."""
+    lists, made picklable), runs in a worker of the engine pool and writes its output; without
+    the pool (a cluster job, --cores 1) the same in the job's thread."""
+    if where == "thread":
+        workers.configure(engine=0)
     import json
 
     from snakemake.iocontainers import InputFiles, Log, OutputFiles, Params, Wildcards
@@ -157,9 +161,12 @@ def test_a_benchmark_job_runs_in_an_engine_worker(pool_of_two, tmp_path):
     assert ref["case"] == "model1_alpha20" and ref["runs"][0]["n_gel"] == 16 and len(ref["runs"][0]["h"]) > 2
     text = log.read_text()
     assert "reference n_gel=16" in text
-    where = text.strip().splitlines()[-1]
-    assert where.startswith("benchmark_case: ran in a worker process (pid "), where
-    assert f"(pid {os.getpid()})" not in where
+    last = text.strip().splitlines()[-1]
+    if where == "thread":
+        assert last == "benchmark_case: ran in the job's thread", last
+        return
+    assert last.startswith("benchmark_case: ran in a worker process (pid "), last
+    assert f"(pid {os.getpid()})" not in last
 
 
 MAIN_SCRIPT = '''
