@@ -69,9 +69,9 @@ def test_public_api_resolves():
 
 
 def test_simulation_jobs_do_not_import_the_table_stack():
-    """The fidelity study's simulation jobs are fresh processes (Snakemake ``script:``), one per
-    case, and the benchmark's workers import this module once each: importing it must not pull
-    in pandas, matplotlib or Snakemake (pandas alone is 0.4 s of each job's start here)."""
+    """The engine's worker processes (the benchmark's and the fidelity study's simulation jobs;
+    geldp.pipeline.workers) import this module once each, and a cluster job imports it for
+    one job: it must not pull in pandas, matplotlib or Snakemake (pandas alone is 0.4 s)."""
     import subprocess
     import sys
 

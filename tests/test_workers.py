@@ -208,3 +208,26 @@ def test_the_main_script_runs_once_for_all_workers(tmp_path):
     assert len(eval(pids)) == 2, out  # two workers drew at once
     assert [name for _, name in ran] == ["__main__", "__mp_main__"], out  # here, and once in the forkserver
     assert all(pid not in pids for pid, _ in ran[1:]), out
+
+
+def c_level_job(log_path: str, text: str) -> int:
+    """A job that logs from C (file descriptors 1 and 2, as SUNDIALS does), then writes on."""
+    from types import SimpleNamespace
+
+    from geldp.pipeline.jobs import job_log
+
+    with job_log(SimpleNamespace(log=[log_path]), c_level=True):
+        os.write(1, text.encode())
+        os.write(2, text.encode())
+    os.write(1, b"after the job\n")  # where the worker wrote before the job
+    return os.getpid()
+
+
+def test_a_worker_gives_back_its_streams_after_each_job(pool_of_two, tmp_path):
+    """A worker serves many jobs: a job's log takes over its file descriptors 1 and 2 only
+    until the job ends, so nothing of the next job, or after it, lands in that log."""
+    logs = [tmp_path / f"job{i}.log" for i in range(3)]
+    pids = [workers.call("engine", c_level_job, log_path=str(log), text=f"job {i}\n") for i, log in enumerate(logs)]
+    assert all(p != os.getpid() for p in pids)
+    for i, log in enumerate(logs):
+        assert log.read_text() == f"job {i}\n" * 2, log.read_text()

@@ -1,9 +1,9 @@
 # Reproduction fidelity (docs/fidelity.md): which reading of the paper reproduces its
-# numbers. One job per reading runs every headline case in one Python process (the
-# engine's API in a loop: a fresh process costs ~0.9 s of imports, a solve 0.05-0.3 s);
-# one job per one-parameter scan. Readings: geldp.study.fidelity.READINGS; the numbers
-# and checks: the claims registry geldp.study.claims; config `sensitivity` picks the
-# readings, cases, run limits and scans.
+# numbers. One job per reading runs every headline case through the engine's API in a loop;
+# one job per one-parameter scan. Both go to the engine's worker processes
+# (geldp.pipeline.workers), which import the engine once, not once per job. Readings:
+# geldp.study.fidelity.READINGS; the numbers and checks: the claims registry
+# geldp.study.claims; config `sensitivity` picks the readings, cases, run limits and scans.
 #
 #   snakemake --cores 2 fidelity        the study (alias: sensitivity): results/tables/
 #                                       sensitivity.*, differences.*, scan_account.csv, the scan figure
@@ -37,16 +37,14 @@ rule fidelity_reading:
         READING,
     log:
         "results/logs/sensitivity/{reading}.log",
-    conda:
-        ENV
     params:
         cases=SENS_CASES,
         limits=SENS.get("limits", {}),
         figures=SENS_FIGURES,
         analysis=config["analysis"],
         headline=config["headline"],
-    script:
-        "../scripts/fidelity_reading.py"
+    run:
+        _jobs.study_job("fidelity_reading", input, output, params, log, wildcards)
 
 
 rule fidelity_scan:
@@ -58,14 +56,12 @@ rule fidelity_scan:
         SCAN,
     log:
         "results/logs/sensitivity/scan_{scan}.log",
-    conda:
-        ENV
     params:
         spec=lambda wc: SENS_SCANS[wc.scan],
         limits=SENS.get("limits", {}),
         analysis=config["analysis"],
-    script:
-        "../scripts/fidelity_scan.py"
+    run:
+        _jobs.study_job("fidelity_scan", input, output, params, log, wildcards)
 
 
 rule fidelity_table:

@@ -33,9 +33,10 @@ from . import provenance as P
 
 @contextlib.contextmanager
 def job_log(smk, c_level: bool = False):
-    """The job's log file. A script job (its own process) also gets it as ``sys.stderr`` (and,
-    with ``c_level``, as file descriptors 1 and 2: SUNDIALS writes its warnings from C); a
-    job run in the Snakemake process (``smk.in_process``, see :func:`in_process`) leaves the
+    """The job's log file. A job in a process of its own (a script job, or a worker process:
+    :func:`study_job`) also gets it as ``sys.stderr`` (and, with ``c_level``, as file
+    descriptors 1 and 2: SUNDIALS writes its warnings from C), until the job ends; a job run
+    in the Snakemake process (``smk.in_process``, see :func:`in_process`) leaves the
     process-wide streams alone, since other jobs run beside it in other threads."""
     with open(smk.log[0], "w") as log:
         if getattr(smk, "in_process", False):
@@ -43,14 +44,22 @@ def job_log(smk, c_level: bool = False):
             return
         previous = sys.stderr
         sys.stderr = log
+        saved = []
         if c_level:
-            log.flush()
+            for stream in (log, sys.stdout, previous):
+                stream.flush()
+            saved = [os.dup(1), os.dup(2)]
             os.dup2(log.fileno(), 1)
             os.dup2(log.fileno(), 2)
         try:
             yield log
         finally:
             sys.stderr = previous
+            if saved:  # a worker's next job writes where the worker did before
+                sys.stdout.flush()
+                for fd, saved_fd in zip((1, 2), saved, strict=True):
+                    os.dup2(saved_fd, fd)
+                    os.close(saved_fd)
 
 
 class Named(list):
