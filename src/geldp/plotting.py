@@ -8,7 +8,6 @@ it is listed in a red note on the figure with the engine's one-line reason.
 
 from __future__ import annotations
 
-import contextlib
 import contextvars
 import textwrap
 import threading
@@ -39,20 +38,10 @@ LOCK = threading.Lock()
 _DPI = contextvars.ContextVar("figure_dpi", default=100.0)
 
 
-@contextlib.contextmanager
-def drawing_dpi(dpi: float):
-    """Lay the figures made inside out at ``dpi`` (the PNG's, to reuse its text layout)."""
-    token = _DPI.set(float(dpi))
-    try:
-        yield
-    finally:
-        _DPI.reset(token)
-
-
 def subplots(*args, figsize=None, **kwargs):
     """``plt.subplots`` without pyplot: a standalone :class:`~matplotlib.figure.Figure` (no global
     figure manager), so figures can be drawn in several threads of one process. Its Agg canvas
-    keeps one renderer for the layout and the PNG (at the figure's dpi, see ``drawing_dpi``)."""
+    keeps one renderer for the layout and the PNG (at the dpi ``make_figure`` was given)."""
     fig = Figure(figsize=figsize, dpi=_DPI.get())
     FigureCanvasAgg(fig)
     return fig, fig.subplots(*args, **kwargs)
@@ -334,13 +323,16 @@ FIGURE_FUNCTIONS = {
 
 
 def make_figure(name: str, results, spec, analysis_cfg, dpi: float = 100.0):
-    """Figure ``name``, laid out at ``dpi`` (pass the PNG's: see ``drawing_dpi``)."""
+    """Figure ``name``, laid out at ``dpi`` (pass the PNG's, so the PNG reuses the layout's text)."""
     try:
         func = FIGURE_FUNCTIONS[name]
     except KeyError:
         raise ValueError(f"unknown figure {name!r}; known: {', '.join(FIGURE_FUNCTIONS)}") from None
-    with drawing_dpi(dpi):
+    token = _DPI.set(float(dpi))
+    try:
         return func(results, spec, analysis_cfg)
+    finally:
+        _DPI.reset(token)
 
 
 # ------------------------------------------------------------------ fidelity scans

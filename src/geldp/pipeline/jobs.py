@@ -98,7 +98,7 @@ def _study_job(function: str, smk) -> str:
     smk.in_process = not workers.in_worker()
     with warnings.catch_warnings():  # a job's warning filters stay its own
         getattr(study_jobs, function)(smk)
-    return f"a worker process (pid {os.getpid()})" if workers.in_worker() else "the job's thread"
+    return workers.where(pid=True)
 
 
 def in_process(input, output, params, log, wildcards, config):
@@ -191,8 +191,7 @@ def draw_figure(name, sims, spec, analysis, dpi, png, pdf, png_meta, pdf_meta, l
         fig.savefig(png, dpi=dpi, metadata=png_meta)
         fig.savefig(pdf, metadata=pdf_meta)
     failed = [c for c, r in results.items() if not A.is_ok(r)]
-    where = "a worker process" if workers.in_worker() else "the job's thread"
-    return f"{name}: {len(results)} cases, failed: {failed or 'none'}; drawn in {where}"
+    return f"{name}: {len(results)} cases, failed: {failed or 'none'}; drawn in {workers.where()}"
 
 
 # ------------------------------------------------------------------------------ tables

@@ -57,7 +57,6 @@ POOLS = {
     "engine": Pool("study", ["geldp.pipeline.study_jobs", "geldp.engine.simulation", "geldp.engine.solver", "pde",
                              "sksundae", "scipy.integrate"]),
 }
-PRELOAD = POOLS["figures"].preload
 
 _LOCK = threading.Lock()
 _DROPPED = "geldp.pipeline.workers: dropped on a stop request"
@@ -80,6 +79,13 @@ def configured(name: str = "figures") -> bool:
 def in_worker() -> bool:
     """Whether this process is a pool's worker."""
     return _WORKER_STOP is not None
+
+
+def where(pid: bool = False) -> str:
+    """Where this code runs, for a job's log: "a worker process" (with its pid) or "the job's thread"."""
+    if not in_worker():
+        return "the job's thread"
+    return f"a worker process (pid {os.getpid()})" if pid else "a worker process"
 
 
 def _watch(stop) -> None:
