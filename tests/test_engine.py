@@ -245,6 +245,23 @@ def test_evolution_rate_matches_compact_rhs():
     np.testing.assert_allclose(rate.data[:, : model.N], gel_rate.T, rtol=1e-12, atol=1e-12)
 
 
+def test_explicit_solver_steps_as_py_pde_numpy_backend():
+    """The 'explicit' solver (CompactEulerSolver, the right-hand side on the field data)
+    gives bit for bit the states of py-pde's own EulerSolver on the PDE's evolution_rate."""
+    from pde.solvers import EulerSolver
+
+    from geldp.engine.solver import CompactEulerSolver
+
+    model = GelDiffusiophoresisPDE(case_parameters("s1_1M"))
+    finals = []
+    for solver in (CompactEulerSolver(model), EulerSolver(model, adaptive=False, backend="numpy")):
+        state = model.get_initial_state()
+        solver.make_stepper(state, dt=1e-7)(state, 0.0, 2e-5)  # 200 steps
+        finals.append(state.data.copy())
+    assert np.isfinite(finals[0]).all() and not np.array_equal(finals[0], model.get_initial_state().data)
+    np.testing.assert_array_equal(finals[0], finals[1])
+
+
 def test_all_paper_cases_resolve():
     for name, case in CASES.items():
         case_parameters(name)  # validates

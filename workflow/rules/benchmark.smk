@@ -129,12 +129,10 @@ rule benchmark_report:
         ),
     log:
         f"{BENCH_DIR}/logs/benchmark.log",
-    conda:
-        ENV
     params:
         cfg=BENCH,
-    script:
-        "../scripts/benchmark_report.py"
+    run:
+        _jobs.study_job("benchmark_report", input, output, params, log, wildcards)
 
 
 rule benchmark:

@@ -12,7 +12,7 @@ from pde.trackers.interrupts import FixedInterrupts
 from .control import RunGuard, RunInterrupted, stop_reason
 from .model import GelDiffusiophoresisPDE
 from .parameters import Parameters, output_times
-from .solver import CVODESolver, ScipyBDFSolver, SimulationError, WellPosednessMonitor
+from .solver import CompactEulerSolver, CVODESolver, ScipyBDFSolver, SimulationError, WellPosednessMonitor
 
 
 @dataclass
@@ -40,9 +40,7 @@ def make_solver(model: GelDiffusiophoresisPDE, params: Parameters):
         return ScipyBDFSolver(model, sparse=True, **kw)
     if params.solver == "scipy_bdf_dense":
         return ScipyBDFSolver(model, sparse=False, **kw)
-    from pde.solvers import EulerSolver
-
-    return EulerSolver(model, adaptive=False, backend="numpy")
+    return CompactEulerSolver(model)
 
 
 def simulate(

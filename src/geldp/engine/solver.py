@@ -13,6 +13,7 @@ times, and our stepper advances a persistent integrator between them.
   2 n_vars - 1).  Default: fastest by measurement (``snakemake benchmark``, docs/performance.md).
 * :class:`ScipyBDFSolver` -- ``scipy.integrate.BDF`` with the same banded sparsity
   pattern, or a dense finite-difference Jacobian (``sparse=False``, "plain" BDF).
+* :class:`CompactEulerSolver` -- py-pde's explicit Euler (fixed step), for comparison.
 
 Global couplings that lie outside the band (the interface velocity h_t in the
 moving supernatant mesh, and the Scenario 3 flow U = k_f,min dp) are left out of
@@ -24,6 +25,7 @@ from __future__ import annotations
 import time
 
 import numpy as np
+from pde.solvers import EulerSolver
 from pde.solvers.base import SolverBase
 
 from .errors import FAILURE_CLASSES, SimulationError  # noqa: F401  (re-exported: the solvers raise it)
@@ -338,3 +340,32 @@ class ScipyBDFSolver(_CompactSolver):
             return self._finish_interval(state, t_end, y_end)
 
         return stepper
+
+
+class CompactEulerSolver(EulerSolver):
+    """py-pde's explicit Euler with a fixed step (its stepping loop, trackers and interrupts),
+    the right-hand side taken on the field data directly.
+
+    A step does what the PDE's ``evolution_rate`` does (pack the fields into the compact
+    vector, the compiled right-hand side, unpack the rate into a zeroed field array), so the
+    states are bit for bit those of ``EulerSolver(model, backend="numpy")``
+    (tests/test_engine.py). It leaves out the two FieldCollections py-pde's numpy backend
+    builds around every call (``state.copy()`` for the rate and the state view): ~90 % of a
+    step's time (0.34 ms a step against 0.08 ms for s1_1M: docs/performance.md).
+    """
+
+    name = "geldp_explicit"
+
+    def __init__(self, model, **kwargs):
+        super().__init__(model, adaptive=False, backend="numpy", **kwargs)
+
+    def _make_single_step_fixed_dt(self, state, dt: float):
+        model = self.pde
+
+        def single_step(state_data: np.ndarray, t: float) -> np.ndarray:
+            rate = model.unpack(model.rhs(t, model.pack(state_data)), out=np.zeros_like(state_data))
+            state_data += dt * rate
+            return state_data
+
+        return single_step
+
