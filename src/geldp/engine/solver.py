@@ -156,8 +156,14 @@ class _CompactSolver(SolverBase):
                 return
 
     def _rhs_counted(self, t, y):
+        """scipy's right-hand side: a new array (scipy keeps it), the rest as CVODE's path
+        (:meth:`rhs_into`, the model's scratch arrays reused), so the comparison times the
+        integrators, not different wrappers around one kernel (1-3 us a call less than
+        ``model.rhs``, which allocates its five scratch arrays per call)."""
         self.stats["rhs_evaluations"] += 1
-        return self.pde.rhs(t, y)
+        out = np.empty(self.pde.size)
+        self.pde.rhs_into(t, np.ascontiguousarray(y, dtype=float), out)
+        return out
 
     def _finish_interval(self, state, t, y):
         self._check_pending()
