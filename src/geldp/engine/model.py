@@ -338,11 +338,15 @@ class GelDiffusiophoresisPDE(PDEBase):
 
     # ------------------------------------------------------------------ py-pde interface
     def evolution_rate(self, state: pde.FieldCollection, t: float = 0.0) -> pde.FieldCollection:
-        y = self.pack(state.data)
-        dy = self.rhs(t, y)
         rate = state.copy()
-        rate.data[:] = self.unpack(dy, out=np.zeros_like(state.data))
+        rate.data[:] = self.field_rate(state.data, t)
         return rate
+
+    def field_rate(self, data: np.ndarray, t: float = 0.0) -> np.ndarray:
+        """The rate of FieldCollection data: the compact right-hand side, unpacked into a
+        zeroed field array (what :meth:`evolution_rate` returns, without the collections;
+        the explicit solver's step)."""
+        return self.unpack(self.rhs(t, self.pack(data)), out=np.zeros_like(data))
 
     # ------------------------------------------------------------------ diagnostics
     def supernatant_fractions(self, y: np.ndarray) -> np.ndarray:

@@ -352,9 +352,9 @@ class CompactEulerSolver(EulerSolver):
     """py-pde's explicit Euler with a fixed step (its stepping loop, trackers and interrupts),
     the right-hand side taken on the field data directly.
 
-    A step does what the PDE's ``evolution_rate`` does (pack the fields into the compact
-    vector, the compiled right-hand side, unpack the rate into a zeroed field array), so the
-    states are bit for bit those of ``EulerSolver(model, backend="numpy")``
+    A step takes the PDE's ``field_rate``, the rate ``evolution_rate`` wraps in a collection
+    (pack the fields into the compact vector, the compiled right-hand side, unpack the rate
+    into a zeroed field array), so the states are bit for bit those of ``EulerSolver(model, backend="numpy")``
     (tests/test_engine.py). It leaves out the two FieldCollections py-pde's numpy backend
     builds around every call (``state.copy()`` for the rate and the state view): ~90 % of a
     step's time (0.34 ms a step against 0.08 ms for s1_1M: docs/performance.md).
@@ -369,9 +369,7 @@ class CompactEulerSolver(EulerSolver):
         model = self.pde
 
         def single_step(state_data: np.ndarray, t: float) -> np.ndarray:
-            rate = model.unpack(model.rhs(t, model.pack(state_data)), out=np.zeros_like(state_data))
-            state_data += dt * rate
+            state_data += dt * model.field_rate(state_data, t)
             return state_data
 
         return single_step
-
