@@ -38,11 +38,12 @@ LOCK = threading.Lock()
 _DPI = contextvars.ContextVar("figure_dpi", default=100.0)
 
 
-def subplots(*args, figsize=None, **kwargs):
+def subplots(*args, figsize=None, dpi=None, **kwargs):
     """``plt.subplots`` without pyplot: a standalone :class:`~matplotlib.figure.Figure` (no global
     figure manager), so figures can be drawn in several threads of one process. Its Agg canvas
-    keeps one renderer for the layout and the PNG (at the dpi ``make_figure`` was given)."""
-    fig = Figure(figsize=figsize, dpi=_DPI.get())
+    keeps one renderer for the layout and the PNG (at ``dpi``: the PNG's, else the one
+    ``make_figure`` was given)."""
+    fig = Figure(figsize=figsize, dpi=dpi or _DPI.get())
     FigureCanvasAgg(fig)
     return fig, fig.subplots(*args, **kwargs)
 
@@ -340,7 +341,7 @@ def plot_scans(scan_rows: Sequence[Mapping[str, Any]], path) -> None:
     """One panel per scanned option: metric / paper value against the option (1 = the paper)."""
     options = list(dict.fromkeys(r["option"] for r in scan_rows))
     n = max(len(options), 1)
-    fig, axes = subplots(1, n, figsize=(4.2 * n, 3.6), squeeze=False)
+    fig, axes = subplots(1, n, figsize=(4.2 * n, 3.6), squeeze=False, dpi=120)
     for ax, option in zip(axes[0], options, strict=False):
         rows = [r for r in scan_rows if r["option"] == option]
         base = rows[0].get("base_value")
@@ -376,7 +377,7 @@ def plot_calibration_profiles(profiles: Mapping[str, Sequence[Mapping[str, Any]]
     each point) against the constant, the optimum, Delta chi^2 = 1 and the box of the fit."""
     names = list(profiles)
     n = max(len(names), 1)
-    fig, axes = subplots(1, n, figsize=(3.3 * n, 3.2), squeeze=False)
+    fig, axes = subplots(1, n, figsize=(3.3 * n, 3.2), squeeze=False, dpi=120)
     for ax, name in zip(axes[0], names, strict=False):
         rows = sorted(profiles[name], key=lambda r: float(r["value"]))
         x = np.array([float(r["value"]) for r in rows])
@@ -414,7 +415,7 @@ def plot_work_precision(rows, explicit: Mapping[str, Any], cfg: Mapping[str, Any
     tol = float(cfg["target_error"])
     LABEL, COLOR = SOLVER_LABEL, SOLVER_COLOR
     cases = list(dict.fromkeys(rows["case"]))
-    fig, axes = subplots(1, len(cases), figsize=(4.0 * len(cases), 4.2), sharey=True, squeeze=False)
+    fig, axes = subplots(1, len(cases), figsize=(4.0 * len(cases), 4.2), sharey=True, squeeze=False, dpi=130)
     markers = {n: m for n, m in zip(sorted(rows["n_gel"].unique()), "osD^v", strict=False)}
     for ax, case in zip(axes[0], cases, strict=True):
         grp = rows[(rows["case"] == case) & (rows["status"] == "ok")]
@@ -426,8 +427,9 @@ def plot_work_precision(rows, explicit: Mapping[str, Any], cfg: Mapping[str, Any
         e = explicit.get(case, {})
         if np.isfinite(e.get("extrapolated_wall_s", np.nan)):
             ax.axvline(e["extrapolated_wall_s"], color=COLOR["explicit"], ls="--", lw=1)
-            ax.text(e["extrapolated_wall_s"], 2e-2, f"explicit Euler\n(extrapolated)\ndt={e['stable_dt']:.2g}",
-                    color=COLOR["explicit"], fontsize=7, ha="right", va="top")
+            # inside the panel, at the top (x in data, y in axes coordinates)
+            ax.text(e["extrapolated_wall_s"], 0.97, f"explicit Euler\n(extrapolated)\ndt={e['stable_dt']:.2g} ",
+                    color=COLOR["explicit"], fontsize=7, ha="right", va="top", transform=ax.get_xaxis_transform())
         ax.axhline(tol, color="k", ls=":", lw=0.8)
         ax.set_title(case)
         ax.set_xlabel("integrator wall time [s]")
@@ -469,7 +471,7 @@ def plot_stress_map(df, cfg: Mapping[str, Any], counts: Mapping[str, int], when:
         panels.append((b, sub, first, rest, xs, ys))
         heights.append(max(len(ys), 2))
     fig, axs = subplots(len(panels), 1, figsize=(9, 0.28 * sum(heights) + 1.2 * len(panels) + 1.0),
-                            gridspec_kw={"height_ratios": heights}, squeeze=False)
+                            gridspec_kw={"height_ratios": heights}, squeeze=False, dpi=130)
     for ax, (b, sub, first, rest, xs, ys) in zip(axs[:, 0], panels, strict=True):
         grid = np.full((len(ys), len(xs)), np.nan)
         for _, row in sub.iterrows():
@@ -496,7 +498,7 @@ def plot_stress_map(df, cfg: Mapping[str, Any], counts: Mapping[str, int], when:
 def plot_scaling(frame, cfg: Mapping[str, Any], when: str, path) -> None:
     """Integrator wall time against grid N and against the time window, per solver (log-log),
     with slope-1 guides (the benchmark's scaling figure)."""
-    fig, axes = subplots(1, 2, figsize=(9.0, 4.0), squeeze=False)
+    fig, axes = subplots(1, 2, figsize=(9.0, 4.0), squeeze=False, dpi=130)
     titles = {"n_gel": f"grid: N gel cells (rtol {cfg['rtol']:g})", "window": "time window: fraction of t_end (default grid)"}
     for ax, axis in zip(axes[0], ("n_gel", "window"), strict=True):
         sub = frame[(frame["axis"] == axis) & (frame["status"] == "ok")]
