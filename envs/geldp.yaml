@@ -17,6 +17,7 @@ dependencies:
   - snakemake-minimal=9.27
   - pytest
   - pytest-xdist=3.9
+  - threadpoolctl=3.8                            # tests: the worker processes' BLAS thread count
   - pip
   - pip:
       - scikit-sundae==1.2.0

@@ -38,6 +38,30 @@ def in_worker() -> bool:
     return workers.in_worker()
 
 
+def blas_threads() -> dict[str, int]:
+    """Thread count of every linear-algebra and OpenMP library this process has loaded (numpy's and scipy's)."""
+    import scipy.linalg  # noqa: F401  (scipy's own OpenBLAS)
+    from threadpoolctl import threadpool_info
+
+    return {f"{i['internal_api']} {i['filepath']}": i["num_threads"] for i in threadpool_info()}
+
+
+def test_a_worker_has_one_thread_in_its_linear_algebra(pool_of_two):
+    """A worker runs one job at a time, one worker per core: its BLAS libraries get one thread, as
+    Snakemake gives a job of ``threads: 1`` (without it, OpenBLAS's second thread in each worker
+    competed with the other worker for the cores). This process keeps its own settings."""
+    from geldp.pipeline._forkserver_main import THREAD_VARIABLES
+
+    before = {k: os.environ.get(k) for k in THREAD_VARIABLES}
+    here = blas_threads()
+    there = workers.call("engine", blas_threads)
+    assert workers.call("engine", in_worker)
+    assert there and set(there.values()) == {1}, there
+    assert {k: os.environ.get(k) for k in THREAD_VARIABLES} == before
+    if len(os.sched_getaffinity(0)) > 1 and not any(before.values()):
+        assert max(here.values()) > 1, here  # the libraries would use more than one thread otherwise
+
+
 def test_without_a_pool_the_call_runs_here():
     workers.configure(figures=1)  # --cores 1, a cluster job, a dry run
     assert not workers.configured()

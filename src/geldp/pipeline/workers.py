@@ -135,8 +135,7 @@ def _start_forkserver() -> None:
     from multiprocessing import forkserver, spawn
 
     main_path = spawn.get_preparation_data("geldp-workers").get("init_main_from_path")
-    if main_path:
-        os.environ[_forkserver_main.ENV] = main_path
+    os.environ[_forkserver_main.ENV] = main_path or ""  # also tells the module it is in the forkserver
     try:
         forkserver.ensure_running()
     finally:
