@@ -366,7 +366,7 @@ def plot_scans(scan_rows: Sequence[Mapping[str, Any]], path) -> None:
         ax.set_ylabel("ours / paper")
         ax.legend(fontsize=7)
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
+    fig.savefig(path, dpi=fig.dpi)  # the resolution it was laid out at
 
 
 # --------------------------------------------------------------------- calibration
@@ -401,7 +401,7 @@ def plot_calibration_profiles(profiles: Mapping[str, Sequence[Mapping[str, Any]]
         ax.set_ylabel(r"$\Delta\chi^2$ (others refitted)")
     fig.suptitle(title, fontsize=9)
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
+    fig.savefig(path, dpi=fig.dpi)  # the resolution it was laid out at
 
 
 # -------------------------------------------------------------- work-precision (benchmark)
@@ -439,7 +439,7 @@ def plot_work_precision(rows, explicit: Mapping[str, Any], cfg: Mapping[str, Any
     fig.suptitle(f"Work-precision (grid x tolerance sweep, reference N={cfg['reference']['n_gel']}, rtol={cfg['reference']['rtol']:g}); {when}",
                  fontsize=9)
     fig.tight_layout(rect=(0, 0.16, 1, 0.95))
-    fig.savefig(path, dpi=130)
+    fig.savefig(path, dpi=fig.dpi)  # the resolution it was laid out at
 
 
 # ----------------------------------------------------------------------------- stress map
@@ -491,7 +491,7 @@ def plot_stress_map(df, cfg: Mapping[str, Any], counts: Mapping[str, int], when:
                ncol=5, fontsize=8, frameon=False)
     fig.suptitle(f"Stability stress map: {len(df)} runs, budget {cfg['max_wall_time']:g} s/run; {when}", fontsize=9)
     fig.tight_layout(rect=(0, 0.03, 1, 0.98))
-    fig.savefig(path, dpi=130)
+    fig.savefig(path, dpi=fig.dpi)  # the resolution it was laid out at
 
 
 # ----------------------------------------------------------------------------- cost scaling
@@ -517,4 +517,4 @@ def plot_scaling(frame, cfg: Mapping[str, Any], when: str, path) -> None:
     axes[0][0].legend(fontsize=8, frameon=False, title="dotted: slope 1", title_fontsize=7)
     fig.suptitle(f"Cost growth, {cfg['case']} (dashed: a run that failed or ran out of time); {when}", fontsize=9)
     fig.tight_layout(rect=(0, 0, 1, 0.93))
-    fig.savefig(path, dpi=130)
+    fig.savefig(path, dpi=fig.dpi)  # the resolution it was laid out at
