@@ -54,11 +54,14 @@ def test_a_worker_has_one_thread_in_its_linear_algebra(pool_of_two):
 
     before = {k: os.environ.get(k) for k in THREAD_VARIABLES}
     here = blas_threads()
+    if not here:
+        pytest.skip("threadpoolctl finds no BLAS or OpenMP library here (a platform it does not know)")
     there = workers.call("engine", blas_threads)
     assert workers.call("engine", in_worker)
     assert there and set(there.values()) == {1}, there
     assert {k: os.environ.get(k) for k in THREAD_VARIABLES} == before
-    if len(os.sched_getaffinity(0)) > 1 and not any(before.values()):
+    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
+    if cores > 1 and not any(before.values()):
         assert max(here.values()) > 1, here  # the libraries would use more than one thread otherwise
 
 
