@@ -50,6 +50,8 @@ def test_a_worker_has_one_thread_in_its_linear_algebra(pool_of_two):
     """A worker runs one job at a time, one worker per core: its BLAS libraries get one thread, as
     Snakemake gives a job of ``threads: 1`` (without it, OpenBLAS's second thread in each worker
     competed with the other worker for the cores). This process keeps its own settings."""
+    from conftest import usable_cores
+
     from geldp.pipeline._forkserver_main import THREAD_VARIABLES
 
     before = {k: os.environ.get(k) for k in THREAD_VARIABLES}
@@ -60,8 +62,7 @@ def test_a_worker_has_one_thread_in_its_linear_algebra(pool_of_two):
     assert workers.call("engine", in_worker)
     assert there and set(there.values()) == {1}, there
     assert {k: os.environ.get(k) for k in THREAD_VARIABLES} == before
-    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
-    if cores > 1 and not any(before.values()):
+    if usable_cores() > 1 and not any(before.values()):
         assert max(here.values()) > 1, here  # the libraries would use more than one thread otherwise
 
 
