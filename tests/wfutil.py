@@ -12,6 +12,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import smkfork
 import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -79,7 +80,14 @@ def smk_cmd(workdir: Path, *args) -> list[str]:
 
 
 def smk(workdir: Path, *args, check=True, timeout=300) -> subprocess.CompletedProcess:
-    proc = subprocess.run(smk_cmd(workdir, *args), capture_output=True, text=True, env=env(), timeout=timeout)
+    """``snakemake --cores 2 -s workdir/Snakefile --directory workdir *args``, its output captured;
+    forked from a process that has imported Snakemake already (tests/smkfork.py) unless
+    GELDP_TESTS_FORK_SNAKEMAKE=0."""
+    cmd = smk_cmd(workdir, *args)
+    if smkfork.ENABLED:
+        proc = smkfork.run(cmd[3:], env(), timeout=timeout)  # the arguments after ``python -m snakemake``
+    else:
+        proc = subprocess.run(cmd, capture_output=True, text=True, env=env(), timeout=timeout)
     if check and proc.returncode != 0:
         raise AssertionError(f"snakemake {' '.join(args)} failed ({proc.returncode}):\n{proc.stdout}\n{proc.stderr}")
     return proc

@@ -1,0 +1,197 @@
+"""Snakemake starts for the tests, forked from a process that has already imported Snakemake.
+
+A test's ``snakemake`` run (:func:`wfutil.smk`) spends about 1 CPU-second importing
+Snakemake, its plugins and the engine before it reads the Snakefile: about half of a dry
+run, repeated for each of the suite's ~50 starts. Here a *server* process (one per test
+process and environment) imports them once; each run is a child forked from it. The child
+is a process of its own with its own working directory, environment, standard streams and
+process group; it calls Snakemake's command-line ``main`` with the arguments ``python -m
+snakemake`` would get, and leaves through the interpreter's normal exit (``atexit``
+handlers, thread joins, the exit status), as ``python -m snakemake`` does.
+
+What stays a plain ``python -m snakemake`` subprocess: the runs a test signals or kills
+(tests/test_resume.py, tests/test_reliability.py), the SLURM tests, and every run when
+``GELDP_TESTS_FORK_SNAKEMAKE=0``. The README's commands and CI's from-empty run use the
+real command line.
+
+Environment variables the preloaded libraries read when they are imported (numba's
+``NUMBA_CACHE_DIR``, for one) are the server's, so a run whose environment differs from a
+server's gets a server of its own.
+"""
+
+from __future__ import annotations
+
+import atexit
+import json
+import os
+import select
+import signal
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+from pathlib import Path
+
+ENABLED = os.environ.get("GELDP_TESTS_FORK_SNAKEMAKE", "1") != "0"
+
+# what every start imports before it reads the Snakefile, and what the Snakefile and a
+# simulate job import (a figure job draws in a worker process, forked from its own server)
+PRELOAD = (
+    "snakemake.cli", "snakemake.api", "snakemake.workflow", "snakemake.dag", "snakemake.persistence",
+    "snakemake.jobs", "snakemake.io", "snakemake.script", "snakemake.report",
+    "jsonschema", "smart_open", "yaml", "pandas",
+    "geldp.pipeline.validation", "geldp.pipeline.runner", "geldp.pipeline.jobs", "geldp.pipeline.workers",
+    "geldp.pipeline.integrity", "geldp.pipeline.tables", "geldp.engine.simulation",
+)
+# plugin registries collect their plugins once per process (about 0.3 s)
+REGISTRIES = (
+    ("snakemake_interface_executor_plugins.registry", "ExecutorPluginRegistry"),
+    ("snakemake_interface_storage_plugins.registry", "StoragePluginRegistry"),
+    ("snakemake_interface_report_plugins.registry", "ReportPluginRegistry"),
+    ("snakemake_interface_logger_plugins.registry", "LoggerPluginRegistry"),
+    ("snakemake_interface_scheduler_plugins.registry", "SchedulerPluginRegistry"),
+)
+
+
+# ----------------------------------------------------------------------------- server side
+def _send(message: dict) -> None:
+    sys.stdout.write(json.dumps(message) + "\n")
+    sys.stdout.flush()
+
+
+def _child(request: dict) -> None:
+    """In the forked child: become the ``snakemake`` process the request describes. Never
+    returns: Snakemake's ``main`` ends with ``sys.exit``, and an exception ends the
+    interpreter with its traceback and status 1, as in ``python -m snakemake``."""
+    os.setpgid(0, 0)  # a group of its own: a timeout stops the run and every process it started
+    signal.signal(signal.SIGINT, signal.default_int_handler)
+    for fd, (path, flags) in enumerate(((os.devnull, os.O_RDONLY),
+                                        (request["stdout"], os.O_WRONLY | os.O_CREAT | os.O_TRUNC),
+                                        (request["stderr"], os.O_WRONLY | os.O_CREAT | os.O_TRUNC))):
+        new = os.open(path, flags, 0o644)
+        os.dup2(new, fd)  # replaces the server's pipes
+        os.close(new)
+    os.chdir(request["cwd"])
+    os.environ.clear()
+    os.environ.update(request["env"])
+    sys.path[0] = request["cwd"]  # as ``python -m`` sets it
+    sys.argv = [request["argv0"], *request["argv"]]
+    from snakemake.cli import main
+
+    main(request["argv"])
+    sys.exit(0)
+
+
+def serve() -> None:
+    import importlib.util
+
+    for module in PRELOAD:
+        try:
+            importlib.import_module(module)
+        except ImportError:
+            pass
+    for module, name in REGISTRIES:
+        try:
+            getattr(importlib.import_module(module), name)()
+        except (ImportError, AttributeError):
+            pass
+    argv0 = importlib.util.find_spec("snakemake.__main__").origin  # (importing it would run Snakemake)
+    import gc
+
+    gc.collect()
+    gc.freeze()  # the preloaded objects out of every child's garbage collections
+    _send({"ready": os.getpid()})
+    for line in sys.stdin:
+        request = json.loads(line)
+        request["argv0"] = argv0
+        pid = os.fork()
+        if pid == 0:
+            _child(request)
+        _send({"pid": pid})
+        _, status = os.waitpid(pid, 0)
+        _send({"rc": os.waitstatus_to_exitcode(status)})
+
+
+# ----------------------------------------------------------------------------- client side
+class _Server:
+    def __init__(self, env: dict):
+        self.env = dict(env)
+        self.proc = subprocess.Popen([sys.executable, __file__], stdin=subprocess.PIPE, stdout=subprocess.PIPE,
+                                     env=self.env, cwd=Path(__file__).parent)
+        self._buffer = b""
+        ready = self._read(120)
+        if ready is None or "ready" not in ready:
+            self.close()
+            raise RuntimeError("the test Snakemake server did not start")
+
+    def _read(self, timeout: float | None) -> dict | None:
+        """The next message, or None when ``timeout`` passed first."""
+        deadline = None if timeout is None else time.monotonic() + timeout
+        fd = self.proc.stdout.fileno()
+        while b"\n" not in self._buffer:
+            wait = None if deadline is None else max(0.0, deadline - time.monotonic())
+            if not select.select([fd], [], [], wait)[0]:
+                return None
+            chunk = os.read(fd, 65536)
+            if not chunk:
+                raise RuntimeError(f"the test Snakemake server ended (status {self.proc.wait()})")
+            self._buffer += chunk
+        line, self._buffer = self._buffer.split(b"\n", 1)
+        return json.loads(line)
+
+    def run(self, argv: list[str], env: dict, timeout: float | None) -> subprocess.CompletedProcess:
+        with tempfile.TemporaryDirectory(prefix="smkfork-") as tmp:
+            out, err = Path(tmp, "stdout"), Path(tmp, "stderr")
+            request = {"argv": argv, "cwd": os.getcwd(), "env": env, "stdout": str(out), "stderr": str(err)}
+            self.proc.stdin.write((json.dumps(request) + "\n").encode())
+            self.proc.stdin.flush()
+            pid = self._read(60)["pid"]
+            done = self._read(timeout)
+            if done is None:  # as subprocess.run does: stop it, then raise
+                try:
+                    os.killpg(pid, signal.SIGKILL)
+                except ProcessLookupError:
+                    pass
+                self._read(60)
+                raise subprocess.TimeoutExpired(argv, timeout, out.read_bytes(), err.read_bytes())
+            return subprocess.CompletedProcess(argv, done["rc"], out.read_text(errors="replace"),
+                                               err.read_text(errors="replace"))
+
+    def close(self) -> None:
+        if self.proc.poll() is None:
+            self.proc.stdin.close()
+            try:
+                self.proc.wait(10)
+            except subprocess.TimeoutExpired:
+                self.proc.kill()
+                self.proc.wait()
+
+
+# variables that change from test to test and that nothing reads at import: a run gets them,
+# but they do not call for a server of their own
+PER_RUN = frozenset({"PYTEST_CURRENT_TEST"})
+_SERVERS: dict[tuple, _Server] = {}
+_LOCK = threading.Lock()
+
+
+def run(argv: list[str], env: dict, timeout: float | None = None) -> subprocess.CompletedProcess:
+    """``python -m snakemake *argv`` with ``env``, as ``subprocess.run(..., capture_output=True,
+    text=True, timeout=timeout)`` would run it, forked from a server with ``env``."""
+    key = tuple(sorted((k, v) for k, v in env.items() if k not in PER_RUN))
+    with _LOCK:
+        server = _SERVERS.get(key)
+        if server is None or server.proc.poll() is not None:
+            server = _SERVERS[key] = _Server(env)
+        return server.run(list(argv), env, timeout)
+
+
+@atexit.register
+def _close_all() -> None:
+    for server in _SERVERS.values():
+        server.close()
+    _SERVERS.clear()
+
+
+if __name__ == "__main__":
+    serve()

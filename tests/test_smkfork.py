@@ -1,0 +1,70 @@
+"""The tests' forked Snakemake starts (tests/smkfork.py) behave as ``python -m snakemake``
+does: the same plan, the same exit status and message for a bad option, a timeout that
+stops the run and everything it started, and the run's own environment."""
+
+import os
+import subprocess
+import time
+
+import pytest
+import smkfork
+import wfutil
+
+pytestmark = pytest.mark.skipif(not smkfork.ENABLED, reason="GELDP_TESTS_FORK_SNAKEMAKE=0")
+
+SNAKEFILE = """
+import os
+
+rule all:
+    input: "env.txt"
+
+rule env:
+    output: "env.txt"
+    run:
+        with open(output[0], "w") as f:
+            f.write(os.environ.get("PYTEST_CURRENT_TEST", "") + "\\n" + os.getcwd())
+
+rule slow:
+    output: "slow.txt"
+    shell: "echo $$ > slow.pid; sleep 60; touch {output}"
+"""
+
+
+def _both(argv, **kw):
+    plain = subprocess.run([*wfutil.SNAKEMAKE[:3], *argv], capture_output=True, text=True, env=wfutil.env(), **kw)
+    forked = smkfork.run(argv, wfutil.env(), **kw)
+    return plain, forked
+
+
+def test_a_forked_dry_run_plans_what_the_command_line_plans(tmp_path):
+    wfutil.copy_workflow(tmp_path, wfutil.small_config())
+    argv = wfutil.smk_cmd(tmp_path, "-n")[3:]
+    plain, forked = _both(argv)
+    assert plain.returncode == forked.returncode == 0, forked.stderr
+    assert wfutil.dry_run_jobs(forked.stdout) == wfutil.dry_run_jobs(plain.stdout) != {}
+    plain, forked = _both([*argv, "--no-such-option"])
+    assert plain.returncode == forked.returncode == 2
+    assert plain.stderr.splitlines()[-1] == forked.stderr.splitlines()[-1]
+
+
+def test_a_forked_run_has_its_environment_and_a_timeout_stops_all_of_it(tmp_path, monkeypatch):
+    (tmp_path / "Snakefile").write_text(SNAKEFILE)
+    monkeypatch.chdir(tmp_path)
+    argv = ["--cores", "1", "-s", str(tmp_path / "Snakefile"), "--directory", str(tmp_path)]
+    proc = smkfork.run(argv, wfutil.env())
+    assert proc.returncode == 0, proc.stderr
+    test_name, cwd = (tmp_path / "env.txt").read_text().splitlines()
+    assert test_name == os.environ["PYTEST_CURRENT_TEST"] and cwd == str(tmp_path)
+    with pytest.raises(subprocess.TimeoutExpired):
+        smkfork.run([*argv, "slow"], wfutil.env(), timeout=4)
+    pid = int((tmp_path / "slow.pid").read_text())
+    deadline = time.monotonic() + 10
+    while time.monotonic() < deadline:
+        try:
+            os.kill(pid, 0)
+        except ProcessLookupError:
+            break
+        time.sleep(0.1)
+    else:
+        pytest.fail("the shell job of a run that timed out is still running")
+    assert not (tmp_path / "slow.txt").exists()
