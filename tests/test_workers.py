@@ -101,7 +101,16 @@ def test_a_stop_request_drops_the_figures_not_yet_begun(pool_of_two):
     one more call than it has workers) is dropped by the worker that takes it, once the
     figure being drawn is finished: the stop waits for that figure, as with threads."""
     workers.call("figures", pid)  # the pool is up
-    busy = [threading.Thread(target=workers.call, args=("figures", slow_pid), kwargs={"seconds": 3.0}) for _ in range(2)]
+    finished = []
+
+    def draw():  # a call that was drawing when the stop came is finished, then reports the stop
+        try:
+            workers.call("figures", slow_pid, seconds=3.0)
+        except control.RunInterrupted:
+            pass
+        finished.append(time.monotonic())
+
+    busy = [threading.Thread(target=draw) for _ in range(2)]
     for b in busy:
         b.start()
     time.sleep(0.5)  # both workers are drawing
@@ -125,6 +134,7 @@ def test_a_stop_request_drops_the_figures_not_yet_begun(pool_of_two):
     dropped = [t - t0 for kind, t in outcome.values() if kind == "dropped"]
     assert len(dropped) == 4, outcome
     assert max(dropped) < 2.7, dropped  # the busy calls had 2.2 s left
+    assert len(finished) == 2
 
 
 def until_stopped(limit: float) -> None:
