@@ -3,13 +3,12 @@
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 
 import h5py
 import numpy as np
 import pde
 import pytest
+import wfutil
 
 from geldp.cli import main
 from geldp.engine.cases import CASES
@@ -17,7 +16,7 @@ from geldp.engine.parameters import OPTIONS
 
 
 def run_cli(*args):
-    return subprocess.run([sys.executable, "-m", "geldp.cli", *args], capture_output=True, text=True)
+    return wfutil.geldp(*args)
 
 
 def test_simulate_writes_complete_file(tmp_path):

@@ -35,9 +35,8 @@ from geldp.engine.solver import SimulationError
 SMALL = {"n_gel": 12, "n_supernatant": 24, "n_output": 21, "store_trajectory": False}
 
 
-def run_cli(*args, timeout=60, **kw):
-    return subprocess.run([sys.executable, "-m", "geldp.cli", *args], capture_output=True, text=True,
-                          timeout=timeout, **kw)
+def run_cli(*args, timeout=60):
+    return wfutil.geldp(*args, timeout=timeout)
 
 
 def one_line(stderr: str) -> str:

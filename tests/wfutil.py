@@ -12,7 +12,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-import smkfork
+import forkrun
 import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -81,16 +81,25 @@ def smk_cmd(workdir: Path, *args) -> list[str]:
 
 def smk(workdir: Path, *args, check=True, timeout=300) -> subprocess.CompletedProcess:
     """``snakemake --cores 2 -s workdir/Snakefile --directory workdir *args``, its output captured;
-    forked from a process that has imported Snakemake already (tests/smkfork.py) unless
-    GELDP_TESTS_FORK_SNAKEMAKE=0."""
+    forked from a process that has imported Snakemake already (tests/forkrun.py) unless
+    GELDP_TESTS_FORK=0."""
     cmd = smk_cmd(workdir, *args)
-    if smkfork.ENABLED:
-        proc = smkfork.run(cmd[3:], env(), timeout=timeout)  # the arguments after ``python -m snakemake``
+    if forkrun.ENABLED:
+        proc = forkrun.run("snakemake", cmd[3:], env(), timeout=timeout)  # the arguments after ``-m snakemake``
     else:
         proc = subprocess.run(cmd, capture_output=True, text=True, env=env(), timeout=timeout)
     if check and proc.returncode != 0:
         raise AssertionError(f"snakemake {' '.join(args)} failed ({proc.returncode}):\n{proc.stdout}\n{proc.stderr}")
     return proc
+
+
+def geldp(*args, timeout=60) -> subprocess.CompletedProcess:
+    """``python -m geldp.cli *args``, its output captured; forked like :func:`smk` unless
+    GELDP_TESTS_FORK=0."""
+    if forkrun.ENABLED:
+        return forkrun.run("geldp.cli", list(args), env(), timeout=timeout)
+    return subprocess.run([sys.executable, "-m", "geldp.cli", *args], capture_output=True, text=True, env=env(),
+                          timeout=timeout)
 
 
 def dry_run_jobs(output: str) -> dict[str, int]:

@@ -1,16 +1,16 @@
-"""The tests' forked Snakemake starts (tests/smkfork.py) behave as ``python -m snakemake``
-does: the same plan, the same exit status and message for a bad option, a timeout that
+"""The tests' forked runs (tests/forkrun.py) behave as ``python -m snakemake`` and
+``python -m geldp.cli`` do: the same plan, the same exit status and message for a bad option, a timeout that
 stops the run and everything it started, and the run's own environment."""
 
 import os
 import subprocess
 import time
 
+import forkrun
 import pytest
-import smkfork
 import wfutil
 
-pytestmark = pytest.mark.skipif(not smkfork.ENABLED, reason="GELDP_TESTS_FORK_SNAKEMAKE=0")
+pytestmark = pytest.mark.skipif(not forkrun.ENABLED, reason="GELDP_TESTS_FORK=0")
 
 SNAKEFILE = """
 import os
@@ -32,7 +32,7 @@ rule slow:
 
 def _both(argv, **kw):
     plain = subprocess.run([*wfutil.SNAKEMAKE[:3], *argv], capture_output=True, text=True, env=wfutil.env(), **kw)
-    forked = smkfork.run(argv, wfutil.env(), **kw)
+    forked = forkrun.run("snakemake", argv, wfutil.env(), **kw)
     return plain, forked
 
 
@@ -51,12 +51,12 @@ def test_a_forked_run_has_its_environment_and_a_timeout_stops_all_of_it(tmp_path
     (tmp_path / "Snakefile").write_text(SNAKEFILE)
     monkeypatch.chdir(tmp_path)
     argv = ["--cores", "1", "-s", str(tmp_path / "Snakefile"), "--directory", str(tmp_path)]
-    proc = smkfork.run(argv, wfutil.env())
+    proc = forkrun.run("snakemake", argv, wfutil.env())
     assert proc.returncode == 0, proc.stderr
     test_name, cwd = (tmp_path / "env.txt").read_text().splitlines()
     assert test_name == os.environ["PYTEST_CURRENT_TEST"] and cwd == str(tmp_path)
     with pytest.raises(subprocess.TimeoutExpired):
-        smkfork.run([*argv, "slow"], wfutil.env(), timeout=4)
+        forkrun.run("snakemake", [*argv, "slow"], wfutil.env(), timeout=4)
     pid = int((tmp_path / "slow.pid").read_text())
     deadline = time.monotonic() + 10
     while time.monotonic() < deadline:
@@ -68,3 +68,13 @@ def test_a_forked_run_has_its_environment_and_a_timeout_stops_all_of_it(tmp_path
     else:
         pytest.fail("the shell job of a run that timed out is still running")
     assert not (tmp_path / "slow.txt").exists()
+
+
+def test_a_forked_geldp_command_exits_as_the_command_line_does(tmp_path):
+    argv = ["simulate", "s1_1M", "--set", "n_gel=2", "--out", str(tmp_path / "x.h5")]
+    plain = subprocess.run([wfutil.SNAKEMAKE[0], "-m", "geldp.cli", *argv], capture_output=True, text=True,
+                           env=wfutil.env())
+    forked = forkrun.run("geldp.cli", argv, wfutil.env())
+    assert plain.returncode == forked.returncode == 2
+    assert plain.stderr == forked.stderr and "n_gel=2" in forked.stderr
+    assert not list(tmp_path.iterdir())

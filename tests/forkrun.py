@@ -1,22 +1,22 @@
-"""Snakemake starts for the tests, forked from a process that has already imported Snakemake.
+"""``python -m MODULE`` for the tests, forked from a process that has imported it already.
 
 A test's ``snakemake`` run (:func:`wfutil.smk`) spends about 1 CPU-second importing
 Snakemake, its plugins and the engine before it reads the Snakefile: about half of a dry
-run, repeated for each of the suite's ~50 starts. Here a *server* process (one per test
-process and environment) imports them once; each run is a child forked from it. The child
-is a process of its own with its own working directory, environment, standard streams and
-process group; it calls Snakemake's command-line ``main`` with the arguments ``python -m
-snakemake`` would get, and leaves through the interpreter's normal exit (``atexit``
-handlers, thread joins, the exit status), as ``python -m snakemake`` does.
+run, repeated for each of the suite's ~40 starts; a ``geldp`` command spends as long on the
+engine's imports. Here a *server* process (one per test process and environment) imports
+them once; each run is a child forked from it. The child is a process of its own with its
+own working directory, environment, standard streams and process group; it runs the module
+as ``python -m`` does (``runpy``, the module as ``__main__``, ``sys.argv[0]`` its file) and
+leaves through the interpreter's normal exit (``atexit`` handlers, thread joins, the exit
+status).
 
-What stays a plain ``python -m snakemake`` subprocess: the runs a test signals or kills
-(tests/test_resume.py, tests/test_reliability.py), the SLURM tests, and every run when
-``GELDP_TESTS_FORK_SNAKEMAKE=0``. The README's commands and CI's from-empty run use the
-real command line.
+What stays a plain subprocess: the runs a test signals or kills (tests/test_resume.py,
+tests/test_reliability.py), the SLURM tests, and every run when ``GELDP_TESTS_FORK=0``. The
+README's commands and CI's from-empty run use the real command line.
 
 Environment variables the preloaded libraries read when they are imported (numba's
 ``NUMBA_CACHE_DIR``, for one) are the server's, so a run whose environment differs from a
-server's gets a server of its own.
+server's (apart from PER_RUN) gets a server of its own.
 """
 
 from __future__ import annotations
@@ -33,16 +33,17 @@ import threading
 import time
 from pathlib import Path
 
-ENABLED = os.environ.get("GELDP_TESTS_FORK_SNAKEMAKE", "1") != "0"
+ENABLED = os.environ.get("GELDP_TESTS_FORK", "1") != "0"
 
-# what every start imports before it reads the Snakefile, and what the Snakefile and a
-# simulate job import (a figure job draws in a worker process, forked from its own server)
+# what every Snakemake start imports before it reads the Snakefile, what the Snakefile and a
+# simulate job import (a figure job draws in a worker process, forked from its own server), and
+# the geldp command line
 PRELOAD = (
     "snakemake.cli", "snakemake.api", "snakemake.workflow", "snakemake.dag", "snakemake.persistence",
     "snakemake.jobs", "snakemake.io", "snakemake.script", "snakemake.report",
     "jsonschema", "smart_open", "yaml", "pandas",
     "geldp.pipeline.validation", "geldp.pipeline.runner", "geldp.pipeline.jobs", "geldp.pipeline.workers",
-    "geldp.pipeline.integrity", "geldp.pipeline.tables", "geldp.engine.simulation",
+    "geldp.pipeline.integrity", "geldp.pipeline.tables", "geldp.engine.simulation", "geldp.cli",
 )
 # plugin registries collect their plugins once per process (about 0.3 s)
 REGISTRIES = (
@@ -61,9 +62,11 @@ def _send(message: dict) -> None:
 
 
 def _child(request: dict) -> None:
-    """In the forked child: become the ``snakemake`` process the request describes. Never
-    returns: Snakemake's ``main`` ends with ``sys.exit``, and an exception ends the
-    interpreter with its traceback and status 1, as in ``python -m snakemake``."""
+    """In the forked child: become the ``python -m MODULE`` process the request describes.
+    Never returns: the module ends with ``sys.exit`` or an exception, and the interpreter
+    exits as it would after ``python -m``."""
+    import runpy
+
     os.setpgid(0, 0)  # a group of its own: a timeout stops the run and every process it started
     signal.signal(signal.SIGINT, signal.default_int_handler)
     for fd, (path, flags) in enumerate(((os.devnull, os.O_RDONLY),
@@ -76,15 +79,16 @@ def _child(request: dict) -> None:
     os.environ.clear()
     os.environ.update(request["env"])
     sys.path[0] = request["cwd"]  # as ``python -m`` sets it
-    sys.argv = [request["argv0"], *request["argv"]]
-    from snakemake.cli import main
-
-    main(request["argv"])
+    sys.argv = ["-m", *request["argv"]]
+    loaded = sys.modules.get(request["module"])
+    if loaded is not None and not hasattr(loaded, "__path__"):  # a preloaded module (not a package) runs
+        del sys.modules[request["module"]]                      # afresh as __main__, as by python -m
+    runpy._run_module_as_main(request["module"], alter_argv=True)  # what ``python -m`` calls
     sys.exit(0)
 
 
 def serve() -> None:
-    import importlib.util
+    import importlib
 
     for module in PRELOAD:
         try:
@@ -96,7 +100,6 @@ def serve() -> None:
             getattr(importlib.import_module(module), name)()
         except (ImportError, AttributeError):
             pass
-    argv0 = importlib.util.find_spec("snakemake.__main__").origin  # (importing it would run Snakemake)
     import gc
 
     gc.collect()
@@ -104,7 +107,6 @@ def serve() -> None:
     _send({"ready": os.getpid()})
     for line in sys.stdin:
         request = json.loads(line)
-        request["argv0"] = argv0
         pid = os.fork()
         if pid == 0:
             _child(request)
@@ -123,7 +125,7 @@ class _Server:
         ready = self._read(120)
         if ready is None or "ready" not in ready:
             self.close()
-            raise RuntimeError("the test Snakemake server did not start")
+            raise RuntimeError("the tests' fork server did not start")
 
     def _read(self, timeout: float | None) -> dict | None:
         """The next message, or None when ``timeout`` passed first."""
@@ -135,15 +137,15 @@ class _Server:
                 return None
             chunk = os.read(fd, 65536)
             if not chunk:
-                raise RuntimeError(f"the test Snakemake server ended (status {self.proc.wait()})")
+                raise RuntimeError(f"the tests' fork server ended (status {self.proc.wait()})")
             self._buffer += chunk
         line, self._buffer = self._buffer.split(b"\n", 1)
         return json.loads(line)
 
-    def run(self, argv: list[str], env: dict, timeout: float | None) -> subprocess.CompletedProcess:
-        with tempfile.TemporaryDirectory(prefix="smkfork-") as tmp:
+    def run(self, module: str, argv: list[str], env: dict, timeout: float | None) -> subprocess.CompletedProcess:
+        with tempfile.TemporaryDirectory(prefix="forkrun-") as tmp:
             out, err = Path(tmp, "stdout"), Path(tmp, "stderr")
-            request = {"argv": argv, "cwd": os.getcwd(), "env": env, "stdout": str(out), "stderr": str(err)}
+            request = {"module": module, "argv": argv, "cwd": os.getcwd(), "env": env, "stdout": str(out), "stderr": str(err)}
             self.proc.stdin.write((json.dumps(request) + "\n").encode())
             self.proc.stdin.flush()
             pid = self._read(60)["pid"]
@@ -175,15 +177,15 @@ _SERVERS: dict[tuple, _Server] = {}
 _LOCK = threading.Lock()
 
 
-def run(argv: list[str], env: dict, timeout: float | None = None) -> subprocess.CompletedProcess:
-    """``python -m snakemake *argv`` with ``env``, as ``subprocess.run(..., capture_output=True,
+def run(module: str, argv: list[str], env: dict, timeout: float | None = None) -> subprocess.CompletedProcess:
+    """``python -m module *argv`` with ``env``, as ``subprocess.run(..., capture_output=True,
     text=True, timeout=timeout)`` would run it, forked from a server with ``env``."""
     key = tuple(sorted((k, v) for k, v in env.items() if k not in PER_RUN))
     with _LOCK:
         server = _SERVERS.get(key)
         if server is None or server.proc.poll() is not None:
             server = _SERVERS[key] = _Server(env)
-        return server.run(list(argv), env, timeout)
+        return server.run(module, list(argv), env, timeout)
 
 
 @atexit.register
