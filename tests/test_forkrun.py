@@ -56,7 +56,7 @@ def test_a_forked_run_has_its_environment_and_a_timeout_stops_all_of_it(tmp_path
     test_name, cwd = (tmp_path / "env.txt").read_text().splitlines()
     assert test_name == os.environ["PYTEST_CURRENT_TEST"] and cwd == str(tmp_path)
     with pytest.raises(subprocess.TimeoutExpired):
-        forkrun.run("snakemake", [*argv, "slow"], wfutil.env(), timeout=4)
+        forkrun.run("snakemake", [*argv, "slow"], wfutil.env(), timeout=2.5)
     pid = int((tmp_path / "slow.pid").read_text())
     deadline = time.monotonic() + 10
     while time.monotonic() < deadline:

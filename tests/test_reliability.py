@@ -176,6 +176,26 @@ def test_stop_request_interrupts_a_running_simulation():
         clear_stop()
 
 
+def handlers_installed(proc, timeout=60.0) -> None:
+    """Wait until ``proc`` catches SIGTERM and SIGHUP: the command line has installed its
+    handlers (SIGINT's is Python's own from the start). A fixed wait was too short on a
+    loaded machine, where the signal came during the imports (exit -15). Without /proc,
+    3 s."""
+    status = Path(f"/proc/{proc.pid}/status")
+    if not status.exists():
+        time.sleep(3.0)
+        return
+    wanted = (1 << (signal.SIGTERM - 1)) | (1 << (signal.SIGHUP - 1))
+    t0 = time.monotonic()
+    while time.monotonic() - t0 < timeout:
+        assert proc.poll() is None, "the command ended before it could be signalled"
+        caught = next(int(ln.split()[1], 16) for ln in status.read_text().splitlines() if ln.startswith("SigCgt:"))
+        if caught & wanted == wanted:
+            return
+        time.sleep(0.05)
+    raise AssertionError(f"the command did not install its signal handlers within {timeout} s")
+
+
 @pytest.mark.parametrize("sig,status", [(signal.SIGINT, 130), (signal.SIGTERM, 143), (signal.SIGHUP, 129)])
 def test_cli_signal_leaves_nothing_and_says_interrupted(tmp_path, sig, status):
     """12. SIGINT/SIGTERM/SIGHUP stop the run inside its step: exit 128 + N, one line
@@ -184,10 +204,16 @@ def test_cli_signal_leaves_nothing_and_says_interrupted(tmp_path, sig, status):
     out = tmp_path / "x.h5"
     proc = subprocess.Popen([sys.executable, "-m", "geldp.cli", "simulate", "s1_1M", "--set", "solver=explicit",
                              "--set", "explicit_dt=1e-8", "--out", str(out)], stderr=subprocess.PIPE, text=True)
-    time.sleep(3.0)  # imports done, stepping
-    assert proc.poll() is None
-    proc.send_signal(sig)
-    _, err = proc.communicate(timeout=20)
+    try:
+        handlers_installed(proc)
+        time.sleep(0.5)  # stepping, where the machine is not loaded
+        assert proc.poll() is None
+        proc.send_signal(sig)
+        _, err = proc.communicate(timeout=20)
+    finally:  # a failed test leaves no endless run behind
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
     assert proc.returncode == status, err
     line = one_line(err)
     assert "interrupted" in line and "nothing written" in line and "step-size" not in line
