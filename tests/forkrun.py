@@ -110,6 +110,10 @@ def serve() -> None:
         pid = os.fork()
         if pid == 0:
             _child(request)
+        try:
+            os.setpgid(pid, pid)  # as the child does: its group exists before the client may signal it
+        except OSError:
+            pass
         _send({"pid": pid})
         _, status = os.waitpid(pid, 0)
         _send({"rc": os.waitstatus_to_exitcode(status)})
@@ -155,7 +159,9 @@ class _Server:
                     os.killpg(pid, signal.SIGKILL)
                 except ProcessLookupError:
                     pass
-                self._read(60)
+                if self._read(60) is None:  # not stopped: this server is out of step, the next run gets a new one
+                    self.proc.kill()
+                    self.proc.wait()
                 raise subprocess.TimeoutExpired(argv, timeout, out.read_bytes(), err.read_bytes())
             return subprocess.CompletedProcess(argv, done["rc"], out.read_text(errors="replace"),
                                                err.read_text(errors="replace"))
