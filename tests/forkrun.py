@@ -122,9 +122,8 @@ def serve() -> None:
 # ----------------------------------------------------------------------------- client side
 class _Server:
     def __init__(self, env: dict):
-        self.env = dict(env)
         self.proc = subprocess.Popen([sys.executable, __file__], stdin=subprocess.PIPE, stdout=subprocess.PIPE,
-                                     env=self.env, cwd=Path(__file__).parent)
+                                     env=env, cwd=Path(__file__).parent)
         self._buffer = b""
         ready = self._read(120)
         if ready is None or "ready" not in ready:

@@ -4,6 +4,7 @@ stops the run and everything it started, and the run's own environment."""
 
 import os
 import subprocess
+import sys
 import time
 
 import forkrun
@@ -31,14 +32,14 @@ rule slow:
 
 
 def _both(argv, **kw):
-    plain = subprocess.run([*wfutil.SNAKEMAKE[:3], *argv], capture_output=True, text=True, env=wfutil.env(), **kw)
+    plain = subprocess.run([*wfutil.SNAKEMAKE, *argv], capture_output=True, text=True, env=wfutil.env(), **kw)
     forked = forkrun.run("snakemake", argv, wfutil.env(), **kw)
     return plain, forked
 
 
 def test_a_forked_dry_run_plans_what_the_command_line_plans(tmp_path):
     wfutil.copy_workflow(tmp_path, wfutil.small_config())
-    argv = wfutil.smk_cmd(tmp_path, "-n")[3:]
+    argv = wfutil.smk_args(tmp_path, "-n")
     plain, forked = _both(argv)
     assert plain.returncode == forked.returncode == 0, forked.stderr
     assert wfutil.dry_run_jobs(forked.stdout) == wfutil.dry_run_jobs(plain.stdout) != {}
@@ -72,7 +73,7 @@ def test_a_forked_run_has_its_environment_and_a_timeout_stops_all_of_it(tmp_path
 
 def test_a_forked_geldp_command_exits_as_the_command_line_does(tmp_path):
     argv = ["simulate", "s1_1M", "--set", "n_gel=2", "--out", str(tmp_path / "x.h5")]
-    plain = subprocess.run([wfutil.SNAKEMAKE[0], "-m", "geldp.cli", *argv], capture_output=True, text=True,
+    plain = subprocess.run([sys.executable, "-m", "geldp.cli", *argv], capture_output=True, text=True,
                            env=wfutil.env())
     forked = forkrun.run("geldp.cli", argv, wfutil.env())
     assert plain.returncode == forked.returncode == 2

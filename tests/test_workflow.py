@@ -19,7 +19,6 @@ from wfutil import dry_run_jobs, smk
 
 ROOT = Path(__file__).resolve().parents[1]
 SNAKEFILE = ROOT / "Snakefile"
-SNAKEMAKE = [sys.executable, "-m", "snakemake", "--cores", "2"]
 
 pytestmark = pytest.mark.skipif(shutil.which("geldp") is None and not (Path(sys.executable).parent / "geldp").exists(),
                                 reason="geldp CLI not installed")

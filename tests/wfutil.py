@@ -16,7 +16,7 @@ import forkrun
 import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
-SNAKEMAKE = [sys.executable, "-m", "snakemake", "--cores", "2"]
+SNAKEMAKE = [sys.executable, "-m", "snakemake"]
 HAVE_GELDP = shutil.which("geldp") is not None or (Path(sys.executable).parent / "geldp").exists()
 
 # the cases the small configuration runs (7 of 21; every figure and claim still has one)
@@ -75,19 +75,23 @@ def env() -> dict:
     return dict(os.environ, PATH=path + os.pathsep + os.environ.get("PATH", ""))
 
 
+def smk_args(workdir: Path, *args) -> list[str]:
+    """The arguments after ``python -m snakemake`` of a run of ``workdir``'s workflow."""
+    return ["--cores", "2", "-s", str(workdir / "Snakefile"), "--directory", str(workdir), *args]
+
+
 def smk_cmd(workdir: Path, *args) -> list[str]:
-    return [*SNAKEMAKE, "-s", str(workdir / "Snakefile"), "--directory", str(workdir), *args]
+    return [*SNAKEMAKE, *smk_args(workdir, *args)]
 
 
 def smk(workdir: Path, *args, check=True, timeout=300) -> subprocess.CompletedProcess:
     """``snakemake --cores 2 -s workdir/Snakefile --directory workdir *args``, its output captured;
     forked from a process that has imported Snakemake already (tests/forkrun.py) unless
     GELDP_TESTS_FORK=0."""
-    cmd = smk_cmd(workdir, *args)
     if forkrun.ENABLED:
-        proc = forkrun.run("snakemake", cmd[3:], env(), timeout=timeout)  # the arguments after ``-m snakemake``
+        proc = forkrun.run("snakemake", smk_args(workdir, *args), env(), timeout=timeout)
     else:
-        proc = subprocess.run(cmd, capture_output=True, text=True, env=env(), timeout=timeout)
+        proc = subprocess.run(smk_cmd(workdir, *args), capture_output=True, text=True, env=env(), timeout=timeout)
     if check and proc.returncode != 0:
         raise AssertionError(f"snakemake {' '.join(args)} failed ({proc.returncode}):\n{proc.stdout}\n{proc.stderr}")
     return proc
