@@ -56,12 +56,16 @@ onstart:
         _workers.prestart()
 
 
+# the scheduler has returned: its last rate-limit timer would keep this process alive for
+# up to 1 s more (geldp.pipeline.shutdown)
 onsuccess:
     stop_cluster_watchdog()
+    _shutdown.release_scheduler_timers()
 
 
 onerror:
     stop_cluster_watchdog()
+    _shutdown.release_scheduler_timers()
 
 
 rule all:

@@ -9,6 +9,7 @@ from geldp.pipeline import integrity as _integrity
 from geldp.pipeline import jobs as _jobs
 from geldp.pipeline import provenance as _provenance
 from geldp.pipeline import runner as _runner
+from geldp.pipeline import shutdown as _shutdown
 from geldp.pipeline import workers as _workers
 from geldp.report import FIGURES
 
