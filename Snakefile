@@ -57,15 +57,16 @@ onstart:
 
 
 # the scheduler has returned: its last rate-limit timer would keep this process alive for
-# up to 1 s more (geldp.pipeline.shutdown)
+# up to 1 s more, and the interpreter's final garbage collections 0.6-0.8 s
+# (geldp.pipeline.shutdown)
 onsuccess:
     stop_cluster_watchdog()
-    _shutdown.release_scheduler_timers()
+    _shutdown.at_workflow_end()
 
 
 onerror:
     stop_cluster_watchdog()
-    _shutdown.release_scheduler_timers()
+    _shutdown.at_workflow_end()
 
 
 rule all:

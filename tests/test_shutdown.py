@@ -1,8 +1,11 @@
 """The end of a workflow run (geldp.pipeline.shutdown): the scheduler's timers are cancelled,
-and nothing else."""
+and nothing else; the heap is frozen at exit, and a file nobody closed still gets its data."""
 
 from __future__ import annotations
 
+import subprocess
+import sys
+import textwrap
 import threading
 
 from geldp.pipeline import shutdown
@@ -46,3 +49,43 @@ def test_snakemake_still_names_its_timer_so():
 
     method = getattr(JobScheduler, shutdown._SCHEDULER_TIMER)
     assert "threading.Timer(" in inspect.getsource(method)
+
+
+_CHILD = textwrap.dedent(
+    """
+    import atexit, gc, sys
+    from geldp.pipeline import shutdown
+
+    out, mode = sys.argv[1], sys.argv[2]
+    if mode == "hook":
+        shutdown.skip_final_collection()
+        shutdown.skip_final_collection()  # registered once
+    elif mode == "freeze only":  # the hook without its flush: what it guards against
+        atexit.register(gc.freeze)
+
+    class Cycle:
+        def __del__(self):
+            with open(out + ".collected", "w") as fh:
+                fh.write("yes")
+
+    a, b = Cycle(), Cycle()
+    a.other, b.other = b, a
+    del a, b
+    unclosed = open(out, "w")  # never closed: its buffer is written when it is destroyed
+    unclosed.write("the data")
+    """
+)
+
+
+def test_the_frozen_exit_keeps_the_data_of_a_file_nobody_closed(tmp_path):
+    got = {}
+    for mode in ("hook", "freeze only", "plain"):
+        out = tmp_path / mode.replace(" ", "_")
+        proc = subprocess.run([sys.executable, "-c", _CHILD, str(out), mode], capture_output=True, text=True,
+                              timeout=60)
+        assert proc.returncode == 0 and not proc.stderr, proc.stderr
+        collected = out.with_name(out.name + ".collected").exists()
+        got[mode] = (out.read_text(), collected)
+    assert got["plain"] == ("the data", True)  # the interpreter's own exit: flushed, cycle collected
+    assert got["freeze only"] == ("", False)  # the failure the flush prevents: the data is lost
+    assert got["hook"] == ("the data", False)  # frozen (the final collection skipped the cycle), and flushed

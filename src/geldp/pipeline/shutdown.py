@@ -1,7 +1,8 @@
 """The end of a workflow run: what kept the Snakemake process alive after its last job.
 
 Measured on a from-empty ``snakemake --cores 2`` (docs/performance.md, "2026-12-17, late
-night"): the process exited 2.2-2.4 s after its last job had finished, out of 12-16 s.
+night"): the process exited 2.2-2.4 s after its last job had finished, out of 12-16 s; with
+both changes below, 0.5-0.7 s.
 
 * 1.0 s of it: Snakemake's job scheduler starts a :class:`threading.Timer` after every round
   of job selection (its rate limiter, ``--max-jobs-per-timespan``, at least 1 s: the
@@ -10,18 +11,28 @@ night"): the process exited 2.2-2.4 s after its last job had finished, out of 12
   when ``onsuccess`` and ``onerror`` run, nothing is left for it to wake:
   :func:`release_scheduler_timers` cancels those timers, and only those (a timer is
   recognised by the function it would call).
-* The rest, 0.6-1.0 s: the interpreter's own teardown (its last garbage collections over a
-  heap that holds Snakemake, the engine, pandas and matplotlib). Freezing the heap at exit
-  (:func:`gc.freeze`) skips most of it, but was not kept: a file that was opened at module
-  level and never closed then loses what it had buffered (tried: it came out empty; without
-  the freeze it is flushed), and a reproduction must not trade a result for 0.8 s.
+* 0.6-0.8 s more: the interpreter's own teardown, mostly its last garbage collections over
+  a heap that holds Snakemake, the engine, pandas and matplotlib, only to free memory the
+  operating system frees anyway. :func:`skip_final_collection` freezes the heap
+  (:func:`gc.freeze`) in an exit hook, so they skip it. A frozen module is not torn down,
+  so what its objects would do when destroyed is not done: above all, a file opened at
+  module level and never closed would lose what it had buffered (tried: with the freeze
+  alone it came out empty). So the hook first flushes every buffered file still open
+  (about 0.17 s: one pass over the heap). Python does not promise to run the destructors
+  of objects alive at exit (the ``__del__`` documentation), and nothing here relies on one:
+  results are written and closed explicitly (:func:`geldp.engine.io.write_bytes_atomic`),
+  and Snakemake's log handlers are flushed and closed by ``logging``'s own exit hook, which
+  still runs after this one.
 
-No Snakemake import: the Snakefile calls :func:`release_scheduler_timers` from ``onsuccess``
-and ``onerror``.
+No Snakemake import: the Snakefile calls :func:`at_workflow_end` from ``onsuccess`` and
+``onerror``.
 """
 
 from __future__ import annotations
 
+import atexit
+import gc
+import io
 import threading
 
 # the function Snakemake's scheduler hands to its re-evaluation timers
@@ -41,3 +52,43 @@ def release_scheduler_timers() -> int:
             thread.cancel()
             cancelled += 1
     return cancelled
+
+
+# buffered files: what a destructor would flush (io.FileIO and sockets buffer nothing)
+_BUFFERED = (io.TextIOWrapper, io.BufferedWriter, io.BufferedRandom, io.BufferedRWPair)
+_HOOK = {"registered": False}
+
+
+def flush_open_files() -> int:
+    """Flush every buffered file still open for writing; returns how many. A file that
+    cannot be flushed (a closed pipe, a full disk) is left as the interpreter would leave it."""
+    flushed = 0
+    for obj in gc.get_objects():
+        if isinstance(obj, _BUFFERED):  # concrete classes: no ABC checks on odd objects
+            try:
+                if not obj.closed and obj.writable():
+                    obj.flush()
+                    flushed += 1
+            except (OSError, ValueError):
+                pass
+    return flushed
+
+
+def _flush_and_freeze() -> None:
+    flush_open_files()
+    gc.freeze()
+
+
+def skip_final_collection() -> None:
+    """At interpreter exit: flush the open files, then freeze the heap, so the final garbage
+    collections skip it (the hook is registered once per process, however often this is called)."""
+    if not _HOOK["registered"]:
+        _HOOK["registered"] = True
+        atexit.register(_flush_and_freeze)
+
+
+def at_workflow_end() -> int:
+    """What ``onsuccess`` and ``onerror`` do: cancel the scheduler's timers and freeze the heap
+    at exit; returns the number of timers cancelled."""
+    skip_final_collection()
+    return release_scheduler_timers()
