@@ -2,7 +2,7 @@
 
 Measured on a from-empty ``snakemake --cores 2`` (docs/performance.md, "2026-12-17, late
 night"): the process exited 2.2-2.4 s after its last job had finished, out of 12-16 s; with
-both changes below, 0.5-0.7 s.
+both changes below, 0.4-0.6 s.
 
 * 1.0 s of it: Snakemake's job scheduler starts a :class:`threading.Timer` after every round
   of job selection (its rate limiter, ``--max-jobs-per-timespan``, at least 1 s: the
@@ -56,7 +56,6 @@ def release_scheduler_timers() -> int:
 
 # buffered files: what a destructor would flush (io.FileIO and sockets buffer nothing)
 _BUFFERED = (io.TextIOWrapper, io.BufferedWriter, io.BufferedRandom, io.BufferedRWPair)
-_HOOK = {"registered": False}
 
 
 def flush_open_files() -> int:
@@ -81,10 +80,9 @@ def _flush_and_freeze() -> None:
 
 def skip_final_collection() -> None:
     """At interpreter exit: flush the open files, then freeze the heap, so the final garbage
-    collections skip it (the hook is registered once per process, however often this is called)."""
-    if not _HOOK["registered"]:
-        _HOOK["registered"] = True
-        atexit.register(_flush_and_freeze)
+    collections skip it (registered once per process, however often this is called)."""
+    atexit.unregister(_flush_and_freeze)
+    atexit.register(_flush_and_freeze)
 
 
 def at_workflow_end() -> int:
