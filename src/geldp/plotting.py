@@ -9,6 +9,8 @@ it is listed in a red note on the figure with the engine's one-line reason.
 from __future__ import annotations
 
 import contextvars
+import functools
+import inspect
 import textwrap
 import threading
 from collections.abc import Mapping, Sequence
@@ -29,6 +31,67 @@ matplotlib.rcParams.update({"font.size": 9, "axes.titlesize": 9, "legend.fontsiz
 # one figure drawn at a time per process: matplotlib's mathtext parser keeps state between
 # calls and fails ("Expected end of text") when two threads parse labels at once
 LOCK = threading.Lock()
+
+
+# ------------------------------------------------------------------ mathtext parses
+# matplotlib caches a mathtext parse per parser object (an lru_cache on the method, keyed on
+# the parser itself), and each renderer has its own parsers: the PNG's, and two for the PDF
+# (one measures the text, one draws it), new for every figure. Over the 8 figures that was
+# 261 parses of 61 distinct labels ($t/\tau$, the legends), about a quarter of a PDF's time.
+# The cache below calls matplotlib's own parse function, keyed on what matplotlib keys it on,
+# with the parser's output type in place of the parser object (a parse depends on nothing
+# else of it), and on the rcParams a parse reads (the math and font families): one parse per
+# label, output and size in a process (docs/performance.md, "the figures' mathtext").
+_MATH_RC_KEYS = ("font.family", "font.serif", "font.sans-serif", "font.cursive", "font.fantasy", "font.monospace")
+_STOCK_PARSE = None  # matplotlib's function (restored by shared_mathtext_parses(False))
+
+
+@functools.cache
+def _math_rc_keys() -> tuple[str, ...]:
+    return (*sorted(k for k in matplotlib.rcParams if k.startswith("mathtext.")), *_MATH_RC_KEYS)
+
+
+def _math_rc() -> tuple:
+    rc = matplotlib.rcParams
+    return tuple(tuple(v) if isinstance(v, list) else v for v in map(rc.__getitem__, _math_rc_keys()))
+
+
+def shared_mathtext_parses(enable: bool = True) -> bool:
+    """Share mathtext parses between renderers (``enable``; False restores matplotlib's own
+    per-parser cache). Returns whether the shared cache is in effect: False where this
+    matplotlib's private ``MathTextParser._parse_cached`` is not the function it wraps here
+    (tests/test_plotting.py fails then, so an upgrade that loses it is noticed)."""
+    global _STOCK_PARSE
+    from matplotlib import mathtext
+
+    current = mathtext.MathTextParser._parse_cached
+    if _STOCK_PARSE is None:
+        if getattr(current, "geldp_shared", False):
+            return enable
+        _STOCK_PARSE = current
+    if not enable:
+        mathtext.MathTextParser._parse_cached = _STOCK_PARSE
+        return False
+    parse = getattr(_STOCK_PARSE, "__wrapped__", None)
+    if parse is None or list(inspect.signature(parse).parameters) != [
+            "self", "s", "dpi", "prop", "antialiased", "load_glyph_flags"]:
+        return False
+    parsers = {"vector": mathtext.MathTextParser("path"), "raster": mathtext.MathTextParser("agg")}
+
+    @functools.lru_cache(maxsize=2048)
+    def shared(output_type, s, dpi, prop, antialiased, load_glyph_flags, rc):
+        return parse(parsers[output_type], s, dpi, prop, antialiased, load_glyph_flags)
+
+    def _parse_cached(self, s, dpi, prop, antialiased, load_glyph_flags):
+        return shared(self._output_type, s, dpi, prop, antialiased, load_glyph_flags, _math_rc())
+
+    _parse_cached.geldp_shared = True
+    _parse_cached.cache_info = shared.cache_info
+    mathtext.MathTextParser._parse_cached = _parse_cached
+    return True
+
+
+MATHTEXT_SHARED = shared_mathtext_parses()
 
 
 # the resolution figures are laid out at (make_figure's dpi: the PNG's). Text is sized in
