@@ -10,7 +10,7 @@ import subprocess
 import pytest
 
 from geldp.pipeline import cluster
-from geldp.pipeline.runner import simulation_families
+from geldp.pipeline.runner import simulation_families, simulation_priorities
 
 QUERIES = {"sacct": "sacct -X --name geldp-preflight", "squeue": "squeue --name geldp-preflight"}
 
@@ -125,3 +125,11 @@ def test_families_are_the_cases_figures_show_together():
     figures = {"a": ["x_1", "x_2"], "b": ["x_2", "x_3"], "c": ["y_1"], "d": ["z_1", "z_2"]}
     families = simulation_families(figures, ["x_1", "x_2", "x_3", "y_1", "z_1", "z_2", "w_1"])
     assert families == {"x": ["x_1", "x_2", "x_3"], "y": ["y_1"], "z": ["z_1", "z_2"], "w": ["w_1"]}
+
+
+def test_simulations_start_family_by_family_the_smallest_first():
+    families = {"x": ["x_1", "x_2", "x_3"], "y": ["y_1"], "z": ["z_1", "z_2"]}
+    priority = simulation_priorities(families)
+    started = sorted(priority, key=priority.get, reverse=True)
+    assert started == ["y_1", "z_1", "z_2", "x_1", "x_2", "x_3"]
+    assert len(set(priority.values())) == len(priority)  # one order, no ties

@@ -85,13 +85,13 @@ ALL_FIGURES = [f for fig in FIGURES for f in figure_files(fig)]
 ALL_SIMS = [sim(c) for c in ALL_CASES]
 
 
-# one job per case, or per family of cases the figures show together (cluster runs:
+# the cases the figures show together; one job per case, or per family (cluster runs:
 # config cluster.simulation_jobs, docs/cluster.md)
-FAMILIES = (
-    _runner.simulation_families({fig: figure_cases(fig) for fig in FIGURES}, ALL_CASES)
-    if config["cluster"]["simulation_jobs"] == "family"
-    else {}
-)
+_FAMILIES = _runner.simulation_families({fig: figure_cases(fig) for fig in FIGURES}, ALL_CASES)
+FAMILIES = _FAMILIES if config["cluster"]["simulation_jobs"] == "family" else {}
+# the simulations start family by family, the smallest first: a family's figures are drawn
+# while the next one's simulations run (geldp.pipeline.runner.simulation_priorities)
+SIMULATION_PRIORITY = _runner.simulation_priorities(_FAMILIES)
 
 
 def simulation_log(case):

@@ -39,6 +39,7 @@ if not FAMILIES:
             sim("{case}"),
         log:
             simulation_log("{case}"),
+        priority: lambda wc: SIMULATION_PRIORITY.get(wc.case, 0)
         group:
             "sims"
         resources:

@@ -148,6 +148,19 @@ def simulation_families(figure_cases: Mapping[str, Sequence[str]], all_cases: Se
     return named
 
 
+def simulation_priorities(families: Mapping[str, Sequence[str]]) -> dict[str, int]:
+    """The order the simulate jobs start in, as Snakemake priorities (higher first): family by
+    family (:func:`simulation_families`), the smallest first, in the engine's order within one.
+
+    The figures are drawn in worker processes beside the simulations. Started in this order, a
+    family's figures are drawn while the next family's simulations run, and the last family's
+    figures are the run's tail; started in the DAG's order, the figures waited for nearly all
+    the simulations (docs/performance.md, "the order of the simulations").
+    """
+    order = [c for cases in sorted(families.values(), key=len) for c in cases]
+    return {case: len(order) - k for k, case in enumerate(order)}
+
+
 # --- running --------------------------------------------------------------------------------
 def run_case(case: str, out: str, sets: list[str], log: str | None = None, *, write: bool = True,
              provenance: dict | None = None, own_process: bool = False) -> dict:
