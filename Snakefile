@@ -54,6 +54,9 @@ onstart:
         _figures_pending = False
     if _figures_pending:
         _workers.prestart()
+    # the parsed workflow and its DAG live to the end: the collections during the run skip
+    # them (geldp.pipeline.shutdown)
+    _shutdown.freeze_planned_heap()
 
 
 # the scheduler has returned: its last rate-limit timer would keep this process alive for

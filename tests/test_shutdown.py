@@ -57,7 +57,7 @@ _CHILD = textwrap.dedent(
     from geldp.pipeline import shutdown
 
     out, mode = sys.argv[1], sys.argv[2]
-    if mode == "hook":
+    if mode in ("hook", "frozen at the start"):
         shutdown.skip_final_collection()
         shutdown.skip_final_collection()  # registered once
     elif mode == "freeze only":  # the hook without its flush: what it guards against
@@ -73,13 +73,15 @@ _CHILD = textwrap.dedent(
     del a, b
     unclosed = open(out, "w")  # never closed: its buffer is written when it is destroyed
     unclosed.write("the data")
+    if mode == "frozen at the start":  # onstart's freeze, after the file was opened
+        assert shutdown.freeze_planned_heap() > 0
     """
 )
 
 
 def test_the_frozen_exit_keeps_the_data_of_a_file_nobody_closed(tmp_path):
     got = {}
-    for mode in ("hook", "freeze only", "plain"):
+    for mode in ("hook", "freeze only", "plain", "frozen at the start"):
         out = tmp_path / mode.replace(" ", "_")
         proc = subprocess.run([sys.executable, "-c", _CHILD, str(out), mode], capture_output=True, text=True,
                               timeout=60)
@@ -89,3 +91,4 @@ def test_the_frozen_exit_keeps_the_data_of_a_file_nobody_closed(tmp_path):
     assert got["plain"] == ("the data", True)  # the interpreter's own exit: flushed, cycle collected
     assert got["freeze only"] == ("", False)  # the failure the flush prevents: the data is lost
     assert got["hook"] == ("the data", False)  # frozen (the final collection skipped the cycle), and flushed
+    assert got["frozen at the start"] == ("the data", False)  # a file frozen with the heap is flushed too

@@ -1,4 +1,10 @@
-"""The end of a workflow run: what kept the Snakemake process alive after its last job.
+"""The garbage collector over a workflow run, and the end of the run: what kept the Snakemake
+process alive after its last job.
+
+At the start (``onstart``, :func:`freeze_planned_heap`): the heap of the parsed workflow and
+its DAG (about 120 000 objects, alive until the process ends) is frozen, so the full
+collections during the run skip it. There were 3 in a from-empty run, 0.43 s of the main
+process, which runs the simulations and the scheduler; frozen, 0.10 s.
 
 Measured on a from-empty ``snakemake --cores 2`` (docs/performance.md, "2026-12-17, late
 night"): the process exited 2.2-2.4 s after its last job had finished, out of 12-16 s; with
@@ -24,8 +30,8 @@ both changes below, 0.4-0.6 s.
   and Snakemake's log handlers are flushed and closed by ``logging``'s own exit hook, which
   still runs after this one.
 
-No Snakemake import: the Snakefile calls :func:`at_workflow_end` from ``onsuccess`` and
-``onerror``.
+No Snakemake import: the Snakefile calls :func:`freeze_planned_heap` from ``onstart`` and
+:func:`at_workflow_end` from ``onsuccess`` and ``onerror``.
 """
 
 from __future__ import annotations
@@ -73,7 +79,18 @@ def flush_open_files() -> int:
     return flushed
 
 
+def freeze_planned_heap() -> int:
+    """Move every object alive now out of the garbage collector's generations
+    (:func:`gc.freeze`), so that later collections do not traverse it; returns how many. For
+    objects that live as long as the process: those of the parsed workflow and its DAG
+    (``onstart``). A reference cycle among them is never collected, which at this point
+    only keeps memory that the process's end frees anyway."""
+    gc.freeze()
+    return gc.get_freeze_count()
+
+
 def _flush_and_freeze() -> None:
+    gc.unfreeze()  # what an earlier freeze_planned_heap() moved is seen by the flush too
     flush_open_files()
     gc.freeze()
 
