@@ -43,7 +43,6 @@ LOCK = threading.Lock()
 # else of it), and on the rcParams a parse reads (the math and font families): one parse per
 # label, output and size in a process (docs/performance.md, "the figures' mathtext").
 _MATH_RC_KEYS = ("font.family", "font.serif", "font.sans-serif", "font.cursive", "font.fantasy", "font.monospace")
-_STOCK_PARSE = None  # matplotlib's function (restored by shared_mathtext_parses(False))
 
 
 @functools.cache
@@ -61,19 +60,13 @@ def shared_mathtext_parses(enable: bool = True) -> bool:
     per-parser cache). Returns whether the shared cache is in effect: False where this
     matplotlib's private ``MathTextParser._parse_cached`` is not the function it wraps here
     (tests/test_plotting.py fails then, so an upgrade that loses it is noticed)."""
-    global _STOCK_PARSE
     from matplotlib import mathtext
 
     current = mathtext.MathTextParser._parse_cached
-    if _STOCK_PARSE is None:
-        if getattr(current, "geldp_shared", False):
-            return enable
-        _STOCK_PARSE = current
-    if not enable:
-        mathtext.MathTextParser._parse_cached = _STOCK_PARSE
-        return False
-    parse = getattr(_STOCK_PARSE, "__wrapped__", None)
-    if parse is None or list(inspect.signature(parse).parameters) != [
+    stock = getattr(current, "geldp_stock", current)  # matplotlib's, kept on the replacement
+    mathtext.MathTextParser._parse_cached = stock
+    parse = getattr(stock, "__wrapped__", None)
+    if not enable or parse is None or list(inspect.signature(parse).parameters) != [
             "self", "s", "dpi", "prop", "antialiased", "load_glyph_flags"]:
         return False
     parsers = {"vector": mathtext.MathTextParser("path"), "raster": mathtext.MathTextParser("agg")}
@@ -85,7 +78,7 @@ def shared_mathtext_parses(enable: bool = True) -> bool:
     def _parse_cached(self, s, dpi, prop, antialiased, load_glyph_flags):
         return shared(self._output_type, s, dpi, prop, antialiased, load_glyph_flags, _math_rc())
 
-    _parse_cached.geldp_shared = True
+    _parse_cached.geldp_stock = stock
     _parse_cached.cache_info = shared.cache_info
     mathtext.MathTextParser._parse_cached = _parse_cached
     return True
