@@ -10,9 +10,13 @@ as ``python -m`` does (``runpy``, the module as ``__main__``, ``sys.argv[0]`` it
 leaves through the interpreter's normal exit (``atexit`` handlers, thread joins, the exit
 status).
 
-What stays a plain subprocess: the runs a test signals or kills (tests/test_resume.py,
-tests/test_reliability.py), the SLURM tests, and every run when ``GELDP_TESTS_FORK=0``. The
-README's commands and CI's from-empty run use the real command line.
+A test that signals or kills a run while it goes on (tests/test_resume.py,
+tests/test_reliability.py) starts it with :func:`start`, which returns at once with a handle
+that behaves as the ``subprocess.Popen`` it replaces (``pid``, ``poll``, ``wait``,
+``send_signal``, ``kill``, ``returncode``); its output goes to files. The server waits for
+that child, so a run started meanwhile gets another server. What stays a plain subprocess:
+the SLURM tests, and every run when ``GELDP_TESTS_FORK=0`` (then :func:`start` is
+``subprocess.Popen``). The README's commands and CI's from-empty run use the real command line.
 
 Environment variables the preloaded libraries read when they are imported (numba's
 ``NUMBA_CACHE_DIR``, for one) are the server's, so a run whose environment differs from a
@@ -69,12 +73,16 @@ def _child(request: dict) -> None:
 
     os.setpgid(0, 0)  # a group of its own: a timeout stops the run and every process it started
     signal.signal(signal.SIGINT, signal.default_int_handler)
-    for fd, (path, flags) in enumerate(((os.devnull, os.O_RDONLY),
-                                        (request["stdout"], os.O_WRONLY | os.O_CREAT | os.O_TRUNC),
-                                        (request["stderr"], os.O_WRONLY | os.O_CREAT | os.O_TRUNC))):
+    write = os.O_WRONLY | os.O_CREAT | os.O_TRUNC
+    streams = [(os.devnull, os.O_RDONLY), (request["stdout"], write)]
+    if request["stderr"] is not None:  # None: into the stdout file (stderr=subprocess.STDOUT)
+        streams.append((request["stderr"], write))
+    for fd, (path, flags) in enumerate(streams):
         new = os.open(path, flags, 0o644)
         os.dup2(new, fd)  # replaces the server's pipes
         os.close(new)
+    if request["stderr"] is None:
+        os.dup2(1, 2)
     os.chdir(request["cwd"])
     os.environ.clear()
     os.environ.update(request["env"])
@@ -125,6 +133,8 @@ class _Server:
         self.proc = subprocess.Popen([sys.executable, __file__], stdin=subprocess.PIPE, stdout=subprocess.PIPE,
                                      env=env, cwd=Path(__file__).parent)
         self._buffer = b""
+        self.busy = False  # a run of it in progress
+        self.child: int | None = None  # the pid of a started run not yet waited for
         ready = self._read(120)
         if ready is None or "ready" not in ready:
             self.close()
@@ -145,13 +155,22 @@ class _Server:
         line, self._buffer = self._buffer.split(b"\n", 1)
         return json.loads(line)
 
+    def _fork(self, module: str, argv: list[str], env: dict, stdout: Path, stderr: Path | None) -> int:
+        """Ask for a child running ``module``; returns its pid."""
+        request = {"module": module, "argv": argv, "cwd": os.getcwd(), "env": env, "stdout": str(stdout),
+                   "stderr": None if stderr is None else str(stderr)}
+        self.proc.stdin.write((json.dumps(request) + "\n").encode())
+        self.proc.stdin.flush()
+        message = self._read(60)
+        if message is None or "pid" not in message:
+            self.proc.kill()
+            raise RuntimeError("the tests' fork server did not start the run")
+        return message["pid"]
+
     def run(self, module: str, argv: list[str], env: dict, timeout: float | None) -> subprocess.CompletedProcess:
         with tempfile.TemporaryDirectory(prefix="forkrun-") as tmp:
             out, err = Path(tmp, "stdout"), Path(tmp, "stderr")
-            request = {"module": module, "argv": argv, "cwd": os.getcwd(), "env": env, "stdout": str(out), "stderr": str(err)}
-            self.proc.stdin.write((json.dumps(request) + "\n").encode())
-            self.proc.stdin.flush()
-            pid = self._read(60)["pid"]
+            pid = self._fork(module, argv, env, out, err)
             done = self._read(timeout)
             if done is None:  # as subprocess.run does: stop it, then raise
                 try:
@@ -166,6 +185,12 @@ class _Server:
                                                err.read_text(errors="replace"))
 
     def close(self) -> None:
+        child, self.child = self.child, None
+        if child is not None:  # a started run never waited for (a failed test): not left running
+            try:
+                os.killpg(child, signal.SIGKILL)
+            except ProcessLookupError:
+                pass
         if self.proc.poll() is None:
             self.proc.stdin.close()
             try:
@@ -178,25 +203,89 @@ class _Server:
 # variables that change from test to test and that nothing reads at import: a run gets them,
 # but they do not call for a server of their own
 PER_RUN = frozenset({"PYTEST_CURRENT_TEST"})
-_SERVERS: dict[tuple, _Server] = {}
+_SERVERS: dict[tuple, list[_Server]] = {}
 _LOCK = threading.Lock()
+
+
+def _take(env: dict) -> _Server:
+    """An idle server for ``env`` (a new one where each is busy or gone), marked busy."""
+    key = tuple(sorted((k, v) for k, v in env.items() if k not in PER_RUN))
+    with _LOCK:
+        servers = _SERVERS.setdefault(key, [])
+        servers[:] = [s for s in servers if s.proc.poll() is None]
+        server = next((s for s in servers if not s.busy), None)
+        if server is None:
+            server = _Server(env)
+            servers.append(server)
+        server.busy = True
+        return server
 
 
 def run(module: str, argv: list[str], env: dict, timeout: float | None = None) -> subprocess.CompletedProcess:
     """``python -m module *argv`` with ``env``, as ``subprocess.run(..., capture_output=True,
     text=True, timeout=timeout)`` would run it, forked from a server with ``env``."""
-    key = tuple(sorted((k, v) for k, v in env.items() if k not in PER_RUN))
-    with _LOCK:
-        server = _SERVERS.get(key)
-        if server is None or server.proc.poll() is not None:
-            server = _SERVERS[key] = _Server(env)
+    server = _take(env)
+    try:
         return server.run(module, list(argv), env, timeout)
+    finally:
+        server.busy = False
+
+
+class Started:
+    """A run started by :func:`start`: as much of ``subprocess.Popen`` as the tests use."""
+
+    def __init__(self, server: _Server, pid: int):
+        self._server, self.pid, self.returncode = server, pid, None
+
+    def _done(self, timeout: float | None) -> int | None:
+        if self.returncode is None:
+            message = self._server._read(timeout)
+            if message is not None:
+                self.returncode = message["rc"]
+                self._server.child = None
+                self._server.busy = False
+        return self.returncode
+
+    def poll(self) -> int | None:
+        return self._done(0)
+
+    def wait(self, timeout: float | None = None) -> int:
+        if self._done(timeout) is None:
+            raise subprocess.TimeoutExpired(f"forked run {self.pid}", timeout)
+        return self.returncode
+
+    def send_signal(self, sig: int) -> None:
+        if self.poll() is None:
+            os.kill(self.pid, sig)
+
+    def kill(self) -> None:
+        self.send_signal(signal.SIGKILL)
+
+
+def start(module: str, argv: list[str], env: dict, stdout: Path, stderr: Path | None = None):
+    """``python -m module *argv`` with ``env``, started and not waited for (a handle as
+    ``subprocess.Popen(..., start_new_session=True)`` returns, the child leading a process
+    group of its own): its standard output into the file ``stdout``, its standard error into
+    ``stderr`` (None: into ``stdout`` too, as ``stderr=subprocess.STDOUT``)."""
+    if not ENABLED:
+        with open(stdout, "w") as out, open(stderr or os.devnull, "w") as err:
+            return subprocess.Popen([sys.executable, "-m", module, *argv], stdout=out,
+                                    stderr=subprocess.STDOUT if stderr is None else err, env=env,
+                                    start_new_session=True)
+    server = _take(env)
+    try:
+        server.child = server._fork(module, list(argv), env, Path(stdout), None if stderr is None else Path(stderr))
+    except BaseException:
+        server.busy = False
+        raise
+    return Started(server, server.child)
 
 
 @atexit.register
 def _close_all() -> None:
-    for server in _SERVERS.values():
-        server.close()
+    for servers in _SERVERS.values():
+        for server in servers:
+            server.close()
     _SERVERS.clear()
 
 

@@ -1,8 +1,10 @@
 """The tests' forked runs (tests/forkrun.py) behave as ``python -m snakemake`` and
 ``python -m geldp.cli`` do: the same plan, the same exit status and message for a bad option, a timeout that
-stops the run and everything it started, and the run's own environment."""
+stops the run and everything it started, and the run's own environment; a run started and signalled
+while it goes on behaves as a ``subprocess.Popen``."""
 
 import os
+import signal
 import subprocess
 import sys
 import time
@@ -79,3 +81,39 @@ def test_a_forked_geldp_command_exits_as_the_command_line_does(tmp_path):
     assert plain.returncode == forked.returncode == 2
     assert plain.stderr == forked.stderr and "n_gel=2" in forked.stderr
     assert not list(tmp_path.iterdir())
+
+
+SLEEPER = """
+import os, sys, time
+print("up", os.getppid(), flush=True)
+print("to stderr", file=sys.stderr, flush=True)
+time.sleep(0 if "quick" in sys.argv else 60)
+"""
+
+
+def test_a_started_run_is_signalled_as_a_popen_is_and_its_streams_go_to_files(tmp_path, monkeypatch):
+    """forkrun.start: returns while the run goes on, the run leads a process group of its own
+    (start_new_session=True), a signal ends it with Popen's return code (-N), stderr=None
+    writes both streams into the one file; the runs of the resume and signal tests use it."""
+    (tmp_path / "sleeper.py").write_text(SLEEPER)
+    monkeypatch.chdir(tmp_path)
+    out = tmp_path / "out.txt"
+    proc = forkrun.start("sleeper", [], wfutil.env(), out)
+    try:
+        deadline = time.monotonic() + 30
+        while "up" not in (out.read_text() if out.exists() else ""):
+            assert proc.poll() is None and time.monotonic() < deadline
+            time.sleep(0.05)
+        assert proc.poll() is None and os.getpgid(proc.pid) == proc.pid
+        with pytest.raises(subprocess.TimeoutExpired):
+            proc.wait(timeout=0.2)
+        proc.send_signal(signal.SIGTERM)
+        assert proc.wait(timeout=30) == -signal.SIGTERM == proc.returncode
+    finally:
+        proc.kill()
+    up, err = out.read_text().splitlines()
+    assert up.startswith("up ") and err == "to stderr"
+    # the server is free again: the next run is forked from it (the same parent)
+    quick = forkrun.start("sleeper", ["quick"], wfutil.env(), tmp_path / "o2.txt", tmp_path / "e2.txt")
+    assert quick.wait(timeout=30) == 0
+    assert (tmp_path / "o2.txt").read_text() == up + "\n" and (tmp_path / "e2.txt").read_text() == "to stderr\n"

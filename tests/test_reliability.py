@@ -21,6 +21,7 @@ import threading
 import time
 from pathlib import Path
 
+import forkrun
 import h5py
 import numpy as np
 import pytest
@@ -201,23 +202,26 @@ def test_cli_signal_leaves_nothing_and_says_interrupted(tmp_path, sig, status):
     """12. SIGINT/SIGTERM/SIGHUP stop the run inside its step: exit 128 + N, one line
     'interrupted', no output and no temporary file (was: .part files; Ctrl-C reported as
     'step-size collapse' with exit 3)."""
-    out = tmp_path / "x.h5"
-    proc = subprocess.Popen([sys.executable, "-m", "geldp.cli", "simulate", "s1_1M", "--set", "solver=explicit",
-                             "--set", "explicit_dt=1e-8", "--out", str(out)], stderr=subprocess.PIPE, text=True)
+    out, streams = tmp_path / "out" / "x.h5", tmp_path / "streams"
+    streams.mkdir()
+    # forked (tests/forkrun.py): the command as `python -m geldp.cli` runs it
+    proc = forkrun.start("geldp.cli", ["simulate", "s1_1M", "--set", "solver=explicit", "--set", "explicit_dt=1e-8",
+                                       "--out", str(out)], wfutil.env(), streams / "stdout", streams / "stderr")
     try:
         handlers_installed(proc)
         time.sleep(0.5)  # stepping, where the machine is not loaded
         assert proc.poll() is None
         proc.send_signal(sig)
-        _, err = proc.communicate(timeout=20)
+        proc.wait(timeout=20)
     finally:  # a failed test leaves no endless run behind
         if proc.poll() is None:
             proc.kill()
             proc.wait()
+    err = (streams / "stderr").read_text()
     assert proc.returncode == status, err
     line = one_line(err)
     assert "interrupted" in line and "nothing written" in line and "step-size" not in line
-    assert nothing_in(tmp_path)
+    assert nothing_in(out.parent)
 
 
 # ------------------------------------------------------------- 2. altered results, 4. disk
@@ -389,27 +393,26 @@ def test_sigterm_stops_the_pipeline_within_seconds(tmp_path):
                               s3_5M={"pressure_drop": 1e300})
     d = wfutil.copy_workflow(tmp_path / "wf", cfg)
     log_path = d / "run.log"
-    with open(log_path, "w") as log:
-        # only the two runs as targets: the rest of the pipeline would run first (minutes)
-        # and adds nothing to what is tested here
-        targets = [f"results/sims/{c}.h5" for c in ("s1_1M", "s3_5M")]
-        proc = subprocess.Popen(wfutil.smk_cmd(d, *targets), stdout=log, stderr=subprocess.STDOUT,
-                                env=wfutil.env(), start_new_session=True)
-        start = time.time()
-        while not all(f"case={c}" in log_path.read_text() for c in ("s1_1M", "s3_5M")):
-            assert proc.poll() is None and time.time() - start < 180, log_path.read_text()[-3000:]
-            time.sleep(0.1)
-        time.sleep(2.0)
-        assert proc.poll() is None
-        sent = time.time()
-        proc.send_signal(signal.SIGTERM)
-        try:
-            proc.wait(timeout=120)
-        except subprocess.TimeoutExpired:
-            os.killpg(proc.pid, signal.SIGKILL)
-            proc.wait()
-            pytest.fail(f"still running 120 s after SIGTERM:\n{log_path.read_text()[-4000:]}")
-        took = time.time() - sent
+    log_path.write_text("")  # read below before the run may have opened it
+    # only the two runs as targets: the rest of the pipeline would run first (minutes)
+    # and adds nothing to what is tested here
+    targets = [f"results/sims/{c}.h5" for c in ("s1_1M", "s3_5M")]
+    proc = forkrun.start("snakemake", wfutil.smk_args(d, *targets), wfutil.env(), log_path)
+    start = time.time()
+    while not all(f"case={c}" in log_path.read_text() for c in ("s1_1M", "s3_5M")):
+        assert proc.poll() is None and time.time() - start < 180, log_path.read_text()[-3000:]
+        time.sleep(0.1)
+    time.sleep(2.0)
+    assert proc.poll() is None
+    sent = time.time()
+    proc.send_signal(signal.SIGTERM)
+    try:
+        proc.wait(timeout=120)
+    except subprocess.TimeoutExpired:
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait()
+        pytest.fail(f"still running 120 s after SIGTERM:\n{log_path.read_text()[-4000:]}")
+    took = time.time() - sent
     text = log_path.read_text()
     assert proc.returncode != 0 and took < 15, (took, text[-2000:])
     assert text.count("RunInterrupted") >= 2 and "interrupted (SIGTERM)" in text

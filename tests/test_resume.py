@@ -16,6 +16,7 @@ import subprocess
 import time
 from pathlib import Path
 
+import forkrun
 import pytest
 import wfutil
 
@@ -55,9 +56,8 @@ def snapshot(d: Path, outputs: set[str]) -> dict[str, int]:
 
 def run_and_kill(d: Path, sig: int, ready, timeout=240) -> int:
     """Start a run, wait until ``ready(d)``, send ``sig`` to its process group, wait."""
-    log = open(d / f"run-{sig}.log", "w")
-    proc = subprocess.Popen(wfutil.smk_cmd(d), stdout=log, stderr=subprocess.STDOUT, env=wfutil.env(),
-                            start_new_session=True)
+    # forked (tests/forkrun.py), the run a process group of its own
+    proc = forkrun.start("snakemake", wfutil.smk_args(d), wfutil.env(), d / f"run-{sig}.log")
     t0 = time.time()
     while not ready(d):
         assert proc.poll() is None, "the run ended before it could be interrupted (the gate holds it open)"
@@ -71,10 +71,8 @@ def run_and_kill(d: Path, sig: int, ready, timeout=240) -> int:
                                capture_output=True, text=True).stdout
         os.killpg(proc.pid, signal.SIGKILL)
         proc.wait()
-        log.close()
         tail = (d / f"run-{sig}.log").read_text()[-3000:]
         pytest.fail(f"the run did not stop within 120 s of signal {sig}; still alive:\n{alive}\nlog tail:\n{tail}")
-    log.close()
     return rc
 
 
