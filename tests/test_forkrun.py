@@ -8,6 +8,7 @@ import signal
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import forkrun
 import pytest
@@ -15,17 +16,21 @@ import wfutil
 
 pytestmark = pytest.mark.skipif(not forkrun.ENABLED, reason="GELDP_TESTS_FORK=0")
 
+# shell jobs: without this workflow's profile (force-use-threads), a run: job would be a
+# fresh Snakemake process of its own (2 s here); onsuccess as the workflow's: without it,
+# Snakemake's last scheduler timer holds the exit for 1 s (geldp.pipeline.shutdown)
 SNAKEFILE = """
-import os
+from geldp.pipeline.shutdown import release_scheduler_timers
 
 rule all:
     input: "env.txt"
 
 rule env:
     output: "env.txt"
-    run:
-        with open(output[0], "w") as f:
-            f.write(os.environ.get("PYTEST_CURRENT_TEST", "") + "\\n" + os.getcwd())
+    shell: "printf '%s\\\\n%s\\\\n' \\"${{PYTEST_CURRENT_TEST:-}}\\" \\"$(pwd)\\" > {output}"
+
+onsuccess:
+    release_scheduler_timers()
 
 rule slow:
     output: "slow.txt"
@@ -50,6 +55,22 @@ def test_a_forked_dry_run_plans_what_the_command_line_plans(tmp_path):
     assert plain.stderr.splitlines()[-1] == forked.stderr.splitlines()[-1]
 
 
+def _running(pid: int) -> bool:
+    """Whether ``pid`` runs: a zombie does not (once its parent is killed, this machine's
+    init reaps it up to a second later)."""
+    try:
+        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+    except (FileNotFoundError, ProcessLookupError):
+        return False
+    except OSError:  # no /proc: signal 0 says whether it exists
+        try:
+            os.kill(pid, 0)
+        except ProcessLookupError:
+            return False
+        return True
+    return state != "Z"
+
+
 def test_a_forked_run_has_its_environment_and_a_timeout_stops_all_of_it(tmp_path, monkeypatch):
     (tmp_path / "Snakefile").write_text(SNAKEFILE)
     monkeypatch.chdir(tmp_path)
@@ -62,13 +83,9 @@ def test_a_forked_run_has_its_environment_and_a_timeout_stops_all_of_it(tmp_path
         forkrun.run("snakemake", [*argv, "slow"], wfutil.env(), timeout=2.5)
     pid = int((tmp_path / "slow.pid").read_text())
     deadline = time.monotonic() + 10
-    while time.monotonic() < deadline:
-        try:
-            os.kill(pid, 0)
-        except ProcessLookupError:
-            break
+    while time.monotonic() < deadline and _running(pid):
         time.sleep(0.1)
-    else:
+    if _running(pid):
         pytest.fail("the shell job of a run that timed out is still running")
     assert not (tmp_path / "slow.txt").exists()
 
