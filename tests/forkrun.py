@@ -184,6 +184,10 @@ class _Server:
             return subprocess.CompletedProcess(argv, done["rc"], out.read_text(errors="replace"),
                                                err.read_text(errors="replace"))
 
+    def release(self) -> None:
+        """Its run has ended: free for the next one."""
+        self.child, self.busy = None, False
+
     def close(self) -> None:
         child, self.child = self.child, None
         if child is not None:  # a started run never waited for (a failed test): not left running
@@ -228,7 +232,7 @@ def run(module: str, argv: list[str], env: dict, timeout: float | None = None) -
     try:
         return server.run(module, list(argv), env, timeout)
     finally:
-        server.busy = False
+        server.release()
 
 
 class Started:
@@ -242,8 +246,7 @@ class Started:
             message = self._server._read(timeout)
             if message is not None:
                 self.returncode = message["rc"]
-                self._server.child = None
-                self._server.busy = False
+                self._server.release()
         return self.returncode
 
     def poll(self) -> int | None:
@@ -276,7 +279,7 @@ def start(module: str, argv: list[str], env: dict, stdout: Path, stderr: Path | 
     try:
         server.child = server._fork(module, list(argv), env, Path(stdout), None if stderr is None else Path(stderr))
     except BaseException:
-        server.busy = False
+        server.release()
         raise
     return Started(server, server.child)
 

@@ -59,16 +59,13 @@ def _running(pid: int) -> bool:
     """Whether ``pid`` runs: a zombie does not (once its parent is killed, this machine's
     init reaps it up to a second later)."""
     try:
-        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
-    except (FileNotFoundError, ProcessLookupError):
+        os.kill(pid, 0)
+    except ProcessLookupError:
         return False
-    except OSError:  # no /proc: signal 0 says whether it exists
-        try:
-            os.kill(pid, 0)
-        except ProcessLookupError:
-            return False
-        return True
-    return state != "Z"
+    try:
+        return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0] != "Z"
+    except OSError:  # it ended just now, or there is no /proc (then signal 0 has said it exists)
+        return not Path("/proc/self").exists()
 
 
 def test_a_forked_run_has_its_environment_and_a_timeout_stops_all_of_it(tmp_path, monkeypatch):
