@@ -22,6 +22,7 @@ MAX_WORKERS = 4  # three big groups and many small tests: more workers add memor
 # fixture -> the group of every test that uses it (directly or through another fixture)
 SHARED_RUNS = {
     "clean_run": "clean-run",        # the small configuration from scratch (wfutil.clean_run)
+    "resumed_run": "clean-run",      # the same, interrupted twice and resumed (wfutil.resumed_run)
     "faults_run": "faults-run",      # four injected faults, then the report (wfutil.faults_run)
     "workdir": "workflow-run",       # tests/test_workflow.py's quick configuration
     "slurm_cluster": "clean-run",    # tests/test_slurm.py: one local cluster, compared with the clean run
@@ -31,6 +32,12 @@ SHARED_RUNS = {
 @pytest.fixture(scope="session")
 def clean_run(tmp_path_factory):
     return wfutil.clean_run(tmp_path_factory)
+
+
+@pytest.fixture(scope="session")
+def resumed_run(tmp_path_factory):
+    """wfutil.Resumed: what the interrupted and resumed run did."""
+    return wfutil.resumed_run(tmp_path_factory)
 
 
 @pytest.fixture(scope="session")

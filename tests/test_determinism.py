@@ -1,6 +1,11 @@
 """Determinism: two runs of the workflow from scratch give byte-identical tables (the
 solver's wall-clock times are measurements of the machine and live in their own table,
-results/tables/timings.csv, which is the only one left out)."""
+results/tables/timings.csv, which is the only one left out).
+
+The two runs are the session's shared ones: the uninterrupted ``clean_run`` and
+``resumed_run``, the same configuration from scratch in another folder, interrupted twice
+(SIGINT, SIGKILL) and resumed in three Snakemake processes, so its simulations ran in another
+order and in other processes (tests/wfutil.py)."""
 
 import pytest
 import wfutil
@@ -8,11 +13,8 @@ import wfutil
 pytestmark = pytest.mark.skipif(not wfutil.HAVE_GELDP, reason="geldp CLI not installed")
 
 
-def test_two_runs_from_scratch_identical_tables(clean_run, tmp_path):
-    first = clean_run
-    second = wfutil.copy_workflow(tmp_path / "second", wfutil.small_config())
-    # the second run makes only the tables (its simulations from scratch, no figures)
-    wfutil.smk(second, "tables", "headline", "parameter_table", "provenance")
+def test_two_runs_from_scratch_identical_tables(clean_run, resumed_run):
+    first, second = clean_run, resumed_run.dir
     compared = 0
     for name in wfutil.TABLES:
         a, b = first / "results" / name, second / "results" / name

@@ -39,7 +39,7 @@ def test_corrupt_results_are_remade(clean_run, tmp_path):
     sims = d / "results" / "sims"
     data = (sims / "s1_5M.h5").read_bytes()
     (sims / "s1_5M.h5").write_bytes(data[: len(data) // 3])  # truncated
-    (sims / "s2_R1.00.h5").write_bytes(b"\x89HDF\r\n\x1a\n" + b"\0" * 100)  # garbage with an HDF5 magic
+    (sims / "s3_5M.h5").write_bytes(b"\x89HDF\r\n\x1a\n" + b"\0" * 100)  # garbage with an HDF5 magic
     (sims / ".s3_0M.h5.abc123.part").write_bytes(b"partial")  # a killed run's temporary file
     check_part = d / "results" / "checks" / ".s1_5M.json.def456.part"  # kill -9 while a check was written
     check_part.write_bytes(b"{")
@@ -54,16 +54,17 @@ def test_corrupt_results_are_remade(clean_run, tmp_path):
     proc = wfutil.smk(d, "-n")
     err = proc.stderr
     assert err.count("integrity:") == 5, err
-    assert "s1_5M.h5" in err and "s2_R1.00.h5" in err and err.count("stale temporary") == 2
+    assert "s1_5M.h5" in err and "s3_5M.h5" in err and err.count("stale temporary") == 2
     assert not check_part.exists()
     assert "s1_1M.h5: content does not match its digest" in err
     assert len(list((d / "results" / "quarantine").iterdir())) == 3
     stats = wfutil.dry_run_jobs(proc.stdout)
     assert stats["simulate"] == 3 and stats["check_simulation"] == 3
-    # exactly the figures that show the three cases (and the tables), nothing else
+    # exactly the figures that show the three cases (and the tables), nothing else (cases that
+    # share figures: three of the eight are re-drawn)
     figs = {r for r in stats if r.startswith("plot_")}
-    need = {f"plot_{f}" for f, cases in wfutil.SMALL_FIGURES.items() if {"s1_5M", "s2_R1.00", "s1_1M"} & set(cases)}
-    assert figs == need, stats
+    need = {f"plot_{f}" for f, cases in wfutil.SMALL_FIGURES.items() if {"s1_5M", "s3_5M", "s1_1M"} & set(cases)}
+    assert figs == need and 0 < len(need) < len(wfutil.SMALL_FIGURES), stats
     wfutil.smk(d)
     for name in wfutil.TABLES:
         assert wfutil.table_differences(d / "results" / name, clean / "results" / name) == [], name

@@ -7,6 +7,7 @@ import ast
 from pathlib import Path
 
 import pytest
+import wfutil
 
 PKG = Path(__file__).resolve().parents[1] / "src" / "geldp"
 # what each layer may import from the package (besides itself)
@@ -85,13 +86,17 @@ def test_shared_runs_are_reached_through_their_fixtures():
     """A test that made a shared pipeline run by calling wfutil directly would escape its
     xdist group (tests/conftest.py: SHARED_RUNS) and could read the run on one worker while
     a test on the other modifies it in place, or make it twice."""
+    from conftest import SHARED_RUNS
+
+    makers = {name for name in SHARED_RUNS if callable(getattr(wfutil, name, None))}
+    assert {"clean_run", "resumed_run", "faults_run"} <= makers
     tests = Path(__file__).resolve().parent
     offenders = []
     for path in sorted(tests.glob("test_*.py")):
         for node in ast.walk(ast.parse(path.read_text())):
             if (isinstance(node, ast.Call) and isinstance(node.func, ast.Attribute)
                     and isinstance(node.func.value, ast.Name) and node.func.value.id == "wfutil"
-                    and node.func.attr in ("clean_run", "faults_run")):
+                    and node.func.attr in makers):
                 offenders.append(f"{path.name}:{node.lineno} wfutil.{node.func.attr}()")
     assert offenders == [], "use the session fixtures of tests/conftest.py instead: " + ", ".join(offenders)
 

@@ -265,12 +265,16 @@ def test_full_disk_in_the_pipeline_fails_cleanly(tiny_fs, tmp_path):
     d = wfutil.copy_workflow(tmp_path / "wf", wfutil.small_config())
     (d / "results").mkdir()
     (d / "results" / "sims").symlink_to(tiny_fs, target_is_directory=True)
-    proc = wfutil.smk(d, "--keep-going", check=False, timeout=300)
+    # the simulations as targets: the disk is theirs (what fits would go on to the figures,
+    # which are written elsewhere and draw nothing this test looks at)
+    sims = [f"results/sims/{case}.h5" for case in wfutil.SMALL_CASES]
+    proc = wfutil.smk(d, "--keep-going", *sims, check=False, timeout=300)
     assert proc.returncode == 1, proc.stderr[-2000:]  # a failed workflow, not a crashed Snakemake
     assert "No space left on device" in proc.stderr + proc.stdout
     assert not list(tiny_fs.glob(".*part"))
     for p in tiny_fs.glob("*.h5"):  # what did fit is complete and verified
         assert gio.kind(p) in ("result", "marker")
+    assert len(wfutil.finished_jobs(proc.stderr + proc.stdout)) < len(sims)  # not all fitted
     locks = d / ".snakemake" / "locks"
     assert not (locks.is_dir() and any(locks.iterdir()))  # Snakemake released its lock
 

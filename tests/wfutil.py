@@ -4,12 +4,16 @@ share (made once per test process by the session fixtures of tests/conftest.py).
 
 from __future__ import annotations
 
+import base64
 import csv
 import os
 import re
 import shutil
+import signal
 import subprocess
 import sys
+import time
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import forkrun
@@ -217,3 +221,132 @@ def faults_run(factory):
     proc = smk(d, "--keep-going", check=False)
     smk(d, "--report", "results/report.html")
     return d, proc
+
+
+# --- an interrupted run, resumed (tests/test_resume.py, tests/test_determinism.py) ------
+def outputs_of_dag(d: Path) -> set[str]:
+    """Every output file the full DAG makes (from a forced dry run's job listing)."""
+    out = smk(d, "-n", "-F", "--quiet", "progress").stdout
+    files = set()
+    for block in out.split("\n\n"):
+        for line in block.splitlines():
+            line = line.strip()
+            if line.startswith("output:"):
+                files.update(x.strip() for x in line[len("output:"):].split(","))
+    return files
+
+
+def incomplete(d: Path) -> set[str]:
+    """Outputs Snakemake marks incomplete (.snakemake/incomplete/<base64 of the path>)."""
+    out = set()
+    folder = d / ".snakemake" / "incomplete"
+    for p in folder.rglob("*") if folder.is_dir() else []:
+        if p.is_file():
+            try:
+                out.add(base64.urlsafe_b64decode(p.name + "=" * (-len(p.name) % 4)).decode())
+            except (ValueError, UnicodeDecodeError):
+                pass
+    return out
+
+
+def snapshot(d: Path, outputs: set[str]) -> dict[str, int]:
+    """output -> mtime (ns) for the outputs present and complete."""
+    inc = incomplete(d)
+    return {o: (d / o).stat().st_mtime_ns for o in outputs if (d / o).exists() and o not in inc}
+
+
+def run_and_kill(d: Path, sig: int, ready, timeout=240) -> int:
+    """Start a run, wait until ``ready(d)``, send ``sig`` to its process group, wait."""
+    # forked (tests/forkrun.py), the run a process group of its own
+    proc = forkrun.start("snakemake", smk_args(d), env(), d / f"run-{sig}.log")
+    t0 = time.time()
+    while not ready(d):
+        assert proc.poll() is None, "the run ended before it could be interrupted (the gate holds it open)"
+        assert time.time() - t0 < timeout
+        time.sleep(0.05)
+    os.killpg(proc.pid, sig)
+    try:
+        rc = proc.wait(timeout=120)
+    except subprocess.TimeoutExpired:
+        alive = subprocess.run(["ps", "-o", "pid,stat,etime,args", "-g", str(proc.pid)],
+                               capture_output=True, text=True).stdout
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait()
+        tail = (d / f"run-{sig}.log").read_text()[-3000:]
+        raise AssertionError(f"the run did not stop within 120 s of signal {sig}; still alive:\n{alive}\n"
+                             f"log tail:\n{tail}") from None
+    return rc
+
+
+def finished_jobs_logged(log: Path, rule_prefix: str = "") -> int:
+    """Jobs of rules starting with ``rule_prefix`` that a run's log reports finished."""
+    text = log.read_text() if log.exists() else ""
+    return len(re.findall(r"Finished jobid: \d+ \(Rule: " + re.escape(rule_prefix), text))
+
+
+# The trap matters: without it bash ignores a SIGINT that arrives while its ``sleep`` child
+# is exiting normally (bash's wait-and-cooperative-exit rule), keeps looping, and Snakemake
+# waits for it for ever (about 1 in 100 signals; CI hit it on 2026-12-17).
+GATE = """
+
+rule gate:
+    output:
+        "results/gate.done",
+    shell:
+        "trap 'exit 130' INT TERM; while [ ! -e release ]; do sleep 0.05; done; touch {output}"
+"""
+
+
+def add_gate(d: Path) -> None:
+    """A target that cannot finish before the test creates ``release``."""
+    snakefile = d / "Snakefile"
+    text = snakefile.read_text()
+    assert "        rules.captions.output,\n" in text
+    text = text.replace("        rules.captions.output,\n", '        rules.captions.output,\n        "results/gate.done",\n')
+    snakefile.write_text(text + GATE)
+
+
+@dataclass
+class Resumed:
+    """What :func:`resumed_run` saw; tests/test_resume.py judges it."""
+
+    dir: Path
+    outputs: set[str]                       # every output of the DAG (gate included)
+    rc_sigint: int = 0
+    after_sigint: dict[str, int] = field(default_factory=dict)   # complete outputs -> mtime
+    planned_after_sigint: dict[str, int] = field(default_factory=dict)  # rule -> jobs (dry run)
+    rc_sigkill: int = 0
+    after_sigkill: dict[str, int] = field(default_factory=dict)
+    planned_after_sigkill: dict[str, int] = field(default_factory=dict)
+    final_run: str = ""                     # the last run's log
+    final_mtimes: dict[str, int] = field(default_factory=dict)
+    dry_run_after: str = ""                 # a dry run's output after the last run
+
+
+def resumed_run(factory) -> Resumed:
+    """The small configuration (wfutil.clean_run's) with a gate target, interrupted twice and
+    resumed to the end: SIGINT to the process group (as Ctrl-C) once 3 simulations exist;
+    the resumed run SIGKILLed (as a crash or an out-of-memory kill) once it has finished a
+    figure job; ``--unlock``; then, the gate opened, the run to the end. Work is always
+    pending at a signal: neither interrupted run can finish before the gate opens.
+    tests/conftest.py's ``resumed_run`` fixture shares it."""
+    d = factory.mktemp("resume")
+    copy_workflow(d, small_config())
+    add_gate(d)
+    rec = Resumed(dir=d, outputs=outputs_of_dag(d))
+    rec.rc_sigint = run_and_kill(d, signal.SIGINT, lambda d: len(list((d / "results").glob("sims/*.h5"))) >= 3)
+    rec.after_sigint = snapshot(d, rec.outputs)
+    rec.planned_after_sigint = dry_run_jobs(smk(d, "-n").stdout)
+    # Snakemake logs "Finished jobid" after it has recorded the job as complete; a new PNG
+    # alone is not enough (the job may still be writing its PDF, and is then planned again)
+    log = d / f"run-{signal.SIGKILL}.log"
+    rec.rc_sigkill = run_and_kill(d, signal.SIGKILL, lambda d: finished_jobs_logged(log, "plot_") >= 1)
+    smk(d, "--unlock")  # SIGKILL leaves Snakemake's lock behind: the one manual step
+    rec.after_sigkill = snapshot(d, rec.outputs)
+    rec.planned_after_sigkill = dry_run_jobs(smk(d, "-n").stdout)
+    (d / "release").touch()
+    proc = smk(d)
+    rec.final_run = proc.stderr + proc.stdout
+    rec.final_mtimes = {o: (d / o).stat().st_mtime_ns for o in rec.outputs if (d / o).exists()}
+    rec.dry_run_after = smk(d, "-n").stdout
+    return rec
