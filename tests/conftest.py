@@ -24,7 +24,6 @@ SHARED_RUNS = {
     "clean_run": "clean-run",        # the small configuration from scratch (wfutil.clean_run)
     "resumed_run": "clean-run",      # the same, interrupted twice and resumed (wfutil.resumed_run)
     "faults_run": "faults-run",      # four injected faults, then the report (wfutil.faults_run)
-    "workdir": "workflow-run",       # tests/test_workflow.py's quick configuration
     "slurm_cluster": "clean-run",    # tests/test_slurm.py: one local cluster, compared with the clean run
 }
 

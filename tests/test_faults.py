@@ -77,7 +77,7 @@ def test_rerun_re_simulates_nothing_and_fails_the_same(faults_run, tmp_path):
     assert stats == {"check_simulation": 4, "all": 1}, stats
     # the marker policy accepts the recorded failures: the (cheap) checks re-run, no simulation
     stats = wfutil.dry_run_jobs(wfutil.smk(d, "-n", "--config", "failed_runs=marker").stdout)
-    assert stats == {"check_simulation": len(wfutil.SMALL_CASES) + 2, "all": 1}, stats
+    assert stats == {"check_simulation": len(set(wfutil.SMALL_CASES) | {"s2_R2.75", "s2_R3.00"}), "all": 1}, stats
 
 
 def test_check_case_policies(faults_run, tmp_path):

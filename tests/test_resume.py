@@ -24,10 +24,10 @@ def test_interrupt_and_resume(resumed_run, clean_run):
     assert r.rc_sigint != 0
     assert 0 < len(r.after_sigint) < len(r.outputs)
 
-    # 2. the resumed run, SIGKILLed once it has finished a figure job: more done, less planned
+    # 2. the resumed run, SIGKILLed once it has finished a figure job (whose outputs were not
+    # complete before): more outputs complete, not all
     assert r.rc_sigkill == -signal.SIGKILL
-    assert len(r.after_sigint) <= len(r.after_sigkill) < len(r.outputs)
-    assert sum(r.planned_after_sigkill.values()) < sum(r.planned_after_sigint.values())
+    assert set(r.after_sigint) < set(r.after_sigkill) < r.outputs
 
     # 3. the gate opened, resumed to the end: exactly the missing jobs ran, nothing finished was re-made
     before = r.after_sigkill

@@ -1,8 +1,8 @@
-"""The Snakemake workflow itself, run on a quick configuration in a temporary directory.
-
-One real run (module fixture) on a coarse grid with a reduced set of cases, one of
-which is made ill-posed on purpose (nu_dp_mode=constant at R_e = 3R: engine exit 3),
-then dry runs that check what would re-run.
+"""The Snakemake workflow itself: the shared small configuration's run from scratch
+(tests/conftest.py's ``clean_run``, tests/wfutil.py: ``small_config``), one of whose cases is
+made ill-posed on purpose (nu_dp_mode=constant at R_e = 3R: engine exit 3, kept as a marker),
+then dry runs that check what would re-run. The tests change nothing in it that they do not
+restore (their extra files go beside it or into their own folders).
 """
 
 import csv
@@ -15,31 +15,13 @@ from pathlib import Path
 import pytest
 import wfutil
 import yaml
-from wfutil import dry_run_jobs, smk
+from wfutil import FAILING_CASE, dry_run_jobs, smk
 
 ROOT = Path(__file__).resolve().parents[1]
 SNAKEFILE = ROOT / "Snakefile"
 
 pytestmark = pytest.mark.skipif(shutil.which("geldp") is None and not (Path(sys.executable).parent / "geldp").exists(),
                                 reason="geldp CLI not installed")
-
-FAILING_CASE = "s2_R3.00"
-
-
-def quick_config():
-    cfg = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
-    cfg["track_engine_sources"] = False  # engine files may be edited while the tests run
-    cfg["overrides"] = {"n_gel": 12, "n_supernatant": 24, "n_output": 81}
-    cfg["case_overrides"] = {FAILING_CASE: {"nu_dp_mode": "constant"}}
-    f = cfg["figures"]
-    f["model1"]["cases"] = ["model1_alpha20", "model1_alpha770"]
-    f["model1"]["profile_times"] = [0.0, 0.5, 5.0]
-    f["ap_Phi_model1"]["profile_times"] = [0.0, 0.5, 5.0]
-    f["ch2_figure5"]["cases"] = ["s2_R1.00", "s2_R2.00", FAILING_CASE]
-    f["ap_phi_varying_R"]["cases"] = ["s2_R1.00", "s2_R2.00", FAILING_CASE]
-    f["diffusive_force_vs_diffusiophoretic_force"]["cases"] = ["s2_R1.00", "s2_R2.00", FAILING_CASE]
-    f["ch2_figure3"]["cases"] = ["s3_0M", "s3_5M"]
-    return cfg
 
 
 def copy_workflow(dest: Path) -> None:
@@ -50,13 +32,10 @@ def copy_workflow(dest: Path) -> None:
 jobs_in_dry_run = dry_run_jobs
 
 
-@pytest.fixture(scope="module")
-def workdir(tmp_path_factory):
-    d = tmp_path_factory.mktemp("wf")
-    copy_workflow(d)
-    (d / "config" / "config.yaml").write_text(yaml.safe_dump(quick_config()))
-    smk(d)
-    return d
+@pytest.fixture
+def workdir(clean_run):
+    """The small configuration, run to completion (shared with the other tests of the clean run)."""
+    return clean_run
 
 
 def test_full_dry_run_default_config(tmp_path):
@@ -146,10 +125,9 @@ def test_plotting_change_reruns_no_simulation(workdir):
     assert "Nothing to be done" in smk(workdir, "-n").stdout
 
 
-def test_one_case_parameter_reruns_only_that_case(workdir):
-    cfg = quick_config()
-    cfg["case_overrides"]["s1_2M"] = {"n_gel": 14}
-    path = workdir / "changed.yaml"
+def test_one_case_parameter_reruns_only_that_case(workdir, tmp_path):
+    cfg = wfutil.small_config(s1_5M={"n_gel": 14})
+    path = tmp_path / "changed.yaml"
     path.write_text(yaml.safe_dump(cfg))
     stats = jobs_in_dry_run(smk(workdir, "-n", "--configfile", str(path)).stdout)
     assert stats["simulate"] == 1
@@ -157,10 +135,9 @@ def test_one_case_parameter_reruns_only_that_case(workdir):
     assert stats["plot_ch2_figure1"] == 1 and stats["headline"] == 1
 
 
-def test_bad_input_fails_the_rule(workdir):
-    cfg = quick_config()
-    cfg["case_overrides"]["s3_1M"] = {"n_gel": 1}  # outside its range: engine exit 2
-    path = workdir / "bad.yaml"
+def test_bad_input_fails_the_rule(workdir, tmp_path):
+    cfg = wfutil.small_config(s3_1M={"n_gel": 1})  # outside its range: engine exit 2
+    path = tmp_path / "bad.yaml"
     path.write_text(yaml.safe_dump(cfg))
     proc = smk(workdir, "results/sims/s3_1M.h5", "--configfile", str(path), check=False)
     assert proc.returncode != 0
@@ -169,11 +146,11 @@ def test_bad_input_fails_the_rule(workdir):
     assert "config case_overrides.s3_1M.n_gel: 1 is out of range" in proc.stderr
 
 
-def test_lint_and_report(workdir):
+def test_lint_and_report(workdir, tmp_path):
     lint = smk(workdir, "--lint", check=False)
     assert "Congratulations" in lint.stdout + lint.stderr, lint.stdout + lint.stderr
-    smk(workdir, "--report", "results/report.html")
-    html = (workdir / "results" / "report.html").read_text()
+    smk(workdir, "--report", str(tmp_path / "report.html"))  # not into the shared run's results/
+    html = (tmp_path / "report.html").read_text()
     assert "Verdict:" in html and "check passed" in html
 
 

@@ -23,15 +23,19 @@ ROOT = Path(__file__).resolve().parents[1]
 SNAKEMAKE = [sys.executable, "-m", "snakemake"]
 HAVE_GELDP = shutil.which("geldp") is not None or (Path(sys.executable).parent / "geldp").exists()
 
-# the cases the small configuration runs (7 of 21; every figure and claim still has one)
+# the small configuration's one ill-posed case (nu_dp_mode=constant at R_e = 3R: engine exit 3),
+# kept as a marker (failed_runs: marker), so its figures and claims show a visible gap
+FAILING_CASE = "s2_R3.00"
+FAILING_OPTIONS = {"nu_dp_mode": "constant"}
+# the cases the small configuration runs (8 of 21; every figure and claim still has one)
 SMALL_FIGURES = {
     "model1": ["model1_alpha20"],
     "ap_Phi_model1": ["model1_alpha20"],
     "ch2_figure1": ["s1_1M", "s1_5M"],
     "app_figure2": ["s1_1M", "s1_5M"],
-    "ch2_figure5": ["s2_R1.00", "s2_R2.00"],
-    "ap_phi_varying_R": ["s2_R1.00", "s2_R2.00"],
-    "diffusive_force_vs_diffusiophoretic_force": ["s2_R1.00", "s2_R2.00"],
+    "ch2_figure5": ["s2_R1.00", "s2_R2.00", FAILING_CASE],
+    "ap_phi_varying_R": ["s2_R1.00", "s2_R2.00", FAILING_CASE],
+    "diffusive_force_vs_diffusiophoretic_force": ["s2_R1.00", "s2_R2.00", FAILING_CASE],
     "ch2_figure3": ["s3_0M", "s3_5M"],
 }
 SMALL_CASES = sorted({c for cases in SMALL_FIGURES.values() for c in cases})
@@ -52,7 +56,7 @@ def small_config(**case_overrides) -> dict:
     cfg = base_config()
     cfg["track_engine_sources"] = False  # engine files may be edited while the tests run
     cfg["overrides"] = {"n_gel": 16, "n_supernatant": 32, "n_output": 61}
-    cfg["case_overrides"] = dict(case_overrides)
+    cfg["case_overrides"] = {FAILING_CASE: dict(FAILING_OPTIONS), **case_overrides}
     for fig, cases in SMALL_FIGURES.items():
         cfg["figures"][fig]["cases"] = list(cases)
     for fig in ("model1", "ap_Phi_model1"):
@@ -314,10 +318,9 @@ class Resumed:
     outputs: set[str]                       # every output of the DAG (gate included)
     rc_sigint: int = 0
     after_sigint: dict[str, int] = field(default_factory=dict)   # complete outputs -> mtime
-    planned_after_sigint: dict[str, int] = field(default_factory=dict)  # rule -> jobs (dry run)
     rc_sigkill: int = 0
     after_sigkill: dict[str, int] = field(default_factory=dict)
-    planned_after_sigkill: dict[str, int] = field(default_factory=dict)
+    planned_after_sigkill: dict[str, int] = field(default_factory=dict)  # rule -> jobs (dry run)
     final_run: str = ""                     # the last run's log
     final_mtimes: dict[str, int] = field(default_factory=dict)
     dry_run_after: str = ""                 # a dry run's output after the last run
@@ -336,7 +339,6 @@ def resumed_run(factory) -> Resumed:
     rec = Resumed(dir=d, outputs=outputs_of_dag(d))
     rec.rc_sigint = run_and_kill(d, signal.SIGINT, lambda d: len(list((d / "results").glob("sims/*.h5"))) >= 3)
     rec.after_sigint = snapshot(d, rec.outputs)
-    rec.planned_after_sigint = dry_run_jobs(smk(d, "-n").stdout)
     # Snakemake logs "Finished jobid" after it has recorded the job as complete; a new PNG
     # alone is not enough (the job may still be writing its PDF, and is then planned again)
     log = d / f"run-{signal.SIGKILL}.log"
