@@ -104,8 +104,8 @@ def _no_partial_results(results: Path) -> None:
 
     sims = results / "sims"
     assert not list(sims.glob(".*.part")), "temporary files left behind"
-    for path in sims.glob("*.h5"):
-        integrity.verify(path)  # raises on a corrupt or truncated file
+    for path in sims.glob("*.h5"):  # a result or a failure marker (the ill-posed case), each verified
+        assert integrity.classify(path) == ("marker" if path.stem == wfutil.FAILING_CASE else "result"), path
 
 
 def test_slurm_run_matches_local_run(tmp_path, clean_run, slurm_cluster):
