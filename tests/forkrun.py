@@ -10,7 +10,7 @@ as ``python -m`` does (``runpy``, the module as ``__main__``, ``sys.argv[0]`` it
 leaves through the interpreter's normal exit (``atexit`` handlers, thread joins, the exit
 status).
 
-A test that signals or kills a run while it goes on (tests/test_resume.py,
+A test that signals or kills a run while it goes on (tests/wfutil.py: resumed_run,
 tests/test_reliability.py) starts it with :func:`start`, which returns at once with a handle
 that behaves as the ``subprocess.Popen`` it replaces (``pid``, ``poll``, ``wait``,
 ``send_signal``, ``kill``, ``returncode``); its output goes to files. The server waits for
