@@ -68,7 +68,7 @@ def test_rest_of_pipeline_finished_and_marks_not_computed(faults_run):
     html = (res / "report.html").read_text()
     assert len(html) > 10000
     checks = [json.loads(p.read_text()) for p in (res / "checks").glob("*.json")]
-    assert {c["case"] for c in checks} == (set(wfutil.SMALL_CASES) | {"s2_R2.75", "s2_R3.00"}) - set(wfutil.FAULTS)
+    assert {c["case"] for c in checks} == set(wfutil.FAULTS_CASES) - set(wfutil.FAULTS)
 
 
 def test_rerun_re_simulates_nothing_and_fails_the_same(faults_run, tmp_path):
@@ -77,7 +77,7 @@ def test_rerun_re_simulates_nothing_and_fails_the_same(faults_run, tmp_path):
     assert stats == {"check_simulation": 4, "all": 1}, stats
     # the marker policy accepts the recorded failures: the (cheap) checks re-run, no simulation
     stats = wfutil.dry_run_jobs(wfutil.smk(d, "-n", "--config", "failed_runs=marker").stdout)
-    assert stats == {"check_simulation": len(set(wfutil.SMALL_CASES) | {"s2_R2.75", "s2_R3.00"}), "all": 1}, stats
+    assert stats == {"check_simulation": len(wfutil.FAULTS_CASES), "all": 1}, stats
 
 
 def test_check_case_policies(faults_run, tmp_path):

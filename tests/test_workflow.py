@@ -2,7 +2,7 @@
 (tests/conftest.py's ``clean_run``, tests/wfutil.py: ``small_config``), one of whose cases is
 made ill-posed on purpose (nu_dp_mode=constant at R_e = 3R: engine exit 3, kept as a marker),
 then dry runs that check what would re-run. The tests change nothing in it that they do not
-restore (their extra files go beside it or into their own folders).
+restore (their extra files go into their own folders).
 """
 
 import csv

@@ -208,11 +208,16 @@ FAULTS = {
 }
 
 
+# the faults run's Scenario 2 figures show two more cases (s2_R2.75 and s2_R3.00 are faults)
+FAULTS_SCENARIO2 = ["s2_R1.00", "s2_R2.00", "s2_R2.75", "s2_R3.00"]
+FAULTS_CASES = sorted(set(SMALL_CASES) | set(FAULTS_SCENARIO2))  # every case the faults run has
+
+
 def faults_config() -> dict:
     cfg = small_config(**{case: dict(opts) for case, (opts, _) in FAULTS.items()})
     cfg["failed_runs"] = "fail"
     for fig in ("ch2_figure5", "ap_phi_varying_R", "diffusive_force_vs_diffusiophoretic_force"):
-        cfg["figures"][fig]["cases"] = ["s2_R1.00", "s2_R2.00", "s2_R2.75", "s2_R3.00"]
+        cfg["figures"][fig]["cases"] = list(FAULTS_SCENARIO2)
     return cfg
 
 
@@ -285,7 +290,7 @@ def run_and_kill(d: Path, sig: int, ready, timeout=240) -> int:
 def finished_jobs_logged(log: Path, rule_prefix: str = "") -> int:
     """Jobs of rules starting with ``rule_prefix`` that a run's log reports finished."""
     text = log.read_text() if log.exists() else ""
-    return len(re.findall(r"Finished jobid: \d+ \(Rule: " + re.escape(rule_prefix), text))
+    return sum(rule.startswith(rule_prefix) for rule in finished_jobs(text))
 
 
 # The trap matters: without it bash ignores a SIGINT that arrives while its ``sleep`` child
