@@ -103,6 +103,9 @@ def test_verify_result_detects_truncation_and_missing_data(tmp_path):
     assert main(["simulate", "s1_1M", "--set", "t_end=0.2", "--quiet", "--no-progress", "--out", str(out)]) == 0
     assert verify_result(out)["case"] == "s1_1M"
     data = out.read_bytes()
+    assert verify_result(data)["case"] == "s1_1M"  # the same check of the file's bytes (the write's read-back)
+    with pytest.raises(CorruptResultError, match="unreadable"):
+        verify_result(data[: len(data) // 2])
     bad = tmp_path / "truncated.h5"
     bad.write_bytes(data[: len(data) // 2])
     with pytest.raises(CorruptResultError, match="unreadable"):

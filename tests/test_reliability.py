@@ -237,6 +237,24 @@ def test_altered_result_is_not_trusted(tmp_path):
         gio.load(path)
 
 
+def test_a_result_stored_otherwise_than_given_is_not_written(tmp_path, monkeypatch):
+    """The write's read-back (of the built file's bytes) compares what HDF5 stored with the
+    arrays the digest was made from: a stored value that differs fails it, and nothing is
+    written."""
+    write_result = gio.write_result
+
+    def altered(f, *args, **kwargs):
+        datasets = write_result(f, *args, **kwargs)
+        f["h"][3] = 0.95  # stored, but not the array the digest is made from
+        return datasets
+
+    monkeypatch.setattr(gio, "write_result", altered)
+    path = tmp_path / "r.h5"
+    with pytest.raises(gio.CorruptResultError, match="result of s1_1M: content does not match its digest"):
+        gio.save_result(path, simulate(case_parameters("s1_1M", {**SMALL, "t_end": 0.1})), "s1_1M")
+    assert list(tmp_path.iterdir()) == []
+
+
 def mounted_tmpfs(mnt: Path, options: str):
     """Mount a tmpfs at ``mnt`` (a full or read-only disk); skip where mounting is not allowed."""
     mnt.mkdir()

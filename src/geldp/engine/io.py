@@ -26,8 +26,8 @@ attributes ``status`` = ``"failed"``, ``category``, ``cause``, ``t_fail``, ``rea
 result's.
 
 Writing (:func:`save_result`, :func:`save_marker`) never opens the target with HDF5:
-the file is built in memory (h5py on a :class:`io.BytesIO`), read back and verified from
-those bytes, then written with one ordinary write to a temporary name in the target
+the file is built in memory (h5py on a :class:`io.BytesIO`), read back by HDF5 from those bytes
+(a file image) and verified, then written with one ordinary write to a temporary name in the target
 folder, flushed to disk and renamed. No file descriptor holding an HDF5 lock exists at
 any time, so a process forked by another thread (Snakemake's jobs, ``git``) cannot
 inherit one, and a full disk is an ordinary ``OSError`` instead of a crash inside HDF5.
@@ -49,7 +49,7 @@ from typing import Any, BinaryIO
 
 import h5py
 import numpy as np
-from h5py import h5d, h5o, h5s, h5t
+from h5py import h5d, h5f, h5o, h5s, h5t
 
 from .. import __version__
 
@@ -75,10 +75,21 @@ def _encode(value) -> str:
 
 
 # ----------------------------------------------------------------------------- low level
-def open_h5(source: str | os.PathLike | BinaryIO, mode: str = "r") -> h5py.File:
-    """Open a result file (a path or a file-like object) for reading, without HDF5 locks."""
+def open_h5(source: str | os.PathLike | BinaryIO | bytes, mode: str = "r") -> h5py.File:
+    """Open a result file for reading, without HDF5 locks: a path, a file-like object, or the
+    file's bytes (read by HDF5 from memory: about 10 % less time than the same bytes as a
+    file-like object, whose every read is a Python call)."""
     if isinstance(source, (str, os.PathLike)):
         return h5py.File(source, mode, locking=False)
+    if isinstance(source, bytes):
+        if mode != "r":
+            raise ValueError("a file's bytes are opened read-only")
+        if hasattr(h5f, "open_file_image"):
+            try:
+                return h5py.File(h5f.open_file_image(source))
+            except ValueError:  # HDF5's refusal reads "Not a file id"
+                raise OSError("not a complete HDF5 file (truncated, or not HDF5)") from None
+        source = io.BytesIO(source)
     return h5py.File(source, mode)
 
 
@@ -290,7 +301,7 @@ def write_result(f: h5py.File, result, case: str, extra: dict[str, Any] | None =
 def result_bytes(result, case: str, extra: dict[str, Any] | None = None) -> bytes:
     """A complete, verified result file as bytes (raises CorruptResultError otherwise)."""
     data = _finish(lambda f: write_result(f, result, case, extra))
-    verify_result(io.BytesIO(data), name=f"result of {case}")
+    verify_result(data, name=f"result of {case}")
     return data
 
 
@@ -324,7 +335,7 @@ def marker_bytes(case: str, overrides: dict[str, Any], error) -> bytes:
             f.attrs[key] = _encode(value)
 
     data = _finish(build)
-    verify_marker(io.BytesIO(data), name=f"marker of {case}")
+    verify_marker(data, name=f"marker of {case}")
     return data
 
 
@@ -358,7 +369,7 @@ def _verified(source, name: str | None, expect: str | None = None):
     """Read every dataset and attribute of ``source`` once and check them: its layout (a result's
     or a marker's, by its ``status``; ``expect`` names the one required) and its digest.
     Returns (kind, datasets, decoded attributes); any problem is a :class:`CorruptResultError`."""
-    name = name or str(source)
+    name = name or ("a file's bytes" if isinstance(source, bytes) else str(source))
     f = _open_checked(source, name)
     try:
         with f:
@@ -411,7 +422,7 @@ def _check_marker(data, attrs: dict[str, Any], name) -> None:
             raise CorruptResultError(f"{name}: marker attribute {key!r} missing")
 
 
-def verify_result(source: str | os.PathLike | BinaryIO, name: str | None = None) -> dict[str, Any]:
+def verify_result(source: str | os.PathLike | BinaryIO | bytes, name: str | None = None) -> dict[str, Any]:
     """Check that a result file is complete and unaltered; return its decoded attributes.
 
     Raises :class:`CorruptResultError` naming the problem for an unreadable or
