@@ -59,11 +59,43 @@ def _env(tree: Path | None) -> dict:
     return env
 
 
+SPEED_PROBE = "s = 0\nfor i in range(10_000_000):\n    s += i\n"
+
+
+def machine_speed(repeats: int = 3) -> float:
+    """Seconds a fresh interpreter takes for a 10-million-step Python loop, best of ``repeats``:
+    this machine's speed at the moment, which varies from hour to hour (0.86 s on the fastest
+    hour seen, the morning of 2026-12-17; 3.2 s on 2026-12-16), so that goals timed on different
+    hours can be compared."""
+    best = float("inf")
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        subprocess.run([sys.executable, "-c", SPEED_PROBE], check=True)
+        best = min(best, time.perf_counter() - t0)
+    return best
+
+
+def busy_cpu_seconds() -> float | None:
+    """CPU time used on the whole machine so far (every process: /proc/stat, all but idle and
+    I/O wait), or None where there is no /proc/stat."""
+    try:
+        ticks = [int(x) for x in Path("/proc/stat").read_text().splitlines()[0].split()[1:]]
+    except (OSError, ValueError, IndexError):
+        return None
+    return (sum(ticks) - ticks[3] - ticks[4]) / os.sysconf("SC_CLK_TCK")
+
+
+BUSY: list[float] = []  # the busy CPU-seconds of each counted from-empty run (goal 1)
+
+
 def _snakemake(cwd: Path, *args: str, env=None) -> float:
-    t0 = time.perf_counter()
+    t0, b0 = time.perf_counter(), busy_cpu_seconds()
     subprocess.run([sys.executable, "-m", "snakemake", "--cores", "2", *args], cwd=cwd, check=True,
                    capture_output=True, text=True, env=env)
-    return time.perf_counter() - t0
+    wall, b1 = time.perf_counter() - t0, busy_cpu_seconds()
+    if not args and b0 is not None and b1 is not None:
+        BUSY.append(b1 - b0)
+    return wall
 
 
 def _job_timing(results: Path) -> dict[str, float]:
@@ -89,7 +121,10 @@ def _pipeline_once(rev: str | None, code: Path | None, cold: bool = False) -> tu
             env["NUMBA_CACHE_DIR"] = str(Path(tmp) / "numba-cache")
         dry = _snakemake(work, "-n", env=env)
         wall = _snakemake(work, env=env)
-        return wall, dry, _job_timing(work / "results")
+        timing = _job_timing(work / "results")
+        if BUSY:
+            timing["busy_cpu_s"] = BUSY[-1]
+        return wall, dry, timing
 
 
 def goal1(runs: int, baseline: str | None = None, base_code: Path | None = None, cold: bool = False) -> list[str]:
@@ -113,12 +148,16 @@ def goal1(runs: int, baseline: str | None = None, base_code: Path | None = None,
         med = meds[label] = statistics.median(walls)
         wall, dry, p = sorted(samples, key=lambda s: s[0])[len(samples) // 2]
         sims, integ = p.get("total_s", 0.0), p.get("integrator_s", 0.0)
-        out += [f"### {label}", "", f"wall: median **{med:.1f} s** of {runs} ({', '.join(f'{w:.1f}' for w in walls)} s)",
+        busy = [s[2]["busy_cpu_s"] for s in samples if "busy_cpu_s" in s[2]]
+        cpu = f"; the machine's busy CPU time {', '.join(f'{b:.1f}' for b in busy)} s" if busy else ""
+        out += [f"### {label}", "", f"wall: median **{med:.1f} s** of {runs} ({', '.join(f'{w:.1f}' for w in walls)} s){cpu}",
                 "", "| part | seconds |", "|---|---|",
                 f"| `snakemake -n` (start, import, parse, DAG) | {dry:.2f} |",
                 f"| simulate jobs, integrator (sum over 21 cases) | {integ:.2f} |",
                 f"| simulate jobs, everything else (sum: controller, diagnostics, write) | {sims - integ:.2f} |",
-                f"| the rest: figures, tables, checks, scheduling (wall - dry run - simulate sum) | {wall - dry - sims:.2f} |", ""]
+                f"| the rest: figures, tables, checks, scheduling (wall - dry run - simulate sum) | {wall - dry - sims:.2f} |", "",
+                "The simulate sums are job time, and the jobs run beside each other and beside the figures, "
+                "so the rest can come out negative.", ""]
     if baseline:
         ratio = meds[f"baseline {baseline}"] / meds["this tree"]
         out += [f"ratio baseline / this tree: **{ratio:.2f}x**", ""]
@@ -220,8 +259,11 @@ def main(argv=None) -> int:
                     help="goal 1 with an empty numba cache in every run (NUMBA_CACHE_DIR), as a new user's first run")
     args = ap.parse_args(argv)
     load = os.getloadavg()[0]
+    speed = machine_speed()
     lines = [f"# Performance goals ({time.strftime('%Y-%m-%d %H:%M %Z')}, {os.cpu_count()} cores, "
-             f"load average {load:.2f} at the start)", ""]
+             f"load average {load:.2f} at the start)", "",
+             f"Machine speed: a 10-million-step Python loop took {speed:.2f} s at the start (best of 3; "
+             "0.86 s on the fastest hour seen). Times measured on different hours compare only with it.", ""]
     with tempfile.TemporaryDirectory() as tmp:
         base_code = None
         if args.baseline:  # the baseline's package, one fixed copy for every run
@@ -238,6 +280,7 @@ def main(argv=None) -> int:
               *_table(ROOT / "results/benchmark/scaling/summary.csv",
                       ["axis", "solver", "points ok", "slope (all)", "slope (upper half)", "ms per step at ends",
                        "steps at ends", "first steeper than 1.5"])]
+    lines += [f"Machine speed at the end: {machine_speed():.2f} s for the same loop.", ""]
     text = "\n".join(lines)
     print(text)
     if args.out:
