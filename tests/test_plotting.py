@@ -1,8 +1,11 @@
 """The figures' shared mathtext parses (geldp.plotting.shared_mathtext_parses): in effect with
 this matplotlib, one parse per label across renderers, and the same pixels and PDF bytes as
-matplotlib's own per-renderer cache."""
+matplotlib's own per-renderer cache. The figures' layout (geldp.plotting.tight_layout): done
+once, so that saving a PNG and a PDF draws the figure twice, with the same bytes as matplotlib's
+extra layout pass."""
 
 import io
+from pathlib import Path
 
 import pytest
 
@@ -11,9 +14,11 @@ from geldp import plotting
 LABELS = [r"$t/\tau$", r"$\phi^{(b)}_{total} = \int_0^1 \Phi^{(b)} dZ$", r"$R_e/R$ = 1.25", r"$\alpha$ = 20"]
 
 
-def figure_bytes() -> tuple[bytes, bytes]:
+def figure_bytes(fig=None) -> tuple[bytes, bytes]:
     """A small figure with math in its labels, legend and title at two font sizes, and in its
-    log axis's tick labels, as PNG and PDF."""
+    log axis's tick labels (or ``fig``), as PNG and PDF."""
+    if fig is not None:
+        return save_both(fig)
     fig, ax = plotting.subplots(figsize=(3, 2), dpi=60)
     for i, lab in enumerate(LABELS):
         ax.plot([1, 2], [i + 1, 10 * i + 3], label=lab)
@@ -21,6 +26,10 @@ def figure_bytes() -> tuple[bytes, bytes]:
     ax.set_xlabel(LABELS[0], fontsize=11)
     ax.set_title(LABELS[1], fontsize=7)
     ax.legend(fontsize=6)
+    return save_both(fig)
+
+
+def save_both(fig) -> tuple[bytes, bytes]:
     png, pdf = io.BytesIO(), io.BytesIO()
     fig.savefig(png, format="png", dpi=fig.dpi, metadata={"Software": None})
     fig.savefig(pdf, format="pdf", metadata={"CreationDate": None, "Producer": None, "Creator": None})
@@ -75,3 +84,39 @@ def test_a_changed_math_setting_is_parsed_again(changed):
             plotting.shared_mathtext_parses(True)
     assert shared == stock
     assert shared != before
+
+
+
+def test_a_figure_is_laid_out_once_and_saved_in_two_draws(tmp_path, monkeypatch):
+    """A pipeline figure (one of its cases simulated, the others listed as missing) has no layout
+    engine once made, so its PNG and PDF take one draw each; with matplotlib's placeholder engine
+    (what Figure.tight_layout leaves) they take two each, for the same bytes."""
+    import yaml
+    from matplotlib.figure import Figure
+
+    from geldp.engine.cases import case_parameters
+    from geldp.engine.io import load, save_result
+    from geldp.engine.simulation import simulate
+
+    cfg = yaml.safe_load((Path(__file__).resolve().parents[1] / "config" / "config.yaml").read_text())
+    name = "ch2_figure1"
+    spec = cfg["figures"][name]
+    case = spec["cases"][0]
+    path = tmp_path / f"{case}.h5"
+    options = {"n_gel": 8, "n_supernatant": 16, "n_output": 21, "t_end": 0.5, "profiles": "all"}
+    save_result(path, simulate(case_parameters(case, options)), case)
+    results = {case: load(path)}
+    draws = []
+    draw = Figure.draw
+    monkeypatch.setattr(Figure, "draw", lambda fig, renderer: draws.append(fig) or draw(fig, renderer))
+
+    fig = plotting.make_figure(name, results, spec, cfg["analysis"], dpi=60)
+    assert fig.get_layout_engine() is None
+    draws.clear()
+    once = save_both(fig)
+    assert len(draws) == 2
+    fig.set_layout_engine("tight")
+    fig.set_layout_engine("none")  # matplotlib's placeholder, as Figure.tight_layout leaves it
+    draws.clear()
+    assert save_both(fig) == once
+    assert len(draws) == 4

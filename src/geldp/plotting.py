@@ -25,7 +25,9 @@ from matplotlib.figure import Figure
 from .engine.cases import MOLAR_ACID_FRACTION as MOLAR
 from .study import analysis as A
 
-matplotlib.rcParams.update({"font.size": 9, "axes.titlesize": 9, "legend.fontsize": 7, "figure.dpi": 100})
+# laid out once, explicitly (tight_layout below): no automatic layout at every draw
+matplotlib.rcParams.update({"font.size": 9, "axes.titlesize": 9, "legend.fontsize": 7, "figure.dpi": 100,
+                            "figure.autolayout": False, "figure.constrained_layout.use": False})
 
 
 # one figure drawn at a time per process: matplotlib's mathtext parser keeps state between
@@ -94,6 +96,18 @@ MATHTEXT_SHARED = shared_mathtext_parses()
 _DPI = contextvars.ContextVar("figure_dpi", default=100.0)
 
 
+def tight_layout(fig, **kwargs) -> None:
+    """``fig.tight_layout(**kwargs)``, done once: the figure then has no layout engine.
+
+    matplotlib's ``Figure.tight_layout`` leaves a placeholder layout engine on the figure, and
+    ``savefig`` draws a figure that has any engine once more before printing it (a pass with
+    drawing disabled that still lays out every tick label, legend and text): a PNG and a PDF
+    cost four passes instead of two (docs/performance.md). The layout is the same, and so are
+    the files, byte for byte (tests/test_plotting.py)."""
+    fig.tight_layout(**kwargs)
+    fig.set_layout_engine(None)  # None, as the figure was made (figure.autolayout is off: see rcParams above)
+
+
 def subplots(*args, figsize=None, dpi=None, **kwargs):
     """``plt.subplots`` without pyplot: a standalone :class:`~matplotlib.figure.Figure` (no global
     figure manager), so figures can be drawn in several threads of one process. Its Agg canvas
@@ -139,7 +153,7 @@ def note_failures(fig, bad: list[str]) -> None:
 
 def finish(fig, bad: list[str]):
     """Lay the figure out, list the missing cases on it, return it."""
-    fig.tight_layout()
+    tight_layout(fig)
     note_failures(fig, bad)
     return fig
 
@@ -196,7 +210,7 @@ def fig_model1(results, spec, analysis_cfg):
     ax2.set_xlabel(r"$z/H$ (lab frame)")
     ax2.set_ylabel(r"$\phi^{(0)}$ (true fraction)")
     panel_tag(ax2, "b")
-    fig.tight_layout()
+    tight_layout(fig)
     note_failures(fig, bad + [b for b in badp if b not in bad])
     return fig
 
@@ -421,7 +435,7 @@ def plot_scans(scan_rows: Sequence[Mapping[str, Any]], path) -> None:
         ax.set_xlabel(option + " (dashed: base)")
         ax.set_ylabel("ours / paper")
         ax.legend(fontsize=7)
-    fig.tight_layout()
+    tight_layout(fig)
     fig.savefig(path, dpi=fig.dpi)  # the resolution it was laid out at
 
 
@@ -456,7 +470,7 @@ def plot_calibration_profiles(profiles: Mapping[str, Sequence[Mapping[str, Any]]
         ax.set_xlabel(name + " (red: best fit; dotted: box)")
         ax.set_ylabel(r"$\Delta\chi^2$ (others refitted)")
     fig.suptitle(title, fontsize=9)
-    fig.tight_layout()
+    tight_layout(fig)
     fig.savefig(path, dpi=fig.dpi)  # the resolution it was laid out at
 
 
@@ -494,7 +508,7 @@ def plot_work_precision(rows, explicit: Mapping[str, Any], cfg: Mapping[str, Any
     fig.legend(loc="lower center", ncol=4, fontsize=7, frameon=False)
     fig.suptitle(f"Work-precision (grid x tolerance sweep, reference N={cfg['reference']['n_gel']}, rtol={cfg['reference']['rtol']:g}); {when}",
                  fontsize=9)
-    fig.tight_layout(rect=(0, 0.16, 1, 0.95))
+    tight_layout(fig, rect=(0, 0.16, 1, 0.95))
     fig.savefig(path, dpi=fig.dpi)  # the resolution it was laid out at
 
 
@@ -546,7 +560,7 @@ def plot_stress_map(df, cfg: Mapping[str, Any], counts: Mapping[str, int], when:
     fig.legend(handles=[Patch(color=COLORS[c], label=f"{c} ({counts.get(c, 0)})") for c in CLASSES], loc="lower center",
                ncol=5, fontsize=8, frameon=False)
     fig.suptitle(f"Stability stress map: {len(df)} runs, budget {cfg['max_wall_time']:g} s/run; {when}", fontsize=9)
-    fig.tight_layout(rect=(0, 0.03, 1, 0.98))
+    tight_layout(fig, rect=(0, 0.03, 1, 0.98))
     fig.savefig(path, dpi=fig.dpi)  # the resolution it was laid out at
 
 
@@ -572,5 +586,5 @@ def plot_scaling(frame, cfg: Mapping[str, Any], when: str, path) -> None:
     axes[0][0].set_ylabel("integrator wall time [s]")
     axes[0][0].legend(fontsize=8, frameon=False, title="dotted: slope 1", title_fontsize=7)
     fig.suptitle(f"Cost growth, {cfg['case']} (dashed: a run that failed or ran out of time); {when}", fontsize=9)
-    fig.tight_layout(rect=(0, 0, 1, 0.93))
+    tight_layout(fig, rect=(0, 0, 1, 0.93))
     fig.savefig(path, dpi=fig.dpi)  # the resolution it was laid out at
