@@ -14,11 +14,9 @@ from geldp import plotting
 LABELS = [r"$t/\tau$", r"$\phi^{(b)}_{total} = \int_0^1 \Phi^{(b)} dZ$", r"$R_e/R$ = 1.25", r"$\alpha$ = 20"]
 
 
-def figure_bytes(fig=None) -> tuple[bytes, bytes]:
+def figure_bytes() -> tuple[bytes, bytes]:
     """A small figure with math in its labels, legend and title at two font sizes, and in its
-    log axis's tick labels (or ``fig``), as PNG and PDF."""
-    if fig is not None:
-        return save_both(fig)
+    log axis's tick labels, as PNG and PDF."""
     fig, ax = plotting.subplots(figsize=(3, 2), dpi=60)
     for i, lab in enumerate(LABELS):
         ax.plot([1, 2], [i + 1, 10 * i + 3], label=lab)
@@ -30,6 +28,7 @@ def figure_bytes(fig=None) -> tuple[bytes, bytes]:
 
 
 def save_both(fig) -> tuple[bytes, bytes]:
+    """``fig`` as PNG and PDF, without the metadata that changes from run to run."""
     png, pdf = io.BytesIO(), io.BytesIO()
     fig.savefig(png, format="png", dpi=fig.dpi, metadata={"Software": None})
     fig.savefig(pdf, format="pdf", metadata={"CreationDate": None, "Producer": None, "Creator": None})
@@ -84,7 +83,6 @@ def test_a_changed_math_setting_is_parsed_again(changed):
             plotting.shared_mathtext_parses(True)
     assert shared == stock
     assert shared != before
-
 
 
 def test_a_figure_is_laid_out_once_and_saved_in_two_draws(tmp_path, monkeypatch):
