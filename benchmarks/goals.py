@@ -85,17 +85,13 @@ def busy_cpu_seconds() -> float | None:
     return (sum(ticks) - ticks[3] - ticks[4]) / os.sysconf("SC_CLK_TCK")
 
 
-BUSY: list[float] = []  # the busy CPU-seconds of each counted from-empty run (goal 1)
-
-
-def _snakemake(cwd: Path, *args: str, env=None) -> float:
+def _snakemake(cwd: Path, *args: str, env=None) -> tuple[float, float | None]:
+    """(wall seconds, the machine's busy CPU-seconds meanwhile, or None) of one Snakemake run."""
     t0, b0 = time.perf_counter(), busy_cpu_seconds()
     subprocess.run([sys.executable, "-m", "snakemake", "--cores", "2", *args], cwd=cwd, check=True,
                    capture_output=True, text=True, env=env)
     wall, b1 = time.perf_counter() - t0, busy_cpu_seconds()
-    if not args and b0 is not None and b1 is not None:
-        BUSY.append(b1 - b0)
-    return wall
+    return wall, (None if b0 is None or b1 is None else b1 - b0)
 
 
 def _job_timing(results: Path) -> dict[str, float]:
@@ -119,11 +115,11 @@ def _pipeline_once(rev: str | None, code: Path | None, cold: bool = False) -> tu
         env = _env(code)
         if cold:
             env["NUMBA_CACHE_DIR"] = str(Path(tmp) / "numba-cache")
-        dry = _snakemake(work, "-n", env=env)
-        wall = _snakemake(work, env=env)
+        dry, _ = _snakemake(work, "-n", env=env)
+        wall, busy = _snakemake(work, env=env)
         timing = _job_timing(work / "results")
-        if BUSY:
-            timing["busy_cpu_s"] = BUSY[-1]
+        if busy is not None:
+            timing["busy_cpu_s"] = busy
         return wall, dry, timing
 
 

@@ -24,14 +24,6 @@ pytestmark = pytest.mark.skipif(shutil.which("geldp") is None and not (Path(sys.
                                 reason="geldp CLI not installed")
 
 
-def copy_workflow(dest: Path) -> None:
-    """A private copy of the workflow (its library inputs included), so tests may edit it."""
-    wfutil.copy_workflow(dest)
-
-
-jobs_in_dry_run = dry_run_jobs
-
-
 @pytest.fixture
 def workdir(clean_run):
     """The small configuration, run to completion (shared with the other tests of the clean run)."""
@@ -39,16 +31,16 @@ def workdir(clean_run):
 
 
 def test_full_dry_run_default_config(tmp_path):
-    copy_workflow(tmp_path)
+    wfutil.copy_workflow(tmp_path)
     out = smk(tmp_path, "-n").stdout
-    stats = jobs_in_dry_run(out)
+    stats = dry_run_jobs(out)
     assert stats["simulate"] == 21
     assert stats["headline"] == 1 and stats["parameters"] == 1
     assert sum(1 for r in stats if r.startswith("plot_")) == 8
     # a single figure target lists only that figure's simulations
-    fig = jobs_in_dry_run(smk(tmp_path, "-n", "fig_ch2_figure1").stdout)
+    fig = dry_run_jobs(smk(tmp_path, "-n", "fig_ch2_figure1").stdout)
     assert fig == {"simulate": 3, "plot_ch2_figure1": 1, "fig_ch2_figure1": 1}
-    alias = jobs_in_dry_run(smk(tmp_path, "-n", "fig_scenario3").stdout)
+    alias = dry_run_jobs(smk(tmp_path, "-n", "fig_scenario3").stdout)
     assert alias == {"simulate": 4, "plot_ch2_figure3": 1, "fig_scenario3": 1}
 
 
@@ -119,7 +111,7 @@ def test_plotting_change_reruns_no_simulation(workdir):
         finally:
             path.write_text(original)
             os.utime(path, ns=(st.st_atime_ns, st.st_mtime_ns))
-        stats = jobs_in_dry_run(out)
+        stats = dry_run_jobs(out)
         assert "simulate" not in stats and "tables" not in stats and "headline" not in stats, out
         assert sum(1 for r in stats if r.startswith("plot_")) == 8, out
     assert "Nothing to be done" in smk(workdir, "-n").stdout
@@ -129,7 +121,7 @@ def test_one_case_parameter_reruns_only_that_case(workdir, tmp_path):
     cfg = wfutil.small_config(s1_5M={"n_gel": 14})
     path = tmp_path / "changed.yaml"
     path.write_text(yaml.safe_dump(cfg))
-    stats = jobs_in_dry_run(smk(workdir, "-n", "--configfile", str(path)).stdout)
+    stats = dry_run_jobs(smk(workdir, "-n", "--configfile", str(path)).stdout)
     assert stats["simulate"] == 1
     assert "plot_model1" not in stats and "plot_ch2_figure3" not in stats
     assert stats["plot_ch2_figure1"] == 1 and stats["headline"] == 1

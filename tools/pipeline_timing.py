@@ -1,6 +1,6 @@
 """Where a pipeline run's time goes: the per-job `timing` lines of the simulate logs.
 
-    python workflow/scripts/pipeline_timing.py [results/logs/simulate] [--wall SECONDS]
+    python tools/pipeline_timing.py [results/logs/simulate] [--wall SECONDS]
 
 Sums, over the simulate jobs, the engine import (paid once per Snakemake process when the
 jobs run in-process), the integrator (result.stats wall_time_s), the py-pde Controller

@@ -20,7 +20,7 @@ Outcomes, as with ``geldp simulate``:
 What each simulation stores and how long it runs comes from the config's ``consumers``
 table (:func:`consumer_needs`, :func:`simulation_sets`). Every job's log ends with one
 line ``timing {json}``: import, set-up, integrator, controller and write seconds
-(``workflow/scripts/pipeline_timing.py`` sums them over a run).
+(``tools/pipeline_timing.py`` sums them over a run).
 """
 
 from __future__ import annotations
