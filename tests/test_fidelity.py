@@ -129,14 +129,14 @@ def test_recommend_skips_non_conserving_and_failing():
 
 
 def test_sensitivity_target_dry_run(tmp_path):
-    from test_workflow import copy_workflow, jobs_in_dry_run, smk
+    from wfutil import copy_workflow, dry_run_jobs, smk
 
     copy_workflow(tmp_path)
     cfg = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())["sensitivity"]
-    stats = jobs_in_dry_run(smk(tmp_path, "-n", "sensitivity").stdout)
+    stats = dry_run_jobs(smk(tmp_path, "-n", "sensitivity").stdout)
     assert stats["fidelity_reading"] == len(cfg["readings"])
     assert stats["fidelity_scan"] == len(cfg["scans"])
     assert stats["fidelity_table"] == 1 and stats["headline"] == 1
     # the as-printed configuration plans the whole pipeline too
-    stats = jobs_in_dry_run(smk(tmp_path, "-n", "--configfile", str(tmp_path / "config" / "as_printed.yaml")).stdout)
+    stats = dry_run_jobs(smk(tmp_path, "-n", "--configfile", str(tmp_path / "config" / "as_printed.yaml")).stdout)
     assert stats["simulate"] == 21
