@@ -272,7 +272,10 @@ def test_each_kernel_is_compiled_once():
     """Every call of a compiled kernel, from Python (CVODE's read-only state, scipy's
     writable one, the post-processing) and from inside the Jacobian kernel, has the same
     argument types: one compilation per kernel (each costs seconds with a cold numba
-    cache). Run in a fresh process, so that nothing else in this session has compiled."""
+    cache). Run in a fresh process, so that nothing else in this session has compiled.
+    The parameter and flag records come as one-element arrays: numba types a record scalar
+    passed from Python in Python (about 4.5 us a record and call, more than the right-hand
+    side's own work), an array in C (0.5 us)."""
     import subprocess
     import sys
 
@@ -283,9 +286,12 @@ from geldp.engine.simulation import simulate
 for case, sets in [("model1_alpha80", {}), ("s3_5M", {}), ("s1_1M", {"solver": "scipy_bdf"})]:
     simulate(case_parameters(case, {"t_end": 0.05, **sets}))
 for name in ("rhs_kernel", "banded_jacobian_kernel", "margin_kernel", "monitor_kernel"):
-    print(name, len(getattr(kernel, name).overloads))
+    signatures = getattr(kernel, name).signatures
+    records = {type(t).__name__ for sig in signatures for t in sig[1:3]}
+    print(name, len(signatures), ",".join(sorted(records)))
 """
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=600)
     assert out.returncode == 0, out.stderr
-    counts = dict(line.split() for line in out.stdout.splitlines())
-    assert counts == {k: "1" for k in ("rhs_kernel", "banded_jacobian_kernel", "margin_kernel", "monitor_kernel")}
+    counts = {name: rest for name, *rest in map(str.split, out.stdout.splitlines())}
+    assert counts == {k: ["1", "Array"] for k in ("rhs_kernel", "banded_jacobian_kernel", "margin_kernel",
+                                                   "monitor_kernel")}, out.stdout

@@ -5,7 +5,10 @@ One function, :func:`rhs_kernel`, evaluates d y/d t for the compact state vector
 there).  It is compiled once and cached on disk (``cache=True``).
 
 Its parameters arrive as two numpy records built by the model, with fields by name, so
-nothing here depends on positions: ``prm`` holds every option marked ``kernel=True`` in the
+nothing here depends on positions. Each comes as a one-element structured array (``prm_array``,
+``flg_array``; the kernels read element 0): numba types a record scalar passed from Python in
+Python, about 4.5 us per record and call, against 0.5 us for an array, and the right-hand side
+itself takes 3-4 us (docs/performance.md). ``prm`` holds every option marked ``kernel=True`` in the
 option registry (``geldp.engine.parameters``), under the option's key, plus the derived
 values ``geldp.engine.model.KERNEL_DERIVED`` (mobility, flux_factor, xi_copper_gel,
 xi_acid_gel, d_copper_sup, d_acid_sup); ``flg`` holds the flags
@@ -35,9 +38,10 @@ def _mixing(x, c):
 
 
 @njit(cache=True, error_model="numpy")
-def rhs_kernel(y, prm, flg, zeta_faces, zeta, zeta_gap, dzeta,
+def rhs_kernel(y, prm_array, flg_array, zeta_faces, zeta, zeta_gap, dzeta,
                flow_frozen, flow_value, mesh_frozen, length_value, mesh_speed_value,
                dy, press, w, kperm, nu, scal):
+    prm, flg = prm_array[0], flg_array[0]
     model2, has_flow, moving, local_nu, perm_const = flg.model2, flg.has_flow, flg.moving, flg.local_nu, flg.perm_const
     inlet_flux, outflow, n_in, n_out, N, M = flg.inlet_flux, flg.outflow, flg.n_in, flg.n_out, flg.N, flg.M
     nvg = 5 if model2 else 2
@@ -237,13 +241,14 @@ def rhs_kernel(y, prm, flg, zeta_faces, zeta, zeta_gap, dzeta,
 
 
 @njit(cache=True, error_model="numpy")
-def margin_kernel(gel, prm, flg, out):
+def margin_kernel(gel, prm_array, flg_array, out):
     """Parabolicity margin dp/dJ at fixed true copper fraction, per cell.
 
     ``gel`` is (n, n_vars) rows of cells (any number of states stacked); the
     principal part of the (J, Phi^(0)) equations has determinant proportional to
     this quantity, so a negative value means backward diffusion (ill-posed).
     """
+    prm, flg = prm_array[0], flg_array[0]
     model2, local_nu, perm_const = flg.model2, flg.local_nu, flg.perm_const
     phip, chi, gam, mob, cmix, pa, pb = prm.polymer_fraction, prm.chi, prm.gamma, prm.mobility, prm.mixing_prefactor, prm.perm_a, prm.perm_b
     for i in range(gel.shape[0]):
@@ -272,7 +277,7 @@ def margin_kernel(gel, prm, flg, out):
 
 
 @njit(cache=True, error_model="numpy")
-def banded_jacobian_kernel(y, prm, flg, zeta_faces, zeta, zeta_gap, dzeta, bw, floor, JJ,
+def banded_jacobian_kernel(y, prm_array, flg_array, zeta_faces, zeta, zeta_gap, dzeta, bw, floor, JJ,
                            press, w, kperm, nu, scal, f0, yd, df):
     """Finite-difference banded Jacobian in one compiled call (column groups of width 2 bw + 1).
 
@@ -290,10 +295,10 @@ def banded_jacobian_kernel(y, prm, flg, zeta_faces, zeta, zeta_gap, dzeta, bw, f
     free = not frozen
     for i in range(n):
         yd[i] = y[i]
-    rhs_kernel(yd, prm, flg, zeta_faces, zeta, zeta_gap, dzeta, free, 0.0, free, 0.0, 0.0,
+    rhs_kernel(yd, prm_array, flg_array, zeta_faces, zeta, zeta_gap, dzeta, free, 0.0, free, 0.0, 0.0,
                f0, press, w, kperm, nu, scal)  # the global couplings at y
     U, h_t, L = scal[0], scal[1], scal[2]
-    rhs_kernel(yd, prm, flg, zeta_faces, zeta, zeta_gap, dzeta, frozen, U, frozen, L, h_t,
+    rhs_kernel(yd, prm_array, flg_array, zeta_faces, zeta, zeta_gap, dzeta, frozen, U, frozen, L, h_t,
                f0, press, w, kperm, nu, scal)
     width = 2 * bw + 1
     for g in range(min(width, n)):
@@ -301,7 +306,7 @@ def banded_jacobian_kernel(y, prm, flg, zeta_faces, zeta, zeta_gap, dzeta, bw, f
             yd[i] = y[i]
         for j in range(g, n, width):
             yd[j] += 1.5e-8 * max(abs(y[j]), floor)
-        rhs_kernel(yd, prm, flg, zeta_faces, zeta, zeta_gap, dzeta, frozen, U, frozen, L, h_t,
+        rhs_kernel(yd, prm_array, flg_array, zeta_faces, zeta, zeta_gap, dzeta, frozen, U, frozen, L, h_t,
                    df, press, w, kperm, nu, scal)
         for j in range(g, n, width):
             delta = 1.5e-8 * max(abs(y[j]), floor)
@@ -310,11 +315,12 @@ def banded_jacobian_kernel(y, prm, flg, zeta_faces, zeta, zeta_gap, dzeta, bw, f
 
 
 @njit(cache=True, error_model="numpy")
-def monitor_kernel(gel, prm, flg, margin):
+def monitor_kernel(gel, prm_array, flg_array, margin):
     """The well-posedness checks of one state in one pass over its gel cells (``gel``:
     (N, n_vars)): min J, max J, min fluid fraction J - Phi_s, the minimum parabolicity
     margin and its cell (``margin`` receives every cell's), and the largest first and second
     differences of J (the grid-scale indicator)."""
+    prm, flg = prm_array[0], flg_array[0]
     n = gel.shape[0]
     min_J = np.inf
     max_J = -np.inf
@@ -328,7 +334,7 @@ def monitor_kernel(gel, prm, flg, margin):
     margin_min = np.nan
     arg = -1
     if min_J > 0 and min_fluid > 0:
-        margin_kernel(gel, prm, flg, margin)
+        margin_kernel(gel, prm_array, flg_array, margin)
         arg = 0
         for i in range(1, n):
             if margin[i] < margin[arg]:

@@ -267,10 +267,11 @@ class GelDiffusiophoresisPDE(PDEBase):
 
     # ------------------------------------------------------------------ right-hand side
     def _kernel_arrays(self):
-        """The parameter and flag records of :func:`geldp.engine.kernel.rhs_kernel`: every option
-        marked ``kernel=True`` in the option registry (by its key), then the derived values of
-        :data:`KERNEL_DERIVED` and the flags of :data:`KERNEL_FLAGS` (their layouts are
-        generated from these lists: a new option reaches the kernel by its flag alone)."""
+        """The parameter and flag records of :func:`geldp.engine.kernel.rhs_kernel`, each a
+        one-element structured array: every option marked ``kernel=True`` in the option registry
+        (by its key), then the derived values of :data:`KERNEL_DERIVED` and the flags of
+        :data:`KERNEL_FLAGS` (their layouts are generated from these lists: a new option reaches
+        the kernel by its flag alone)."""
         p = self.params
         values = {key: float(p[key]) for key in KERNEL_OPTIONS}
         values.update({key: float(f(self)) for key, f in KERNEL_DERIVED.items()})
@@ -280,7 +281,7 @@ class GelDiffusiophoresisPDE(PDEBase):
         flg = np.zeros(1, dtype=FLAG_DTYPE)
         for key, f in KERNEL_FLAGS.items():
             flg[key] = int(f(self))
-        return prm[0], flg[0]
+        return prm, flg  # one-element arrays: passed to a kernel, 4 us a call cheaper than records
 
     def rhs(self, t: float, y: np.ndarray, detail: bool = False, flow: float | None = None,
             mesh: tuple[float, float] | None = None):
