@@ -377,7 +377,7 @@ class GelDiffusiophoresisPDE(PDEBase):
         """The flow speed U (nt,) and the mobility nu_DP (nt, N) of stacked states: the
         by-products of the right-hand side, one compiled :func:`rhs_kernel` call per state
         (a separate batch kernel would cost ~4 s of compilation with a cold numba cache,
-        for ~10 ms of Python calls it saves per run)."""
+        for the 1-2 ms of Python calls it would save per run: about 5 us a call)."""
         Y = np.ascontiguousarray(Y, dtype=float)
         U, nu_all = np.empty(len(Y)), np.empty((len(Y), self.N))
         press, w, kperm, nu, scal = self._work
