@@ -24,6 +24,7 @@ SHARED_RUNS = {
     "clean_run": "clean-run",        # the small configuration from scratch (wfutil.clean_run)
     "resumed_run": "clean-run",      # the same, interrupted twice and resumed (wfutil.resumed_run)
     "faults_run": "faults-run",      # four injected faults, then the report (wfutil.faults_run)
+    "plan_run": "plan-run",          # tests/test_plan_identity.py: files planted in a run of its own
     "slurm_cluster": "clean-run",    # tests/test_slurm.py: one local cluster, compared with the clean run
 }
 

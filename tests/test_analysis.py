@@ -154,10 +154,12 @@ def test_load_result_reads_failure_marker(tmp_path):
     from geldp.engine.solver import SimulationError
 
     path = tmp_path / "m.h5"
-    save_marker(path, "s2_R3.00", {"nu_dp_mode": "constant"}, SimulationError("loss of parabolicity", 0.13, "parabolicity"))
+    params = {"nu_dp_mode": "constant", "n_gel": 32}  # every resolved option, in a real marker
+    save_marker(path, "s2_R3.00", {"nu_dp_mode": "constant"}, SimulationError("loss of parabolicity", 0.13, "parabolicity"),
+                params=params)
     r = load(path)
     assert r["status"] == "failed" and r["reason"] == "loss of parabolicity" and r["case"] == "s2_R3.00"
-    assert r["category"] == "ill-posed" and r["params"] == {"nu_dp_mode": "constant"}
+    assert r["category"] == "ill-posed" and r["overrides"] == {"nu_dp_mode": "constant"} and r["params"] == params
     assert not A.is_ok(r)
     # a marker made by hand (no content digest) is not trusted
     forged = tmp_path / "forged.h5"

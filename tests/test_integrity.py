@@ -75,5 +75,6 @@ def test_startup_pass_keeps_markers_and_results(faults_run, tmp_path):
     faults, _ = faults_run
     sims = tmp_path / "sims"
     shutil.copytree(faults / "results" / "sims", sims)
-    assert startup_pass(sims, tmp_path / "q", tmp_path / "locks", checks=tmp_path / "checks") == 0
+    assert startup_pass(sims, tmp_path / "q", tmp_path / "locks", checks=tmp_path / "checks") == {}
+    assert not (tmp_path / "q").exists()
     assert sorted(p.name for p in sims.glob("*.h5")) == sorted(p.name for p in (faults / "results" / "sims").glob("*.h5"))

@@ -18,6 +18,7 @@ ALLOWED = {
     "plotting": {"geldp", "study", "engine"},
     "report": {"geldp", "study"},
     "cli": {"geldp", "engine"},
+    "__main__": {"geldp", "cli"},
 }
 
 

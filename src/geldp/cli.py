@@ -21,7 +21,82 @@ import os
 import sys
 import threading
 
-from .engine.parameters import OPTIONS, ParameterError, Parameters, parse_assignments
+# Nothing heavier than the standard library is imported before main() runs: its first lines
+# take the signals and the standard streams in hand, so Ctrl-C, a closed or a full stream
+# at any moment gives one line and the documented exit status, never a traceback.
+
+
+class ListingError(RuntimeError):
+    """A listing (cases, options, estimate) could not be written to standard output."""
+
+
+def _out(text: str) -> None:
+    """A listing line on standard output (the command's product)."""
+    try:
+        print(text)
+    except BrokenPipeError:  # e.g. 'geldp options | head': the reader has what it wanted
+        raise
+    except (OSError, ValueError, AttributeError) as err:
+        raise ListingError(f"cannot write to standard output ({err.strerror if isinstance(err, OSError) else err})") from None
+
+
+def say(text: str) -> None:
+    """A message on standard error; one that cannot be written (a closed or full stream) is
+    dropped: it never changes the outcome of a command."""
+    try:
+        print(text, file=sys.stderr, flush=True)
+    except (OSError, ValueError, AttributeError):
+        _silence(2)
+
+
+def _fd_open(fd: int) -> bool:
+    try:
+        os.fstat(fd)
+        return True
+    except OSError:
+        return False
+
+
+def _silence(fd: int) -> None:
+    """Point ``fd`` at /dev/null (what was buffered for it is dropped at exit, not raised)."""
+    try:
+        null = os.open(os.devnull, os.O_WRONLY)
+        if null != fd:
+            os.dup2(null, fd)
+            os.close(null)
+    except OSError:
+        pass
+
+
+def _usable_streams() -> None:
+    """A closed standard descriptor is opened on /dev/null, and its Python stream made, so that
+    nothing later fails on it (a descriptor the run opens cannot take its number either)."""
+    for fd, name, mode in ((0, "stdin", os.O_RDONLY), (1, "stdout", os.O_WRONLY), (2, "stderr", os.O_WRONLY)):
+        if not _fd_open(fd):
+            try:
+                null = os.open(os.devnull, mode)
+                if null != fd:
+                    os.dup2(null, fd)
+                    os.close(null)
+            except OSError:
+                continue
+        if getattr(sys, name) is None:
+            with contextlib.suppress(OSError):
+                setattr(sys, name, os.fdopen(fd, "r" if fd == 0 else "w", buffering=1, closefd=False))
+
+
+def _flush_streams() -> None:
+    """Flush stdout and stderr now; a stream that cannot take it is pointed at /dev/null, so
+    the interpreter's own flush at exit cannot fail (and set exit status 120)."""
+    for fd, name in ((1, "stdout"), (2, "stderr")):
+        stream = getattr(sys, name)
+        try:
+            if stream is not None:
+                stream.flush()
+        except (OSError, ValueError):
+            _silence(fd)
+            with contextlib.suppress(OSError, ValueError):
+                stream.flush()
 
 
 def _cmd_cases(args) -> int:
@@ -29,25 +104,36 @@ def _cmd_cases(args) -> int:
 
     for case in CASES.values():
         if case.group == "paper" or args.all:
-            print(f"{case.name}\t{case.description}")
+            _out(f"{case.name}\t{case.description}")
     return 0
 
 
 def _cmd_options(args) -> int:
+    from .engine.parameters import OPTIONS
+
     for opt in OPTIONS.values():
         default = "auto" if opt.default is None else opt.default
-        print(f"{opt.key}\tdefault={default}\t[{opt.describe_range()}]\t{opt.meaning}")
+        _out(f"{opt.key}\tdefault={default}\t[{opt.describe_range()}]\t{opt.meaning}")
     return 0
 
 
 def _cmd_estimate(args) -> int:
+    from .engine.parameters import Parameters, parse_assignments
+
     values = Parameters(parse_assignments(args.set)).estimates()
     if args.json:
-        print(json.dumps(values, indent=2))
+        _out(json.dumps(values, indent=2))
     else:
         for key, value in values.items():
-            print(f"{key}\t{value:.6g}")
+            _out(f"{key}\t{value:.6g}")
     return 0
+
+
+def _name_max(folder) -> int:
+    try:
+        return int(os.pathconf(folder, "PC_NAME_MAX"))
+    except (OSError, ValueError):
+        return 255
 
 
 def _check_out(path: str) -> None:
@@ -55,23 +141,32 @@ def _check_out(path: str) -> None:
     import tempfile
     from pathlib import Path
 
+    from .engine.parameters import ParameterError
+
     if not path.endswith((".h5", ".hdf5")):
         raise ParameterError(f"--out must name an .h5 file, got {path!r}")
+    if "\0" in path:
+        raise ParameterError("--out: the name holds a NUL character (allowed: a file name ending in .h5)")
     target = Path(path)
-    if target.is_dir():
-        raise ParameterError(f"--out {path}: is a directory (allowed: a file name ending in .h5)")
-    folder = target.parent if str(target.parent) else Path(".")
-    existing = folder
-    while not existing.exists():  # the folder is created when the result is written
-        existing = existing.parent
-    if not existing.is_dir():
-        raise ParameterError(f"--out {path}: {existing} is not a folder")
     try:
+        if target.is_dir():
+            raise ParameterError(f"--out {path}: is a directory (allowed: a file name ending in .h5)")
+        folder = target.parent if str(target.parent) else Path(".")
+        existing = folder
+        while not existing.exists():  # the folder is created when the result is written
+            existing = existing.parent
+        if not existing.is_dir():
+            raise ParameterError(f"--out {path}: {existing} is not a folder")
+        limit = _name_max(existing)
+        long = next((part for part in target.parts if len(os.fsencode(part)) > limit), None)
+        if long is not None:
+            raise ParameterError(f"--out: the name {long[:40]!r}... has {len(os.fsencode(long))} bytes "
+                                 f"(allowed: at most {limit} per file or folder name)")
         fd, probe = tempfile.mkstemp(prefix=".geldp-probe-", dir=existing)
         os.close(fd)
         os.unlink(probe)
     except OSError as err:
-        raise ParameterError(f"--out {path}: cannot write in {existing} ({err.strerror})") from None
+        raise ParameterError(f"--out {path[:80]}: cannot write there ({err.strerror or err})") from None
 
 
 @contextlib.contextmanager
@@ -87,9 +182,9 @@ def _integrator_messages_aside():
 
     streams = {1: "stdout", 2: "stderr"}
     saved = {}
+    _flush_streams()
     with tempfile.TemporaryFile() as aside:
         for fd, name in streams.items():
-            getattr(sys, name).flush()
             saved[fd] = (os.dup(fd), getattr(sys, name))
             os.dup2(aside.fileno(), fd)
             setattr(sys, name, os.fdopen(os.dup(saved[fd][0]), "w", buffering=1))
@@ -98,33 +193,42 @@ def _integrator_messages_aside():
         finally:
             for fd, name in streams.items():
                 copy, original = saved[fd]
-                getattr(sys, name).flush()
-                getattr(sys, name).close()
+                with contextlib.suppress(OSError, ValueError):
+                    getattr(sys, name).flush()
+                with contextlib.suppress(OSError, ValueError):
+                    getattr(sys, name).close()
                 setattr(sys, name, original)
                 os.dup2(copy, fd)
                 os.close(copy)
 
 
 def _cmd_simulate(args) -> int:
+    from .engine import control
     from .engine.cases import case_parameters
     from .engine.io import save_result
+    from .engine.parameters import parse_assignments
     from .engine.simulation import simulate
 
     overrides = parse_assignments(args.set)
     params = case_parameters(args.case, overrides)  # validates before anything is written
     _check_out(args.out)
-    progress = args.progress if args.progress is not None else sys.stderr.isatty()
+    try:
+        progress = args.progress if args.progress is not None else sys.stderr.isatty()
+    except (OSError, ValueError, AttributeError):
+        progress = False
     with _integrator_messages_aside():
         result = simulate(params, progress=progress)
     try:
-        save_result(args.out, result, args.case, extra={"overrides": overrides, "command": " ".join(sys.argv)})
+        # a stop request that arrives after the solve still wins: nothing is renamed into place
+        save_result(args.out, result, args.case, extra={"overrides": overrides, "command": " ".join(sys.argv)},
+                    before_commit=control.raise_if_stopped)
     except OSError as err:
         raise OutputError(f"cannot write {args.out}: {err.strerror or err}; nothing written") from None
     if not args.quiet:
         s = result.stats
-        print(f"{args.case}: h0 = {result.h[0]:.4f}, h_max = {result.h.max():.4f}, "
-              f"steps = {s['steps']}, rhs = {s['rhs_evaluations']}, "
-              f"wall = {s['wall_time_s']:.3f} s -> {args.out}", file=sys.stderr)
+        say(f"{args.case}: h0 = {result.h[0]:.4f}, h_max = {result.h.max():.4f}, "
+            f"steps = {s['steps']}, rhs = {s['rhs_evaluations']}, "
+            f"wall = {s['wall_time_s']:.3f} s -> {args.out}")
     return 0
 
 
@@ -162,54 +266,102 @@ def build_parser() -> argparse.ArgumentParser:
 EXIT_STATUS = {"ok": 0, "internal error": 1, "bad input": 2, "run failed": 3, "output not written": 4}
 
 
-def main(argv: list[str] | None = None) -> int:
-    """Exit status: 0 done, 2 bad input (nothing written), 3 the run failed or is ill-posed
-    (nothing written), 4 the result could not be written, 128 + N interrupted by signal N
-    (SIGINT 130, SIGTERM 143, SIGHUP 129; nothing written), 1 an internal error."""
-    from .engine import control
-    from .engine.io import CorruptResultError
-    from .engine.solver import SimulationError
+_SIGNAL_NAMES = {2: "SIGINT (Ctrl-C)", 15: "SIGTERM", 1: "SIGHUP"}
 
-    parser = build_parser()
-    args = parser.parse_args(argv)
-    case = f"{args.case}: " if getattr(args, "case", None) else ""
-    previous = {}
-    if args.command == "simulate" and threading.current_thread() is threading.main_thread():
-        # a signal stops the run inside its current step; a second one stops at once
-        control.clear_stop()
-        previous = control.install_signal_handlers(chain=False, second_interrupt_kills=True)
+
+def _take_signals(simulate: bool, received: list[int] | None):
+    """The command's signal handling (main thread only). ``simulate``: a signal asks the run
+    to stop inside its current step (the imports before it included), a second one stops at
+    once; a listing: Ctrl-C raises KeyboardInterrupt, SIGTERM and SIGHUP end the process.
+    A signal that arrived earlier (``received``, :mod:`geldp.__main__`) is a stop request.
+    Returns (the engine's control module or None, the handlers to restore)."""
+    import signal
+
+    if threading.current_thread() is not threading.main_thread():
+        return None, {}
+    if not simulate:
+        for sig, handler in ((signal.SIGINT, signal.default_int_handler), (signal.SIGTERM, signal.SIG_DFL),
+                             (signal.SIGHUP, signal.SIG_DFL)):
+            if signal.getsignal(sig) is not signal.SIG_IGN:
+                signal.signal(sig, handler)
+        return None, {}
+    from .engine import control
+
+    control.clear_stop()
+    previous = control.install_signal_handlers(chain=False, second_interrupt_kills=True)
+    return control, previous
+
+
+def main(argv: list[str] | None = None, received: list[int] | None = None) -> int:
+    """Exit status: 0 done, 2 bad input (nothing written), 3 the run failed or is ill-posed
+    (nothing written), 4 the result (or a listing) could not be written, 128 + N interrupted
+    by signal N (SIGINT 130, SIGTERM 143, SIGHUP 129; nothing written), 1 an internal error.
+    ``received``: signals that arrived before this function ran (:mod:`geldp.__main__`)."""
+    _usable_streams()
+    previous: dict = {}
+    stop_control = None
+    case = ""
+    try:
+        args = build_parser().parse_args(argv)
+        case = f"{args.case}: " if getattr(args, "case", None) else ""
+        stop_control, previous = _take_signals(args.command == "simulate", received)
+        if received:
+            signum = received[0]
+            say(f"geldp: {case}interrupted ({_SIGNAL_NAMES.get(signum, f'signal {signum}')}) before the run "
+                "started; nothing written")
+            return 128 + signum
+        return _run(args, case)
+    except KeyboardInterrupt:  # Ctrl-C before the handlers took over, or in a listing
+        say(f"geldp: {case}interrupted (SIGINT (Ctrl-C)); nothing written")
+        return 130
+    except SystemExit as exc:  # argparse: usage errors (2) and --help (0)
+        return exc.code if isinstance(exc.code, int) else 2
+    except (OSError, ValueError):  # argparse could not print its message (a full stream)
+        return 2
+    finally:
+        if stop_control is not None:
+            stop_control.restore_signal_handlers(previous)
+            stop_control.clear_stop()
+        _flush_streams()
+
+
+def _run(args, case: str) -> int:
+    """Run the command; every failure is one line on stderr and an exit status."""
+    from .engine import control
+    from .engine.errors import SimulationError
+    from .engine.io import CorruptResultError
+    from .engine.parameters import ParameterError
+
     try:
         return args.func(args)
     except ParameterError as err:
-        print(f"geldp: error: {err}", file=sys.stderr)
+        say(f"geldp: error: {err}")
         return EXIT_STATUS["bad input"]
     except SimulationError as err:
-        print(f"geldp: simulation failed ({err.category}): {case}{err}", file=sys.stderr)
+        say(f"geldp: simulation failed ({err.category}): {case}{err}")
         return EXIT_STATUS["run failed"]
     except CorruptResultError as err:
-        print(f"geldp: simulation failed (unphysical state): {case}the result does not verify: {err}", file=sys.stderr)
+        say(f"geldp: simulation failed (unphysical state): {case}the result does not verify: {err}")
         return EXIT_STATUS["run failed"]
     except MemoryError:
-        print(f"geldp: simulation failed (out of memory): {case}lower n_gel/n_supernatant/n_output or max_memory_gb",
-              file=sys.stderr)
+        say(f"geldp: simulation failed (out of memory): {case}lower n_gel/n_supernatant/n_output or max_memory_gb")
         return EXIT_STATUS["run failed"]
-    except OutputError as err:
-        print(f"geldp: error: {err}", file=sys.stderr)
+    except (OutputError, ListingError) as err:
+        say(f"geldp: error: {err}")
         return EXIT_STATUS["output not written"]
     except control.RunInterrupted as err:
-        print(f"geldp: {case}{err}; nothing written", file=sys.stderr)
+        say(f"geldp: {case}{err}; nothing written")
         return control.exit_status(err.why)
     except BrokenPipeError:  # e.g. 'geldp options | head'
-        sys.stderr.close()
+        _silence(1)
         return 0
+    except KeyboardInterrupt:
+        raise
     except Exception as err:  # a bug: one line, the traceback on request
         if os.environ.get("GELDP_DEBUG"):
             raise
-        print(f"geldp: internal error: {type(err).__name__}: {err} (GELDP_DEBUG=1 shows the traceback)", file=sys.stderr)
+        say(f"geldp: internal error: {type(err).__name__}: {err} (GELDP_DEBUG=1 shows the traceback)")
         return EXIT_STATUS["internal error"]
-    finally:
-        control.restore_signal_handlers(previous)
-        control.clear_stop()
 
 
 if __name__ == "__main__":

@@ -147,7 +147,8 @@ def note_failures(fig, bad: list[str]) -> None:
     if not bad:
         return
     text = "\n".join(textwrap.shorten(b, 150) for b in bad)
-    fig.text(0.01, 0.005, "Missing from this figure:\n" + text, color="crimson", fontsize=7, va="bottom", ha="left")
+    fig.text(0.01, 0.005, "Missing from this figure:\n" + text, color="crimson", fontsize=7, va="bottom", ha="left",
+             parse_math=False)  # failure reasons are text, not mathtext
     fig.subplots_adjust(bottom=0.12 + 0.035 * len(bad))
 
 
@@ -556,7 +557,8 @@ def plot_stress_map(df, cfg: Mapping[str, Any], counts: Mapping[str, int], when:
                                                  for k, v in zip(rest, y, strict=True)) for y in ys], fontsize=6)
         case = sub["case"].iloc[0]
         fixed = cfg["blocks"][b].get("set") or {}
-        ax.set_title(f"{b}: base {case}" + (f", {fixed}" if fixed else "") + f"; columns: {SHORT.get(first, first)}", fontsize=8)
+        ax.set_title(f"{b}: base {case}" + (f", {fixed}" if fixed else "") + f"; columns: {SHORT.get(first, first)}", fontsize=8,
+                     parse_math=False)
     fig.legend(handles=[Patch(color=COLORS[c], label=f"{c} ({counts.get(c, 0)})") for c in CLASSES], loc="lower center",
                ncol=5, fontsize=8, frameon=False)
     fig.suptitle(f"Stability stress map: {len(df)} runs, budget {cfg['max_wall_time']:g} s/run; {when}", fontsize=9)

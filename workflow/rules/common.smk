@@ -98,6 +98,28 @@ def simulation_log(case):
     return f"results/logs/simulate/{case}.log"
 
 
+# what each simulation stores and how long it runs: the config's `consumers` table
+CONSUMER_NEEDS = _runner.consumer_needs(config, {fig: figure_cases(fig) for fig in FIGURES}, ALL_CASES)
+
+
+def simulation_options(case):
+    return _runner.simulation_sets(case, CONSUMER_NEEDS, option_sets(case))
+
+
+# what the result of each case must be: its case name and every resolved option. Every reader
+# (check, tables, figures, headline, provenance) compares a file with it (docs/reliability.md)
+PLAN = {case: _integrity.planned_identity(case, simulation_options(case)) for case in ALL_CASES}
+
+
+def plan_for(cases):
+    return {case: PLAN[case] for case in cases}
+
+
+def plan_stamp(case):
+    """The plan stamp of a case (geldp.pipeline.integrity.plan_stamp; written by the start-up pass)."""
+    return f"results/plans/{case}.{_integrity.identity_hash(PLAN[case])}.json"
+
+
 def run_simulations(cases, output, sets, log):
     # provenance (config hash, code version) is read here, not a param: no re-run when it changes
     provenance = _provenance.record(config)
@@ -108,6 +130,6 @@ def run_simulations(cases, output, sets, log):
         )
 
 
-def check_simulations(cases, inputs, policy, output, log):
+def check_simulations(cases, inputs, policy, output, log, plan):
     for case, path, out, case_log in zip(cases, inputs, output, log):
-        _integrity.check_case(case, path, policy, out, case_log, config)
+        _integrity.check_case(case, path, policy, out, case_log, config, plan[case])

@@ -34,6 +34,9 @@ for _fig, _spec in FIGURES.items():
             spec=config["figures"][_fig],
             analysis=config["analysis"],
             dpi=config["plot"]["dpi"],
+            # a change of the label re-draws the figure (it is printed on it)
+            run_label=config["run_label"],
+            plan=plan_for(figure_cases(_fig)),
         run:
             _jobs.figure(_jobs.in_process(input, output, params, log, wildcards, config))
 

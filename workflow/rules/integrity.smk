@@ -2,10 +2,16 @@
 # the failure policy (config `failed_runs`), and the provenance table of the report.
 # See docs/reliability.md.
 
-# Before planning (main process only; cluster jobs re-parse this file): corrupt, truncated
-# or altered result files go to results/quarantine/ and are re-made, never plotted.
+# Before planning (main process only; cluster jobs re-parse this file): corrupt, truncated or
+# altered result files go to results/quarantine/ and are re-made, never plotted; every planned
+# case gets its plan stamp (an input of its simulation), and a result that is not its plan's
+# (another case, other options: PLAN) has it renewed, so it is re-made with all that reads it.
 if workflow.is_main_process:
-    _integrity.startup_pass("results/sims", "results/quarantine")
+    try:
+        _integrity.check_writable("results")  # one line now, not a job's traceback later
+        _integrity.startup_pass("results/sims", "results/quarantine", plan=PLAN)
+    except _integrity.NotWritable as _err:
+        _sys.exit(f"geldp: ERROR: {_err}")
 
 
 CHECK = "results/checks/{case}.json"
@@ -28,8 +34,9 @@ if not FAMILIES:
             **RESOURCES["check"],
         params:
             policy=config["failed_runs"],
+            plan=lambda wc: plan_for([wc.case]),
         run:
-            check_simulations([wildcards.case], input, params.policy, output, log)
+            check_simulations([wildcards.case], input, params.policy, output, log, params.plan)
 
 
 for _family, _members in FAMILIES.items():
@@ -51,8 +58,9 @@ for _family, _members in FAMILIES.items():
         params:
             cases=_members,
             policy=config["failed_runs"],
+            plan=plan_for(_members),
         run:
-            check_simulations(params.cases, input, params.policy, output, log)
+            check_simulations(params.cases, input, params.policy, output, log, params.plan)
 
 
 rule provenance:
@@ -73,6 +81,8 @@ rule provenance:
         "tables"
     resources:
         **RESOURCES["table"],
+    params:
+        plan=PLAN,
     run:
         _jobs.provenance_table(_jobs.in_process(input, output, params, log, wildcards, config))
 

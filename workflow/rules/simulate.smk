@@ -7,10 +7,6 @@ wildcard_constraints:
     case="|".join(re.escape(c) for c in CASES),
 
 
-# what each simulation stores and how long it runs: the config's `consumers` table
-CONSUMER_NEEDS = _runner.consumer_needs(config, {fig: figure_cases(fig) for fig in FIGURES}, ALL_CASES)
-
-
 rule parameters:
     """Parameter estimation P1-P3 by the engine (the values `geldp estimate --json` prints)."""
     input:
@@ -35,6 +31,7 @@ if not FAMILIES:
         """One case, in-process. Failed/ill-posed run -> a failure marker; bad input -> rule fails."""
         input:
             ENGINE_SOURCES,
+            plan=lambda wc: plan_stamp(wc.case),
         output:
             sim("{case}"),
         log:
@@ -45,7 +42,7 @@ if not FAMILIES:
         resources:
             **RESOURCES["simulate"],
         params:
-            sets=lambda wc: _runner.simulation_sets(wc.case, CONSUMER_NEEDS, option_sets(wc.case)),
+            sets=lambda wc: simulation_options(wc.case),
         run:
             run_simulations([wildcards.case], output, {wildcards.case: params.sets}, log)
 
@@ -58,6 +55,7 @@ for _family, _members in FAMILIES.items():
             f"simulate_{_family}"
         input:
             ENGINE_SOURCES,
+            plans=[plan_stamp(c) for c in _members],
         output:
             [sim(c) for c in _members],
         log:
@@ -69,6 +67,6 @@ for _family, _members in FAMILIES.items():
             mem_mb=RESOURCES["simulate"]["mem_mb"],
         params:
             cases=_members,
-            sets={c: _runner.simulation_sets(c, CONSUMER_NEEDS, option_sets(c)) for c in _members},
+            sets={c: simulation_options(c) for c in _members},
         run:
             run_simulations(params.cases, output, params.sets, log)

@@ -45,6 +45,7 @@ rule tables:
         **RESOURCES["table"],
     params:
         analysis=config["analysis"],
+        plan=PLAN,
     run:
         _jobs.tables(_jobs.in_process(input, output, params, log, wildcards, config))
 
@@ -75,5 +76,6 @@ rule headline:
         headline=config["headline"],
         figures=config["figures"],
         run_label=config["run_label"],
+        plan=PLAN,
     run:
         _jobs.headline(_jobs.in_process(input, output, params, log, wildcards, config))

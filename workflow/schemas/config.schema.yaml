@@ -34,6 +34,23 @@ definitions:
     # Placeholder: replaced by the range of the engine option t_end.
     type: number
     exclusiveMinimum: 0
+  label:
+    # text that lands in HTML, reStructuredText and matplotlib: escaped there too, and
+    # restricted here to one line without markup characters or invisible formatting
+    # (the lookahead: Python's $ also matches before a final newline)
+    type: string
+    maxLength: 120
+    pattern: "^(?![\\s\\S]*[\\x00-\\x1f])[^\\x00-\\x1f\\x7f<>`*\\\\$\\u200b-\\u200f\\u2028-\\u202e\\u2066-\\u2069]*$"
+    x-allowed: >-
+      one line of at most 120 characters, without control or invisible formatting characters
+      and without < > ` * \ $
+  safe_name:
+    # a name that becomes part of a file name (results/<study>/<name>...)
+    type: string
+    maxLength: 64
+    pattern: "^[A-Za-z0-9][A-Za-z0-9_.+-]*$"
+    x-allowed: >-
+      1-64 characters: letters, digits and _ . + - (not starting with a dot or a sign; no / or spaces)
   case_list:
     type: array
     items: {$ref: "#/definitions/case_name"}
@@ -64,8 +81,9 @@ properties:
     description: >-
       a label that the headline table, the report and the figure titles show (empty: none).
       config/calibrated.yaml sets it: that run is fitted to the paper's numbers, not the
-      physical reading
-    type: string
+      physical reading. It is shown as text wherever it lands, and restricted to one line
+      of plain text
+    $ref: "#/definitions/label"
     default: ""
   failed_runs:
     description: >-
@@ -153,6 +171,7 @@ properties:
   consumers:
     description: what each figure/table reads from the simulations (profiles, window, trajectory); see config.yaml
     type: object
+    propertyNames: {$ref: "#/definitions/safe_name"}
     additionalProperties:
       type: object
       additionalProperties: false
@@ -229,7 +248,7 @@ properties:
       scans:
         description: "scan name -> one-parameter scan (option: engine option or analysis.<key>)"
         type: object
-        propertyNames: {pattern: "^[A-Za-z0-9_.+-]+$"}
+        propertyNames: {$ref: "#/definitions/safe_name"}
         additionalProperties:
           type: object
           additionalProperties: false
@@ -342,6 +361,7 @@ properties:
       max_wall_time: {type: number, exclusiveMinimum: 0}
       blocks:
         type: object
+        propertyNames: {$ref: "#/definitions/safe_name"}
         additionalProperties:
           type: object
           additionalProperties: false

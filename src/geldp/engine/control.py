@@ -58,6 +58,13 @@ def stop_requested() -> bool:
     return _STOP.is_set()
 
 
+def raise_if_stopped(t: float | None = None) -> None:
+    """Raise :class:`RunInterrupted` if a stop was requested (e.g. just before a result is
+    committed: a stop request that arrives after the solve still wins over the write)."""
+    if _STOP.is_set():
+        raise RunInterrupted(_STOP_REASON["why"], t)
+
+
 def stop_reason() -> str:
     return _STOP_REASON["why"]
 

@@ -22,8 +22,8 @@ Layout of a result (all arrays float64):
 
 A *failure marker* (a run that failed or lost well-posedness) has no datasets and the
 attributes ``status`` = ``"failed"``, ``category``, ``cause``, ``t_fail``, ``reason``,
-``case``, ``overrides``, ``code_version`` and ``content_sha256``, JSON-encoded like a
-result's.
+``case``, ``overrides``, ``params`` (every resolved option, as a result's), ``code_version``
+and ``content_sha256``, JSON-encoded like a result's.
 
 Writing (:func:`save_result`, :func:`save_marker`) never opens the target with HDF5:
 the file is built in memory (h5py on a :class:`io.BytesIO`), read back by HDF5 from those bytes
@@ -168,22 +168,26 @@ def _file_mode() -> int:
     return 0o644
 
 
-def write_bytes_atomic(path: str | os.PathLike, data: bytes) -> None:
+def write_bytes_atomic(path: str | os.PathLike, data: bytes, before_commit=None) -> None:
     """Write ``data`` to ``path``: temporary file in the same folder, fsync, rename.
 
-    The descriptor is not inheritable (PEP 446) and holds no lock; on any error
-    (a full disk, an interruption) the temporary file is removed and the target is
-    left as it was.
+    The temporary name is short (``.geldp-XXXXXXXX.part``), so any name the folder accepts
+    can be written. The descriptor is not inheritable (PEP 446) and holds no lock;
+    ``before_commit()``, when given, is called just before the rename and may raise (a stop
+    request: :func:`geldp.engine.control.raise_if_stopped`); on any error (a full disk, an
+    interruption) the temporary file is removed and the target is left as it was.
     """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".part", dir=path.parent)
+    fd, tmp = tempfile.mkstemp(prefix=".geldp-", suffix=".part", dir=path.parent)
     try:
         os.fchmod(fd, _file_mode())
         with os.fdopen(fd, "wb") as fh:
             fh.write(data)
             fh.flush()
             os.fsync(fh.fileno())
+        if before_commit is not None:
+            before_commit()
         os.replace(tmp, path)
     except BaseException:
         try:
@@ -305,7 +309,8 @@ def result_bytes(result, case: str, extra: dict[str, Any] | None = None) -> byte
     return data
 
 
-def save_result(path: str | os.PathLike, result, case: str, extra: dict[str, Any] | None = None) -> None:
+def save_result(path: str | os.PathLike, result, case: str, extra: dict[str, Any] | None = None,
+                before_commit=None) -> None:
     """Build, verify and atomically write a result file.
 
     Args:
@@ -313,16 +318,19 @@ def save_result(path: str | os.PathLike, result, case: str, extra: dict[str, Any
         result: a :class:`~geldp.engine.simulation.Result`.
         case: the case name stored with it.
         extra: more root attributes (JSON-encoded), e.g. the overrides, the command, provenance.
+        before_commit: called just before the file is renamed into place (see
+            :func:`write_bytes_atomic`).
 
     Raises:
         CorruptResultError: the built file does not verify (nothing is written).
         OSError: it could not be written (a full disk); nothing is left behind.
     """
-    write_bytes_atomic(path, result_bytes(result, case, extra))
+    write_bytes_atomic(path, result_bytes(result, case, extra), before_commit)
 
 
-def marker_bytes(case: str, overrides: dict[str, Any], error) -> bytes:
-    """A failure marker for a run that raised :class:`geldp.solver.SimulationError`."""
+def marker_bytes(case: str, overrides: dict[str, Any], error, params: dict[str, Any] | None = None) -> bytes:
+    """A failure marker for a run that raised :class:`geldp.solver.SimulationError`;
+    ``params``: every resolved option of the run (what a reader compares with its plan)."""
 
     def build(f):
         attrs = {
@@ -331,6 +339,8 @@ def marker_bytes(case: str, overrides: dict[str, Any], error) -> bytes:
             "overrides": dict(overrides), "code_version": __version__,
             "created": datetime.datetime.now(datetime.timezone.utc).isoformat(),
         }
+        if params is not None:
+            attrs["params"] = dict(params)
         for key, value in attrs.items():
             f.attrs[key] = _encode(value)
 
@@ -339,8 +349,9 @@ def marker_bytes(case: str, overrides: dict[str, Any], error) -> bytes:
     return data
 
 
-def save_marker(path: str | os.PathLike, case: str, overrides: dict[str, Any], error) -> None:
-    write_bytes_atomic(path, marker_bytes(case, overrides, error))
+def save_marker(path: str | os.PathLike, case: str, overrides: dict[str, Any], error,
+                params: dict[str, Any] | None = None, before_commit=None) -> None:
+    write_bytes_atomic(path, marker_bytes(case, overrides, error, params), before_commit)
 
 
 # ----------------------------------------------------------------------------- reading
@@ -469,7 +480,8 @@ def load(path: str | os.PathLike) -> dict[str, Any]:
     what, datasets, a = _verified(path, None)
     if what == "marker":
         return {"status": STATUS_FAILED, "case": a.get("case", ""), "reason": a.get("reason", "unknown"),
-                "category": a.get("category", ""), "t_fail": a.get("t_fail"), "params": a.get("overrides") or {}}
+                "category": a.get("category", ""), "t_fail": a.get("t_fail"), "overrides": a.get("overrides") or {},
+                "params": a.get("params") or {}}
     return _result_dict(datasets, a)
 
 

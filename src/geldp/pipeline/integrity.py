@@ -1,9 +1,23 @@
 """Read-back checks of simulation files, used before planning and in every loader.
 
-:func:`verify` is :func:`geldp.io.verify_result`;
-:func:`classify` tells a result from a failure marker and raises
-:class:`~geldp.io.CorruptResultError` for anything else; :func:`quarantine_corrupt` moves
-corrupt files out of the way so that the workflow re-makes them (docs/reliability.md).
+Two questions are asked of every result file before anything reads it:
+
+* is it intact? :func:`verify` (:func:`geldp.engine.io.verify_result`: layout and content
+  digest) and :func:`classify` (a result or a failure marker; anything else raises
+  :class:`~geldp.engine.io.CorruptResultError`). The digest protects against accidents (a
+  truncated copy, a disk error, an edit by hand), not against a file made on purpose.
+* is it the planned one? :func:`plan_mismatch` compares the case and every resolved option
+  stored in the file with the ones the configuration plans for it
+  (:func:`planned_identity`). A file of another case, or of the same case under other options,
+  is valid and still wrong: it is never read as if it were planned.
+
+Each planned identity has a *plan stamp*, ``results/plans/<case>.<hash>.json``, an input of
+the case's simulation: a new plan is a new stamp, newer than the result, so Snakemake re-makes
+the result and, by modification time, everything made from it, for any target and with or
+without its own metadata in ``.snakemake/``. :func:`startup_pass`, before the workflow plans
+anything, moves corrupt files to ``results/quarantine/`` and renews the stamp of every result
+that is not its plan's (a copy goes to the quarantine when no plan of this workflow made it),
+so these are re-made too (docs/reliability.md).
 """
 
 from __future__ import annotations
@@ -18,6 +32,70 @@ from typing import Any
 from ..engine.io import CorruptResultError, attributes, kind, verify_result, write_bytes_atomic
 
 
+class PlanMismatch(CorruptResultError):
+    """A valid result file that is not the planned one (another case, or other options)."""
+
+
+def _json_normal(value: Any) -> Any:
+    """``value`` as it reads back from a result file's JSON attributes."""
+    return json.loads(json.dumps(value, default=str))
+
+
+def planned_identity(case: str, sets) -> dict[str, Any]:
+    """What the result of ``case`` under the ``KEY=VALUE`` options ``sets`` must store: the
+    case name and every resolved engine option (``Parameters.as_dict()``), as they read back."""
+    from ..engine.cases import case_parameters
+    from ..engine.parameters import parse_assignments
+
+    params = case_parameters(case, parse_assignments(list(sets))).as_dict()
+    return {"case": case, "params": _json_normal(params)}
+
+
+def _show(value: Any) -> str:
+    return repr(value) if isinstance(value, str) else f"{value}"
+
+
+def plan_mismatch(stored_case: Any, stored_params: Any, planned: dict[str, Any], name: str) -> str | None:
+    """One line saying how a file's stored case and options differ from ``planned``
+    (:func:`planned_identity`), or None when they agree."""
+    if stored_case != planned["case"]:
+        return f"{name} holds case {stored_case!r}, planned {planned['case']!r}"
+    if not isinstance(stored_params, dict) or not stored_params:
+        return f"{name} records no resolved options (made by an older geldp), planned those of {planned['case']}"
+    want = planned["params"]
+    keys = sorted(k for k in set(want) | set(stored_params) if stored_params.get(k, "(absent)") != want.get(k, "(absent)"))
+    if not keys:
+        return None
+    shown = ", ".join(f"{k} = {_show(stored_params.get(k, '(absent)'))} (planned {_show(want.get(k, '(absent)'))})"
+                      for k in keys[:4])
+    more = f" and {len(keys) - 4} more" if len(keys) > 4 else ""
+    return f"{name} was made with other options than planned: {shown}{more}"
+
+
+def check_planned(path, attrs: dict[str, Any], planned: dict[str, Any] | None) -> None:
+    """Raise :class:`PlanMismatch` (one line) when the file at ``path`` with the decoded
+    attributes ``attrs`` is not the planned result; a result stores its options as ``params``,
+    a failure marker (since this check) too."""
+    if planned is None:
+        return
+    why = plan_mismatch(attrs.get("case"), attrs.get("params"), planned, str(path))
+    if why:
+        raise PlanMismatch(why)
+
+
+def quarantine(path, quarantine_dir, keep: bool = False) -> Path:
+    """Move ``path`` (``keep``: copy it) to ``quarantine_dir`` under a time-stamped name;
+    returns the new path."""
+    Path(quarantine_dir).mkdir(parents=True, exist_ok=True)
+    stamp = datetime.datetime.now().strftime("%Y%m%dT%H%M%S%f")
+    dest = Path(quarantine_dir) / f"{Path(path).name}.{stamp}"
+    if keep:
+        shutil.copy2(path, dest)
+    else:
+        shutil.move(str(path), str(dest))
+    return dest
+
+
 def verify(path) -> dict[str, Any]:
     """:func:`geldp.io.verify_result` (model-aware, digest-checked); returns the decoded attributes."""
     return verify_result(path)
@@ -28,23 +106,58 @@ def classify(path) -> str:
     return kind(path)
 
 
-def quarantine_corrupt(folder, quarantine) -> list[tuple[Path, Path, str]]:
-    """Move every corrupt ``*.h5`` in ``folder`` to ``quarantine``; return (from, to, why)."""
+def identity_hash(identity: dict[str, Any]) -> str:
+    """16 hex digits of SHA-256 over the canonical JSON of a planned identity."""
+    import hashlib
+
+    text = json.dumps(identity, sort_keys=True, separators=(",", ":"), default=str)
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def plan_stamp(folder, case: str, identity: dict[str, Any], renew: bool = False) -> Path:
+    """The stamp of ``identity`` (``<folder>/<case>.<hash>.json``), written when missing, and
+    rewritten with ``renew`` (its content changes too, so Snakemake, which compares a small
+    input's checksum as well as its time, re-runs the jobs that read it)."""
+    path = Path(folder) / f"{case}.{identity_hash(identity)}.json"
+    if renew or not path.exists():
+        stamp = {**identity, "written": datetime.datetime.now(datetime.timezone.utc).isoformat()}
+        write_bytes_atomic(path, (json.dumps(stamp, indent=1, sort_keys=True) + "\n").encode())
+    return path
+
+
+def quarantine_corrupt(folder, quarantine_dir) -> list[tuple[Path, Path, str]]:
+    """Move every corrupt ``*.h5`` in ``folder`` to ``quarantine_dir``; return (from, to, why)."""
     moved = []
     for path in sorted(Path(folder).glob("*.h5")):
         try:
             classify(path)
         except CorruptResultError as err:
-            Path(quarantine).mkdir(parents=True, exist_ok=True)
-            stamp = datetime.datetime.now().strftime("%Y%m%dT%H%M%S%f")
-            dest = Path(quarantine) / f"{path.name}.{stamp}"
-            shutil.move(str(path), str(dest))
-            moved.append((path, dest, str(err)))
+            moved.append((path, quarantine(path, quarantine_dir), str(err)))
     return moved
 
 
+def outdated_results(folder, plan: dict[str, dict[str, Any]], stamps) -> list[tuple[Path, str, bool]]:
+    """The (intact) results in ``folder`` of planned cases that are not their plan's: (path,
+    one line naming the difference, whether a plan stamp of this workflow has the file's own
+    identity, i.e. an earlier plan made it)."""
+    out = []
+    for case, planned in plan.items():
+        path = Path(folder) / f"{case}.h5"
+        if not path.exists():
+            continue
+        attrs = attributes(path)
+        why = plan_mismatch(attrs.get("case"), attrs.get("params"), planned, str(path))
+        if why:
+            own = {"case": attrs.get("case"), "params": attrs.get("params")}
+            known = isinstance(attrs.get("params"), dict) and (
+                Path(stamps) / f"{attrs.get('case')}.{identity_hash(own)}.json").exists()
+            out.append((path, why, known))
+    return out
+
+
 def remove_stale_parts(folder) -> list[Path]:
-    """Remove temporary files (``.NAME.XXXX.part``) that killed runs left behind."""
+    """Remove temporary files (``.geldp-XXXX.part``, or ``.NAME.XXXX.part`` of earlier
+    versions) that killed runs left behind."""
     out = []
     for tmp in Path(folder).glob(".*.part"):
         try:
@@ -59,10 +172,13 @@ class SimulationFailed(RuntimeError):
     """A failed case under the policy ``failed_runs: fail`` (message: case, time, cause)."""
 
 
-def check_case(case: str, path, policy: str, out, log, config=None) -> dict[str, Any]:
+def check_case(case: str, path, policy: str, out, log, config=None, planned: dict[str, Any] | None = None
+               ) -> dict[str, Any]:
     """The ``check_simulation`` job: read ``path`` back and apply the failure policy.
 
-    A result must pass :func:`verify`; a failure marker is recorded as ``not computed``
+    A result must pass :func:`verify` and be the planned one (``planned``:
+    :func:`planned_identity`; else the job fails, naming the differing keys, and the next
+    run's :func:`startup_pass` has it re-made); a failure marker is recorded as ``not computed``
     (policy ``marker``) or raises :class:`SimulationFailed` naming the case, the time and
     the cause (policy ``fail``). Writes ``out`` (JSON: case, status, reason, size, SHA-256,
     provenance record) only when the check passes.
@@ -82,6 +198,11 @@ def check_case(case: str, path, policy: str, out, log, config=None) -> dict[str,
 
     try:
         what = classify(path)
+        check_planned(path, attributes(path), planned)
+    except PlanMismatch as err:
+        msg = f"check_simulation {case}: not the planned result: {err}; it is re-made on the next run"
+        _finish(msg)
+        raise PlanMismatch(msg) from None
     except CorruptResultError as err:
         msg = f"check_simulation {case}: corrupt result: {err}; it is re-made on the next run"
         _finish(msg)
@@ -109,30 +230,73 @@ def check_case(case: str, path, policy: str, out, log, config=None) -> dict[str,
     return record
 
 
-def startup_pass(sims="results/sims", quarantine="results/quarantine", locks=".snakemake/locks", out=None,
-                 checks="results/checks") -> int:
-    """Before the workflow plans anything: quarantine corrupt result files and remove their
-    check records (``checks/{case}.json``, which the default target needs, so Snakemake
-    re-makes the file and then, by modification time, everything that reads it; Snakemake
-    does not re-make a missing intermediate file on its own) and, when no Snakemake holds
-    this directory, remove temporary files of killed runs. Prints one line per file;
-    returns the number of files moved."""
+class NotWritable(OSError):
+    """A folder the workflow writes into cannot be written (one line: which, and why)."""
+
+
+def check_writable(folder="results") -> None:
+    """Before any job: ``folder`` (created if missing) must take a new file. Raises
+    :class:`NotWritable` naming the folder and the reason (read-only, no permission, full)."""
+    import tempfile
+
+    path = Path(folder)
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+        fd, probe = tempfile.mkstemp(prefix=".geldp-probe-", dir=path)
+        try:
+            os.write(fd, b"x")
+        finally:
+            os.close(fd)
+            os.unlink(probe)
+    except OSError as err:
+        raise NotWritable(f"{folder}/ cannot be written ({err.strerror or err}); nothing was run "
+                          f"(make it writable, or run in another directory with --directory)") from None
+
+
+def startup_pass(sims="results/sims", quarantine_dir="results/quarantine", locks=".snakemake/locks", out=None,
+                 checks="results/checks", plan: dict[str, dict[str, Any]] | None = None,
+                 stamps="results/plans") -> dict[str, Path]:
+    """Before the workflow plans anything (the main process only):
+
+    * corrupt result files go to ``quarantine_dir`` and their check records
+      (``checks/{case}.json``, which the default target needs) are removed, so Snakemake
+      re-makes them;
+    * every planned case (``plan``: case -> :func:`planned_identity`) gets its plan stamp
+      (:func:`plan_stamp`); a result that is not its plan's has the stamp renewed, so it is
+      re-made, with everything made from it; when no plan stamp of this workflow has the file's
+      own identity (a file copied in, or made by hand) a copy is kept in ``quarantine_dir``;
+    * when no Snakemake holds this directory, temporary files of killed runs are removed.
+
+    Prints one line per file; returns case -> the path of its plan stamp."""
     import sys
 
     out = out or sys.stderr
     sims = Path(sims)
-    if not sims.is_dir():
-        return 0
-    moved = quarantine_corrupt(sims, quarantine)
-    for src, dest, why in moved:
-        print(f"integrity: {why}; moved to {dest}, it will be re-made", file=out)
-        if checks is not None:
-            (Path(checks) / f"{src.stem}.json").unlink(missing_ok=True)
+    plan = plan or {}
+    try:
+        stamp_of = {case: plan_stamp(stamps, case, identity) for case, identity in plan.items()}
+        if not sims.is_dir():
+            return stamp_of
+        moved = quarantine_corrupt(sims, quarantine_dir)
+        for src, dest, why in moved:
+            print(f"integrity: {why}; moved to {dest}, it will be re-made", file=out)
+            if checks is not None:
+                (Path(checks) / f"{src.stem}.json").unlink(missing_ok=True)
+        for path, why, known in outdated_results(sims, plan, stamps):
+            plan_stamp(stamps, path.stem, plan[path.stem], renew=True)
+            kept = ""
+            if not known:
+                dest = quarantine(path, quarantine_dir, keep=True)
+                kept = f"; no plan of this workflow made it: a copy is kept as {dest}"
+            print(f"integrity: {why}{kept}; it will be re-made", file=out)
+    except OSError as err:
+        raise NotWritable(f"the results cannot be checked and set aside ({err.strerror or err}: "
+                          f"{getattr(err, 'filename', '') or sims}); nothing was run") from None
     lockdir = Path(locks)
     if not (lockdir.is_dir() and any(lockdir.iterdir())):
-        # every folder written with write_bytes_atomic: results and markers, check records
-        for folder in (sims, checks):
+        # every folder written with write_bytes_atomic: results and markers, check records, stamps
+        for folder in (sims, checks, stamps):
             if folder is not None and Path(folder).is_dir():
                 for tmp in remove_stale_parts(folder):
                     print(f"integrity: removed stale temporary file {tmp}", file=out)
-    return len(moved)
+    return stamp_of

@@ -20,7 +20,7 @@ import json
 import os
 import sys
 import warnings
-from collections.abc import Iterable
+from collections.abc import Iterable, Mapping
 from pathlib import Path
 from types import SimpleNamespace
 from typing import Any
@@ -137,9 +137,16 @@ def _fresh(r: dict[str, Any]) -> dict[str, Any]:
     return {k: (dict(v) if isinstance(v, dict) else v) for k, v in r.items()}
 
 
-def load_results(paths: Iterable) -> dict[str, dict[str, Any]]:
+def load_results(paths: Iterable, plan: Mapping[str, dict[str, Any]] | None = None) -> dict[str, dict[str, Any]]:
     """case -> verified result (or failure marker) for the given files, each file read and
-    verified once per process (unless it changed since)."""
+    verified once per process (unless it changed since).
+
+    ``plan``: case -> its planned identity (:func:`geldp.pipeline.integrity.planned_identity`;
+    the file of case ``c`` is ``.../c.h5``). A file that is not its planned result raises
+    :class:`~geldp.pipeline.integrity.PlanMismatch` (one line naming the differing keys): the job
+    fails, and the next run's start-up pass has the file re-made."""
+    from .integrity import PlanMismatch, plan_mismatch
+
     out = {}
     for path in paths:
         real, ident = os.path.realpath(path), _identity(path)
@@ -147,6 +154,12 @@ def load_results(paths: Iterable) -> dict[str, dict[str, Any]]:
         if cached is None or cached[0] != ident:
             cached = _LOADED[real] = (ident, _frozen(load(path)))
         r = _fresh(cached[1])
+        planned = (plan or {}).get(Path(path).stem)
+        if plan is not None:
+            why = (f"{path}: no plan for this file" if planned is None
+                   else plan_mismatch(r.get("case"), r.get("params"), planned, str(path)))
+            if why:
+                raise PlanMismatch(f"{why}; it is re-made on the next run")
         out[r["case"]] = r
     return out
 
@@ -173,21 +186,22 @@ def figure(smk) -> None:
             analysis=dict(smk.params.analysis), dpi=smk.params.dpi, png=str(smk.output.png), pdf=str(smk.output.pdf),
             # provenance (code version, config hash, package versions) in the PNG/PDF metadata
             png_meta=P.figure_metadata(smk.config, "png", figure=name),
-            pdf_meta=P.figure_metadata(smk.config, "pdf", figure=name), label=run_label(smk))
+            pdf_meta=P.figure_metadata(smk.config, "pdf", figure=name), label=run_label(smk),
+            plan=dict(smk.params.plan))
         print(summary, file=log)
 
 
-def draw_figure(name, sims, spec, analysis, dpi, png, pdf, png_meta, pdf_meta, label="") -> str:
+def draw_figure(name, sims, spec, analysis, dpi, png, pdf, png_meta, pdf_meta, label="", plan=None) -> str:
     """Figure ``name`` from the result files ``sims``, written to ``png`` and ``pdf``; returns
     the job's log line."""
     from .. import plotting
     from . import workers
 
-    results = load_results(sims)
+    results = load_results(sims, plan)
     with plotting.LOCK:  # matplotlib's mathtext parser is not thread-safe
         fig = plotting.make_figure(name, results, spec, analysis, dpi=dpi)
         if label:  # a run that is not the physical reading says so on every figure
-            fig.text(0.995, 0.995, label, ha="right", va="top", fontsize=7, color="darkred")
+            fig.text(0.995, 0.995, label, ha="right", va="top", fontsize=7, color="darkred", parse_math=False)
         fig.savefig(png, dpi=dpi, metadata=png_meta)
         fig.savefig(pdf, metadata=pdf_meta)
     failed = [c for c, r in results.items() if not A.is_ok(r)]
@@ -208,7 +222,7 @@ def tables(smk) -> None:
 
     cfg = smk.params.analysis
     with job_log(smk) as log:
-        results = load_results(smk.input.sims)
+        results = load_results(smk.input.sims, smk.params.plan)
         metrics, series, profiles, timings = [], [], [], []
         for case, r in results.items():
             metrics.append(A.case_metrics(r, cfg))
@@ -232,7 +246,7 @@ def headline(smk) -> None:
     from . import tables as T
 
     with job_log(smk) as log:
-        results = load_results(smk.input.sims)
+        results = load_results(smk.input.sims, smk.params.plan)
         estimates = json.loads(Path(smk.input.estimates).read_text())
         ev = H.evidence(results, estimates, smk.params.figures, smk.params.headline, smk.params.analysis)
         rows = H.evaluate(ev)
@@ -245,8 +259,8 @@ def headline(smk) -> None:
         md_label = f"**Run: {label}**\n\n" if label else ""
         md_head = (f"# Headline: the paper's claims against this reproduction{f' ({label})' if label else ''}\n\n"
                    f"{md_label}Rows: {len(df)} ({summary}).\n\n" + (failed_line + "\n\n" if failed else ""))
-        html_head = (([f"<p><b>Run: {label}</b></p>"] if label else []) + [f"<p>Rows: {len(df)} ({summary}).</p>"]
-                     + ([f"<p>{failed_line}</p>"] if failed else []))
+        html_head = (([T.paragraph(f"Run: {label}", bold=True)] if label else []) + [T.paragraph(f"Rows: {len(df)} ({summary}).")]
+                     + ([T.paragraph(failed_line)] if failed else []))
         T.write(df, csv=smk.output.csv, md=smk.output.md, md_rows=rows, md_columns=H.COLUMNS, md_head=md_head,
                 html=smk.output.html, title="Headline" + (f" ({label})" if label else ""), html_head=html_head,
                 float_format=lambda x: f"{x:+.3g}")
@@ -294,6 +308,7 @@ def provenance_table(smk) -> None:
 
     with job_log(smk) as log:
         rec = P.record(smk.config)
+        load_results(smk.input.sims, smk.params.plan)  # each file verified and the planned one
         rows = []
         for path in smk.input.sims:
             a = P.read_hdf5_provenance(path)
@@ -315,8 +330,8 @@ def provenance_table(smk) -> None:
         n_bad = int((table["status"] != "ok").sum()) if len(table) else 0
         T.write(table, csv=smk.output.csv)
         Path(smk.output.html).write_text(T.html_page("Provenance", [
-            "<h1 id='provenance'>Provenance and run status</h1>",
-            f"<p id='run-status'>{len(table) - n_bad} of {len(table)} cases computed; {n_bad} not computed.</p>",
+            T.heading("Provenance and run status", 1, anchor="provenance"),
+            T.paragraph(f"{len(table) - n_bad} of {len(table)} cases computed; {n_bad} not computed.", anchor="run-status"),
             T.html_table(summary, table_id="provenance-summary", border=1),
             T.html_table(table, table_id="provenance-cases", border=1)]))
         print(f"{len(table)} cases, {n_bad} not computed", file=log)

@@ -220,6 +220,7 @@ def _run_case(case, out, sets, log, *, write, provenance, own_process=False) -> 
     t_import = _import_engine()
     if own_process:
         _stop_when_orphaned()
+    from ..engine import control
     from ..engine.io import save_marker, save_result
     from ..engine.parameters import parse_assignments
     from ..study.runs import run
@@ -240,7 +241,8 @@ def _run_case(case, out, sets, log, *, write, provenance, own_process=False) -> 
             extra = {"overrides": overrides, "command": command}
             if provenance is not None:
                 extra["provenance"] = provenance
-            save_result(out, result, case, extra=extra)  # built and verified in memory, one atomic write
+            # built and verified in memory, one atomic write; a stop request since the solve wins
+            save_result(out, result, case, extra=extra, before_commit=control.raise_if_stopped)
             timing["write_s"] = time.perf_counter() - t0
     else:
         err = outcome.error
@@ -248,7 +250,8 @@ def _run_case(case, out, sets, log, *, write, provenance, own_process=False) -> 
                        t_fail=float("nan") if err.t is None else float(err.t), reason=f"{err}")
         if write:
             t0 = time.perf_counter()
-            save_marker(out, case, dict(s.split("=", 1) for s in sets), err)
+            save_marker(out, case, dict(s.split("=", 1) for s in sets), err, params=outcome.params.as_dict(),
+                        before_commit=control.raise_if_stopped)
             timing["write_s"] = time.perf_counter() - t0
     timing["total_s"] = time.perf_counter() - t_start
     summary["timing"] = timing

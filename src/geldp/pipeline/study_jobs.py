@@ -137,9 +137,9 @@ def fidelity_table(smk) -> None:
             f.write(T.markdown(accounts, account_columns))
         with open(smk.output.html, "w") as f:
             f.write(T.html_page("Sensitivity study", [
-                f"<p>{head.replace('**', '')}</p><p>{legend}</p>", T.html_table(df),
-                "<h3>What it would take (one-parameter scans)</h3>", T.html_table(acc_df),
-                "<h3>Failed or ill-posed runs</h3><ul>", *[f"<li>{line}</li>" for line in failures], "</ul>"]))
+                T.paragraph(head.replace("**", "")), T.paragraph(legend), T.html_table(df),
+                T.heading("What it would take (one-parameter scans)", 3), T.html_table(acc_df),
+                T.heading("Failed or ill-posed runs", 3), T.bullets(failures)]))
         with open(smk.output.json, "w") as f:
             json.dump({"active": active, "best": best, "conservation": drift, "process_wall_s": wall,
                        "reproduced": {s["reading"]: f"{s['n_reproduced']}/{s['n_rows']}" for s in summaries},
@@ -151,13 +151,12 @@ def fidelity_table(smk) -> None:
         T.write(pd.DataFrame(diff, columns=F.DIFF_COLUMNS), md=smk.output.diff_md, md_rows=diff,
                 md_columns=F.DIFF_COLUMNS, md_head="# Where we differ from the paper\n\n" + intro + "\n\n",
                 html=smk.output.diff_html, title="Where we differ from the paper",
-                html_head=[f"<h2>Where we differ from the paper</h2><p>{intro}</p>"],
+                html_head=[T.heading("Where we differ from the paper"), T.paragraph(intro)],
                 float_format=lambda x: f"{x:+.3g}")
         print(f"active {active}, best {best}; {len(diff)} headline rows differ", file=log)
 
 
 # ---------------------------------------------------------------------------- benchmark
-QUIET = {"profiles": "none", "store_trajectory": False}
 
 
 def _machine():
@@ -197,12 +196,6 @@ def benchmark_case(smk) -> None:
     mode = smk.params.mode
     warnings.simplefilter("ignore")  # scipy's finite-difference Jacobian warns on trial states
 
-    def options(n_gel, rtol, **extra):
-        o = {**B.grid_options(n_gel), **B.tolerance_options(rtol, cfg["atol_ratio"]), **QUIET,
-             "max_wall_time": cfg["max_wall_time"]}
-        o.update(extra)
-        return o
-
     def timed(opts):
         """(result or None, summary dict) of one run."""
         outcome = run(case, opts)
@@ -222,7 +215,7 @@ def benchmark_case(smk) -> None:
                                         "summary": ref["runs"][0]["summary"], "reused_reference": True})
                     continue
                 rtol = ref_cfg["rtol"] if mode == "reference" else cfg["gci"]["rtol"]
-                r, summary = timed(options(n, rtol, max_wall_time=10 * cfg["max_wall_time"]))
+                r, summary = timed(B.reference_options(cfg, n, rtol))
                 if r is None:
                     raise RuntimeError(f"{case}: {mode} run n_gel={n} failed: {summary['reason']}")
                 out["runs"].append({"n_gel": n, "rtol": rtol, "t": r.t.tolist(), "h": r.h.tolist(), "summary": summary,
@@ -245,7 +238,7 @@ def benchmark_case(smk) -> None:
                                 "reason": f"n_gel={dominating[0]}, rtol={dominating[1]:g} (no more demanding) "
                                           f"ran out of its {cfg['max_wall_time']:g} s"}
                     else:
-                        opts = options(n, rtol, solver=solver)
+                        opts = B.run_options(cfg, n, rtol, solver=solver)
 
                         def once(opts=opts):
                             r, summary = timed(opts)
@@ -270,12 +263,12 @@ def benchmark_case(smk) -> None:
             e = cfg["explicit"]
             window = float(e["window"])
             params = case_parameters(case)
-            base = {**QUIET, "t_end": window, "n_output": 3, "output_spacing": "linear"}
+            base = B.explicit_base(cfg)
             short_ref = run(case, base).result
             dt, found = float(e["dt_start"]), None
             attempts = []
             while dt >= float(e["dt_min"]):
-                outcome = run(case, {**base, "solver": "explicit", "explicit_dt": dt})
+                outcome = run(case, B.explicit_options(cfg, dt))
                 wall = outcome.timing["total_s"]
                 if outcome.ok:
                     err = float(np.max(np.abs(outcome.result.h - short_ref.h)))
@@ -378,8 +371,8 @@ def benchmark_report(smk) -> None:
         g3 = lambda x: f"{x:.3g}"  # noqa: E731
         with open(smk.output.summary_html, "w") as f:
             f.write(T.html_page("Work-precision summary", [
-                f"<p>{head}</p>", T.html_table(summ[cols], g3),
-                "<h3>Grid by grid (same equations and grid)</h3>", T.html_table(same_df, g3)]))
+                T.paragraph(head), T.html_table(summ[cols], g3),
+                T.heading("Grid by grid (same equations and grid)", 3), T.html_table(same_df, g3)]))
 
         # --- GCI ----------------------------------------------------------------------------------
         grows = []
@@ -402,7 +395,7 @@ def benchmark_report(smk) -> None:
                  "in the asymptotic range. Model I has no interior maximum: t_rise (90 % of the rise) and s_rise replace "
                  f"t_max and s. Output times are the engine's (t_max refined by a parabola). Machine: {when}.")
         with open(smk.output.gci_html, "w") as f:
-            f.write(T.html_page("Grid convergence index", [f"<p>{ghead}</p>", T.html_table(gdf, lambda x: f"{x:.4g}")]))
+            f.write(T.html_page("Grid convergence index", [T.paragraph(ghead), T.html_table(gdf, lambda x: f"{x:.4g}")]))
         print(gdf.to_string(), file=log)
         plotting.plot_work_precision(rows, explicit, cfg, when, smk.output.png)
         print(summ.to_string(), file=log)
@@ -434,7 +427,7 @@ def stress_report(smk) -> None:
         head = (f"{len(df)} runs, wall-clock budget {smk.params.cfg['max_wall_time']:g} s each; "
                 + ", ".join(f"{k}: {v}" for k, v in counts.items()) + f". Machine: {when}.")
         cols = ["block", "case", "class", "cause", "t_fail", "evidence", "wall_s", "steps", "h_max", "options"]
-        T.write(df[cols], html=smk.output.html, title="Stress map", html_head=[f"<p>{head}</p>"],
+        T.write(df[cols], html=smk.output.html, title="Stress map", html_head=[T.paragraph(head)],
                 float_format=lambda x: f"{x:.3g}")
         print(head, file=log)
         plotting.plot_stress_map(df, smk.params.cfg, counts, when, smk.output.png)
@@ -454,16 +447,13 @@ def benchmark_scaling(smk) -> None:
     case = cfg["case"]
     warnings.simplefilter("ignore")
     t_end = case_parameters(case).t_end
-    settings = [("n_gel", n, {**B.grid_options(n), **B.tolerance_options(cfg["rtol"], smk.params.atol_ratio)})
-                for n in cfg["n_gel"]]
-    settings += [("window", w, {"t_end": w * t_end}) for w in cfg["windows"]]
+    settings = B.scaling_settings(cfg, smk.params.atol_ratio, t_end)
     rows = []
     with job_log(smk) as log:
         for i, (axis, value, opts) in enumerate(settings, 1):
             for solver in cfg["solvers"]:
-                limits = {"solver": solver, "max_wall_time": cfg["max_wall_time"]}
-                best = _best_of(lambda o=opts, lim=limits: run(case, {**o, **QUIET, **lim}).summary(),
-                                cfg["repeats"], long_s=5.0)
+                options = B.scaling_options(cfg, opts, solver)
+                best = _best_of(lambda o=options: run(case, o).summary(), cfg["repeats"], long_s=5.0)
                 row = {"case": case, "axis": axis, "value": value, "solver": solver, **best}
                 rows.append(row)
                 msg = (f"[{i}/{len(settings)}] {axis}={value:g} {solver}: {best['status']}, integrator "
@@ -553,15 +543,15 @@ def calibrate(smk) -> None:
                                  ("loo", CR.loo_rows(res), "Calibration: leave one out"),
                                  ("timing", CR.timing_rows(res), "Calibration: forward runs and wall time")):
             T.write(pd.DataFrame(rows), csv=out[f"{key}_csv"], html=out[key], title=title,
-                    html_head=[f"<h2>{title}</h2><p>{head}</p>"], float_format=g)
+                    html_head=[T.heading(title), T.paragraph(head)], float_format=g)
         text = CR.verdict(res) + "\n\n" + CR.identifiability(res)
         with open(out.verdict_md, "w") as f:
             f.write("# Calibration: verdict\n\n" + text + "\n")
         with open(out.verdict_rst, "w") as f:
             f.write(text.replace("`", "``").replace("|", "\\|") + "\n")  # RST: |x| is a substitution
         with open(out.verdict, "w") as f:
-            f.write(T.html_page("Calibration: verdict", [f"<h2>Calibration: verdict</h2><p>{head}</p>",
-                                                         *[f"<p>{_md_to_html(p)}</p>" for p in text.split("\n\n")]]))
+            f.write(T.html_page("Calibration: verdict", [T.heading("Calibration: verdict"), T.paragraph(head),
+                                                         *[_md_to_html(p) for p in text.split("\n\n")]]))
         best = res["fits"][res["best_reading"]][0]["values"]
         bounds = {v.name: (v.lo, v.hi) for v in CAL.VARIABLES}
         with plotting.LOCK:
@@ -582,11 +572,13 @@ def calibrate(smk) -> None:
     term.close()
 
 
-def _md_to_html(text: str) -> str:
-    """The verdict's Markdown paragraphs (bold, code) as HTML, the text escaped."""
+def _md_to_html(text: str):
+    """One of the verdict's Markdown paragraphs (bold, code) as an HTML paragraph, the text escaped."""
     import html
     import re
 
+    from markupsafe import Markup
+
     text = re.sub(r"\*\*(.+?)\*\*", r"<b>\1</b>", html.escape(text, quote=False))
-    return re.sub(r"`(.+?)`", r"<code>\1</code>", text)
+    return Markup("<p>" + re.sub(r"`(.+?)`", r"<code>\1</code>", text) + "</p>")
 

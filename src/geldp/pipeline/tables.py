@@ -2,8 +2,14 @@
 
 Every table of ``results/`` is written by :func:`write` (or, for pages that hold
 several tables, :func:`markdown` and :func:`html_page` directly): CSV by pandas, HTML by
-``DataFrame.to_html`` inside one page template, Markdown by :func:`markdown` (cells:
-floats as ``+.3g``, ``|`` escaped, one row per line).
+``DataFrame.to_html`` (cells escaped) inside one Jinja2 page template with autoescaping,
+Markdown by :func:`markdown` (cells: floats as ``+.3g``, ``|`` escaped, one row per line).
+
+Text never becomes markup: a page's title and every block that is a plain ``str`` are
+escaped where they land; only :class:`markupsafe.Markup` passes through, and the helpers
+here (:func:`html_table`, :func:`paragraph`, :func:`heading`, :func:`bullets`) build it
+with their text arguments escaped. Configuration text (``run_label``), failure reasons and
+case names therefore reach a report page as text, whatever characters they hold.
 """
 
 from __future__ import annotations
@@ -14,6 +20,8 @@ from pathlib import Path
 from typing import Any
 
 import pandas as pd
+from jinja2 import Environment
+from markupsafe import Markup, escape
 
 
 def _cell(v: Any) -> str:
@@ -32,14 +40,41 @@ def markdown(rows: Sequence[Mapping[str, Any]] | pd.DataFrame, columns: Sequence
     return "\n".join(lines) + "\n"
 
 
-def html_table(frame: pd.DataFrame, float_format: Callable[[float], str] | None = None, **kw) -> str:
-    return frame.to_html(index=False, na_rep="", float_format=float_format, **kw)
+def html_table(frame: pd.DataFrame, float_format: Callable[[float], str] | None = None, **kw) -> Markup:
+    """The frame as an HTML table (pandas escapes every cell)."""
+    return Markup(frame.to_html(index=False, na_rep="", float_format=float_format, escape=True, **kw))
 
 
-def html_page(title: str, blocks: Iterable[str]) -> str:
-    """An HTML page (the report embeds it) holding ``blocks`` (HTML fragments), one per line."""
-    return (f"<html><head><meta charset='utf-8'><title>{title}</title></head><body>\n"
-            + "".join(b if b.endswith("\n") else b + "\n" for b in blocks) + "</body></html>\n")
+def paragraph(text: str, bold: bool = False, anchor: str | None = None) -> Markup:
+    """``<p>text</p>`` (``text`` and ``anchor`` escaped)."""
+    body = Markup("<b>{}</b>").format(text) if bold else escape(text)
+    if anchor:
+        return Markup("<p id='{}'>{}</p>").format(anchor, body)
+    return Markup("<p>{}</p>").format(body)
+
+
+def heading(text: str, level: int = 2, anchor: str | None = None) -> Markup:
+    """``<hN>text</hN>`` (``text`` and ``anchor`` escaped)."""
+    tag = f"h{int(level)}"
+    if anchor:
+        return Markup(f"<{tag} id='{{}}'>{{}}</{tag}>").format(anchor, text)
+    return Markup(f"<{tag}>{{}}</{tag}>").format(text)
+
+
+def bullets(lines: Iterable[str]) -> Markup:
+    """An HTML list of ``lines`` (each escaped)."""
+    return Markup("<ul>") + Markup("").join(Markup("<li>{}</li>").format(line) for line in lines) + Markup("</ul>")
+
+
+_PAGE = Environment(autoescape=True, keep_trailing_newline=True).from_string(
+    "<html><head><meta charset='utf-8'><title>{{ title }}</title></head><body>\n"
+    "{% for block in blocks %}{{ block }}\n{% endfor %}</body></html>\n")
+
+
+def html_page(title: str, blocks: Iterable[str | Markup]) -> str:
+    """An HTML page (the report embeds it) holding ``blocks``, one per line: markup built by
+    this module's helpers, or plain text, which is escaped (as is ``title``)."""
+    return _PAGE.render(title=title, blocks=[b if isinstance(b, Markup) else escape(b) for b in blocks])
 
 
 def write(frame: pd.DataFrame, *, csv: str | Path | None = None, md: str | Path | None = None,
@@ -48,7 +83,8 @@ def write(frame: pd.DataFrame, *, csv: str | Path | None = None, md: str | Path 
           md_rows: Sequence[Mapping[str, Any]] | None = None) -> None:
     """Write ``frame`` as CSV, Markdown (``md_head`` then the table of ``md_columns``; the
     rows ``md_rows`` when they carry more precision than the frame) and HTML (a page titled
-    ``title`` with the paragraphs ``html_head`` above the table, or the bare table)."""
+    ``title`` with the blocks ``html_head`` above the table, plain text escaped, or the bare
+    table)."""
     if csv is not None:
         frame.to_csv(csv, index=False)
     if md is not None:

@@ -198,7 +198,9 @@ def _message(err, root) -> str:
         sub = schema.get("anyOf", [{}])[0]
         return f"config {where}: {err.instance!r} is not allowed (allowed: {_range_text(schema) or _range_text(sub)})"
     if v == "propertyNames":
-        return f"config {where}: unknown name {err.instance!r} (allowed: {_range_text(err.validator_value)})"
+        return f"config {where}: unknown name {err.instance!r} (allowed: {_range_text(_schema_at(root, err.validator_value))})"
+    if v in ("pattern", "maxLength", "minLength"):
+        return f"config {where}: {err.instance!r} is not allowed (allowed: {_range_text(schema)})"
     return f"config {where}: {err.message}"
 
 
@@ -339,16 +341,43 @@ def _resolve(where: str, case: str, options: Mapping[str, Any]) -> None:
         raise ConfigError(f"config {where}: {err}") from None
 
 
+# a name that is part of a file name: no separator, no leading dot, within NAME_MAX with a suffix
+SAFE_FILE_NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.+=,-]{0,199}$")
+
+
 def check_studies(config: Mapping[str, Any]) -> None:
-    """Every run the stress map and the fidelity scans will make is resolved by the engine now,
-    so a bad value fails here, not at job time."""
+    """Every run the stress map, the benchmark and scaling studies, the calibration's relaxed
+    fit and the fidelity scans will make is resolved by the engine now, so a bad value fails
+    here, not at job time."""
     stress = config.get("stress")
     if stress:
         from ..study.benchmarking import stress_runs
 
         for run_id, run in stress_runs(stress.get("blocks") or {}).items():
+            if not SAFE_FILE_NAME.match(run_id):
+                raise ConfigError(f"config stress.blocks.{run['block']}: the run name {run_id!r} cannot be a file name "
+                                  "(allowed: axis values of letters, digits and _ . + - = , and at most 200 characters)")
             _resolve(f"stress.blocks.{run['block']} (run {run_id})", run["case"],
                      {**run["options"], "max_wall_time": stress.get("max_wall_time", 5.0)})
+    bench = config.get("benchmark")
+    if bench:
+        from ..study.benchmarking import planned_runs
+
+        for where, case, options in planned_runs(bench):
+            _resolve(where, case, options)
+        explicit = bench["explicit"]
+        if not explicit["dt_min"] <= explicit["dt_start"] <= explicit["window"]:
+            raise ConfigError(f"config benchmark.explicit: dt_min {explicit['dt_min']:g} <= dt_start "
+                              f"{explicit['dt_start']:g} <= window {explicit['window']:g} does not hold "
+                              "(allowed: steps no longer than the window, the first no shorter than the last)")
+    calibration = config.get("calibration")
+    if calibration:
+        from ..study.calibration import reading_options
+
+        for reading in calibration.get("readings") or []:
+            relaxed = {**reading_options(reading), "mixing_prefactor": calibration.get("m_max_relaxed", 64000.0)}
+            for case in ("s1_1M", "s2_R3.00", "s3_5M"):
+                _resolve(f"calibration.m_max_relaxed (reading {reading}, case {case})", case, relaxed)
     sens = config.get("sensitivity")
     if sens:
         from ..study.fidelity import READINGS
@@ -376,7 +405,11 @@ def check_studies(config: Mapping[str, Any]) -> None:
 def check_yaml_file(path: str | Path) -> dict[str, Any]:
     """Load a configuration file strictly: one line for a duplicate key (YAML would keep the
     last value silently) or a top level that is not a mapping."""
-    text = Path(path).read_text()
+    try:
+        text = Path(path).read_text()
+    except (OSError, UnicodeDecodeError) as err:
+        why = err.strerror if isinstance(err, OSError) and err.strerror else str(err)
+        raise ConfigError(f"config file {path}: cannot be read ({why})") from None
 
     class StrictLoader(_SafeLoader):
         pass

@@ -16,14 +16,16 @@ Pure library (no Snakemake): the benchmark and stress rules (``workflow/rules/
   Eng. 130, 078001), with the Richardson-extrapolated value and the asymptotic-range
   ratio;
 * :func:`stress_runs`, :func:`classify`: the run list of the stability stress map
-  (blocks of cartesian products of option values) and the class of each outcome.
+  (blocks of cartesian products of option values) and the class of each outcome;
+* :func:`planned_runs`: every run the benchmark and scaling studies make, with the options
+  each passes (the jobs and the configuration check both read it).
 """
 
 from __future__ import annotations
 
 import itertools
 import math
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Iterable, Iterator, Mapping, Sequence
 from typing import Any
 
 import numpy as np
@@ -50,6 +52,76 @@ def grid_options(n_gel: int) -> dict[str, Any]:
 def tolerance_options(rtol: float, atol_ratio: float = 1e-4) -> dict[str, Any]:
     """rtol and atol = atol_ratio * rtol (the defaults 1e-5, 1e-9 have ratio 1e-4)."""
     return {"rtol": float(rtol), "atol": float(rtol) * float(atol_ratio)}
+
+
+# --------------------------------------------------------------------- the runs of the studies
+# One place says which engine options each run of the work-precision study, the GCI, the
+# explicit-Euler probe and the scaling study passes: the jobs run them, and the configuration
+# check resolves every one of them with the engine before any job starts.
+QUIET = {"profiles": "none", "store_trajectory": False}
+
+
+def run_options(cfg: Mapping[str, Any], n_gel: int, rtol: float, **extra: Any) -> dict[str, Any]:
+    """A benchmark run on grid ``n_gel`` at ``rtol`` (config ``benchmark``: atol_ratio,
+    max_wall_time), nothing stored but t, h and the series."""
+    out = {**grid_options(n_gel), **tolerance_options(rtol, cfg["atol_ratio"]), **QUIET,
+           "max_wall_time": cfg["max_wall_time"]}
+    out.update(extra)
+    return out
+
+
+def reference_options(cfg: Mapping[str, Any], n_gel: int | None = None, rtol: float | None = None) -> dict[str, Any]:
+    """The converged reference (or a GCI grid): tight tolerance, 10x the sweep's wall-clock budget."""
+    ref = cfg["reference"]
+    return run_options(cfg, ref["n_gel"] if n_gel is None else n_gel, ref["rtol"] if rtol is None else rtol,
+                       max_wall_time=10 * cfg["max_wall_time"])
+
+
+def explicit_base(cfg: Mapping[str, Any]) -> dict[str, Any]:
+    """The short window of the explicit-Euler probe (config ``benchmark.explicit``)."""
+    return {**QUIET, "t_end": float(cfg["explicit"]["window"]), "n_output": 3, "output_spacing": "linear"}
+
+
+def explicit_options(cfg: Mapping[str, Any], dt: float) -> dict[str, Any]:
+    return {**explicit_base(cfg), "solver": "explicit", "explicit_dt": float(dt)}
+
+
+def scaling_settings(scfg: Mapping[str, Any], atol_ratio: float, t_end: float) -> list[tuple[str, float, dict[str, Any]]]:
+    """(axis, value, options) of the scaling study (config ``benchmark.scaling``) for a case
+    whose window is ``t_end``: the grids at rtol, then the windows."""
+    settings = [("n_gel", n, {**grid_options(n), **tolerance_options(scfg["rtol"], atol_ratio)}) for n in scfg["n_gel"]]
+    settings += [("window", w, {"t_end": w * t_end}) for w in scfg["windows"]]
+    return settings
+
+
+def scaling_options(scfg: Mapping[str, Any], options: Mapping[str, Any], solver: str) -> dict[str, Any]:
+    return {**options, **QUIET, "solver": solver, "max_wall_time": scfg["max_wall_time"]}
+
+
+def planned_runs(cfg: Mapping[str, Any]) -> Iterator[tuple[str, str, dict[str, Any]]]:
+    """Every (where, case, options) the benchmark and scaling studies of config ``benchmark``
+    will run: ``where`` names the setting in one line for a refusal."""
+    from ..engine.cases import case_parameters
+
+    for case in cfg["cases"]:
+        yield f"benchmark.reference (case {case})", case, reference_options(cfg)
+        for n in cfg["gci"]["n_gel"]:
+            yield f"benchmark.gci.n_gel={n} (case {case})", case, reference_options(cfg, n, cfg["gci"]["rtol"])
+        for n, rtol in sweep_settings(cfg["n_gel"], cfg["rtol"]):
+            for solver in cfg["solvers"]:
+                if solver == "scipy_bdf_dense" and n > cfg["dense_max_n_gel"]:
+                    continue
+                yield (f"benchmark.n_gel={n}, rtol={rtol:g}, solver {solver} (case {case})", case,
+                       run_options(cfg, n, rtol, solver=solver))
+        yield f"benchmark.explicit.window (case {case})", case, explicit_base(cfg)
+        for key in ("dt_start", "dt_min"):
+            yield f"benchmark.explicit.{key} (case {case})", case, explicit_options(cfg, cfg["explicit"][key])
+    scfg = cfg["scaling"]
+    t_end = case_parameters(scfg["case"]).t_end
+    for axis, value, opts in scaling_settings(scfg, cfg["atol_ratio"], t_end):
+        for solver in scfg["solvers"]:
+            yield (f"benchmark.scaling.{axis}={value:g}, solver {solver} (case {scfg['case']})", scfg["case"],
+                   scaling_options(scfg, opts, solver))
 
 
 def max_error(t: Sequence[float], h: Sequence[float], t_ref: Sequence[float], h_ref: Sequence[float]) -> float:

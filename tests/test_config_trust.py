@@ -1,0 +1,86 @@
+"""Configuration text that could become markup or a path, and study settings the engine
+would refuse mid-run: each is refused by the one configuration check, in one line, before
+any job (geldp.pipeline.validation; workflow/schemas/config.schema.yaml)."""
+
+import copy
+
+import pytest
+import wfutil
+import yaml
+
+from geldp.pipeline.validation import ConfigError, check_config
+
+SCHEMA = wfutil.ROOT / "workflow" / "schemas" / "config.schema.yaml"
+BASE = yaml.safe_load((wfutil.ROOT / "config" / "config.yaml").read_text())
+
+
+def _refusal(mutate) -> str:
+    cfg = copy.deepcopy(BASE)
+    mutate(cfg)
+    with pytest.raises(ConfigError) as err:
+        check_config(cfg, SCHEMA)
+    text = str(err.value)
+    assert "\n" not in text and text.startswith("config ")
+    return text
+
+
+MARKUP_LABELS = [
+    "<img src=x onerror=alert(1)>",                          # HTML in headline.html's title and body
+    "calibrated\n\n.. raw:: html\n\n   <script>alert(1)</script>",  # an RST directive in the report
+    r"$\frac{1$",                                             # mathtext that matplotlib cannot parse
+    "trailing newline\n",
+    "right-to-left \u202e override",
+    "x" * 121,
+]
+
+
+@pytest.mark.parametrize("label", MARKUP_LABELS, ids=range(len(MARKUP_LABELS)))
+def test_run_label_is_one_line_of_plain_text(label):
+    text = _refusal(lambda c: c.update(run_label=label))
+    assert text.startswith("config run_label:") and "one line" in text
+
+
+def test_the_shipped_labels_pass():
+    cfg = copy.deepcopy(BASE)
+    cfg["run_label"] = "calibrated: fitted to the paper's numbers"  # config/calibrated.yaml's
+    check_config(cfg, SCHEMA)
+
+
+@pytest.mark.parametrize("name", ["../../../../evil", "a/b", ".hidden", "-x", "", "x" * 65])
+def test_names_that_become_paths_are_safe(name):
+    def stress(c):
+        c["stress"]["blocks"] = {name: {"case": "s1_1M", "axes": {"n_gel": [20]}}}
+
+    def scan(c):
+        c["sensitivity"]["scans"] = {name: dict(c["sensitivity"]["scans"]["mixing"])}
+
+    for mutate, key in ((stress, "stress.blocks"), (scan, "sensitivity.scans")):
+        text = _refusal(mutate)
+        assert text.startswith(f"config {key}") and "letters, digits" in text, text
+
+
+# settings that reached the engine only at job time, with a stack trace mid-run
+STUDY_SETTINGS = [
+    ("bench-grid", lambda c: c["benchmark"].update(n_gel=[5000]), "n_gel=5000"),
+    ("bench-reference-rtol", lambda c: c["benchmark"]["reference"].update(rtol=1e-20), "rtol=1e-20"),
+    ("bench-budget", lambda c: c["benchmark"].update(max_wall_time=1e8), "max_wall_time"),
+    ("scaling-grid", lambda c: c["benchmark"]["scaling"].update(n_gel=[16, 100000]), "n_gel=100000"),
+    ("explicit-step", lambda c: c["benchmark"]["explicit"].update(dt_start=5), "explicit"),
+    ("explicit-order", lambda c: c["benchmark"]["explicit"].update(dt_min=1e-3, dt_start=1e-4), "dt_min"),
+    ("stress-budget", lambda c: c["stress"].update(max_wall_time=1e8), "max_wall_time"),
+]
+
+
+@pytest.mark.parametrize("mutate,needle", [s[1:] for s in STUDY_SETTINGS], ids=[s[0] for s in STUDY_SETTINGS])
+def test_study_settings_are_resolved_by_the_engine_before_any_job(mutate, needle):
+    assert needle in _refusal(mutate)
+
+
+def test_a_refused_setting_stops_snakemake_before_any_job(tmp_path):
+    d = wfutil.copy_workflow(tmp_path / "wf")
+    (d / "bad.yaml").write_text("benchmark: {n_gel: [5000]}\n")
+    proc = wfutil.smk(d, "-n", "--configfile", str(d / "bad.yaml"), check=False)
+    out = proc.stdout + proc.stderr
+    assert proc.returncode != 0 and "Traceback" not in out
+    assert [line for line in out.splitlines() if line.startswith("config benchmark")], out
+    assert not (d / "results").exists()
