@@ -229,6 +229,7 @@ properties:
   plot:
     type: object
     additionalProperties: false
+    default: {}
     properties:
       dpi: {type: integer, minimum: 30, maximum: 1200, default: 150}
   sensitivity:
@@ -330,12 +331,14 @@ properties:
           dt_start: {type: number, exclusiveMinimum: 0}
           dt_min: {type: number, exclusiveMinimum: 0}
           accept: {type: number, exclusiveMinimum: 0}
+        required: [window, dt_start, dt_min, accept]
       gci:
         type: object
         additionalProperties: false
         properties:
           n_gel: {type: array, items: {type: integer, minimum: 4}, minItems: 1}
           rtol: {type: number, exclusiveMinimum: 0}
+        required: [n_gel, rtol]
       scaling:
         type: object
         additionalProperties: false
@@ -377,4 +380,5 @@ properties:
                 minItems: 1
           required: [case, axes]
     required: [max_wall_time, blocks]
-required: [figures, analysis, headline]
+# the sections whose values live only in config/config.yaml (the others have schema defaults)
+required: [figures, consumers, analysis, headline, sensitivity, benchmark, stress]

@@ -24,6 +24,7 @@ import json
 import math
 import re
 import sys
+import unicodedata
 from pathlib import Path
 from typing import Any, Mapping
 
@@ -124,10 +125,18 @@ def _build_full_schema(path: Path) -> dict[str, Any]:
 
 
 # ----------------------------------------------------------------------------- messages
+def _name(part) -> str:
+    """A key as it is shown in a one-line message: as written, or quoted when it holds
+    characters that would break the line or hide text (control, invisible formatting)."""
+    text = str(part)
+    plain = text.isprintable() and not any(unicodedata.category(c) == "Cf" for c in text)
+    return text if plain and text.strip() == text and text else repr(text)
+
+
 def _key_path(path) -> str:
     out = ""
     for part in path:
-        out += f"[{part}]" if isinstance(part, int) else (f".{part}" if out else str(part))
+        out += f"[{part}]" if isinstance(part, int) else (f".{_name(part)}" if out else _name(part))
     return out or "(top level)"
 
 
@@ -173,12 +182,12 @@ def _message(err, root) -> str:
     if v == "additionalProperties":
         props = schema.get("properties", {})
         extra = [k for k in err.instance if k not in props]
-        key = extra[0] if extra else "?"
+        key = _name(extra[0]) if extra else "?"
         allowed = schema.get("x-allowed-keys") or ("one of " + ", ".join(props) if props else "none")
         name = f"{where}.{key}" if err.absolute_path else key
         return f"config {name}: unknown key (allowed: {allowed})"
     if v == "required":
-        missing = [k for k in err.validator_value if k not in err.instance]
+        missing = [_name(k) for k in err.validator_value if k not in err.instance]
         name = f"{where}.{missing[0]}" if err.absolute_path else missing[0]
         return f"config {name}: required key missing"
     if v in ("minItems",):
