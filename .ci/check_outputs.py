@@ -9,8 +9,7 @@ from pathlib import Path
 
 import pandas as pd
 
-FIGURES = ["model1", "ap_Phi_model1", "ch2_figure1", "app_figure2", "ch2_figure5", "ap_phi_varying_R",
-           "diffusive_force_vs_diffusiophoretic_force", "ch2_figure3"]
+from geldp.report import FIGURES  # the figure registry
 
 
 def claim_ids(notes: Path) -> list[str]:

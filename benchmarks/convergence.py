@@ -1,7 +1,7 @@
 """Grid convergence of h(t): observed order for one case (default s1_1M).
 
-Refines gel and supernatant together (N, 1.5 N cells, first supernatant cell
-scaled with 1/N) at tight tolerances; errors are max_t |h_N - h_finest|.
+Refines gel and supernatant together (N gel cells, 2N supernatant cells, first supernatant
+cell 4/N) at tight tolerances; errors are max_t |h_N - h_finest|.
 
     python benchmarks/convergence.py [CASE] [--out results/benchmarks/convergence.csv]
 """

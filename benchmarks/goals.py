@@ -1,4 +1,5 @@
-"""The performance goals of issue 12, measured side by side (a benchmark, not a test).
+"""The performance goals (from-empty wall time, per-case overhead, solver ratios, scaling),
+measured side by side (a benchmark, not a test).
 
     python benchmarks/goals.py [--runs 3] [--skip-pipeline] [--baseline REV] [--cold] [--out results/benchmark/goals.md]
 
@@ -184,12 +185,11 @@ print(json.dumps(rows))
 
 
 def _pipeline_options() -> dict:
-    """The options a pipeline simulation gets from its consumers (config ``consumers.tables``,
-    which reads every case: its profiles, no trajectory)."""
-    import yaml
+    """The options a pipeline simulation gets from the tables, which read every case
+    (geldp.pipeline.runner.CONSUMERS: its profiles, no trajectory)."""
+    from geldp.pipeline.runner import CONSUMERS
 
-    cfg = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
-    return {"profiles": ",".join(cfg["consumers"]["tables"]["profiles"]), "store_trajectory": False}
+    return {"profiles": ",".join(CONSUMERS["tables"].profiles), "store_trajectory": False}
 
 
 def _goal2_rows(opts: dict, tree: Path | None, repeats: int) -> dict:

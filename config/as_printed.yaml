@@ -4,7 +4,7 @@
 #   snakemake --cores 2 --configfile config/as_printed.yaml sensitivity  # + the study, same table
 # It re-runs every simulation (their params change) and overwrites results/; run plain
 # `snakemake` again to get the default back. For a separate directory see docs/fidelity.md.
-# Must equal geldp.sensitivity.READINGS["as_printed"] (tests/test_sensitivity.py checks it).
+# Must equal geldp.study.fidelity.AS_PRINTED (tests/test_fidelity.py checks it).
 overrides:
   bare_permeability_m2: 1.0e-19        # NOTES 1: the Table's k_f0 (a, b from it)
   mixing_prefactor: 4000.0             # NOTES 2: kB T/(v_c pbar) from the Table's units

@@ -32,11 +32,6 @@ cluster:
     check: {runtime: 5, mem_mb: 1000}
     figure: {runtime: 10, mem_mb: 3000}
     table: {runtime: 15, mem_mb: 4000}
-  # the watchdog of a SLURM run (geldp.pipeline.cluster): it stops the run with one line
-  # when squeue has failed for down_s, when Snakemake waits for jobs SLURM no longer has
-  # for stall_s (> the plugin's longest status interval, 180 s), or when a job pends
-  # pending_s with a reason that never clears; after grace_s it cancels the jobs itself
-  guard: {poll_s: 5, down_s: 60, stall_s: 300, pending_s: 60, grace_s: 240}
 
 # A label the headline table, the report and the figure titles show. Empty here: this is the
 # physical reading. config/calibrated.yaml labels its run as fitted to the paper's numbers.
@@ -78,34 +73,6 @@ figures:
   ch2_figure3:
     cases: [s3_0M, s3_1M, s3_2M, s3_5M]
     inset_t_max: 0.5        # right end of the semilog insets (b), (d), in tau
-
-# What each consumer (figure, table) reads from the simulations: the ONE place this is
-# declared. A simulation stores the union of the profiles its consumers read (engine
-# option `profiles`; t, h and the series are always stored), no raw py-pde trajectory
-# unless a consumer sets `trajectory: true`, and runs to the longest window they need
-# (`t_end`; omitted = the case's own window in cases.py). Adding a profile or a longer
-# window to one consumer re-runs only the simulations it reads.
-# cases: omitted = the figure of the same name (its cases and profile_case);
-#        all = every simulated case; figures.<fig>.<key>; or a list of case names.
-consumers:
-  tables:                     # tidy_series (f_DP, f_el) and tidy_profiles of every case
-    cases: all
-    profiles: [J, free_copper, bound_copper, strain_rate, diffusiophoretic_force, elastic_force]
-  headline:                   # A1 (F_DP, d eps/dt), S2c (f_DP, f_el)
-    cases: all
-    profiles: [strain_rate, diffusiophoretic_force, elastic_force]
-  headline_m2:                # M2: phi0 across gel and supernatant
-    cases: figures.model1.profile_case
-    profiles: [J, free_copper, z_supernatant, supernatant_copper]
-  model1: {cases: figures.model1.cases, profiles: []}
-  model1_profile: {cases: figures.model1.profile_case, profiles: [J, free_copper, z_supernatant, supernatant_copper]}
-  ap_Phi_model1: {profiles: [free_copper]}
-  ch2_figure1: {profiles: []}
-  app_figure2: {profiles: [strain_rate, diffusiophoretic_force]}
-  ch2_figure5: {profiles: []}
-  ap_phi_varying_R: {profiles: []}
-  diffusive_force_vs_diffusiophoretic_force: {profiles: [diffusiophoretic_force, elastic_force]}
-  ch2_figure3: {profiles: []}
 
 analysis:
   # tau_total: first time phi_b_total(t) <= release_threshold * phi_b_total(0)
@@ -194,7 +161,7 @@ calibration:
 
 # Performance study (`snakemake --cores 2 benchmark`, docs/performance.md): work-precision of
 # the headline cases against a converged reference, and the grid convergence index (GCI).
-# Grids are the family of benchmarks/convergence.py: N gel cells, 2N supernatant, first cell 4/N.
+# Grids: N gel cells, 3N supernatant cells, the first 4/N wide (N = 32 is the engine's default grid).
 benchmark:
   cases: [model1_alpha20, s1_1M, s1_5M, s2_R3.00, s3_5M]
   target_error: 1.0e-3          # max_t |h - h_ref| at which solvers are compared

@@ -22,9 +22,8 @@ MAX_WORKERS = 4  # three big groups and many small tests: more workers add memor
 # fixture -> the group of every test that uses it (directly or through another fixture)
 SHARED_RUNS = {
     "clean_run": "clean-run",        # the small configuration from scratch (wfutil.clean_run)
-    "resumed_run": "clean-run",      # the same, interrupted twice and resumed (wfutil.resumed_run)
+    "resumed_run": "resumed-run",    # the same, interrupted twice and resumed (wfutil.resumed_run)
     "faults_run": "faults-run",      # four injected faults, then the report (wfutil.faults_run)
-    "plan_run": "plan-run",          # tests/test_plan_identity.py: files planted in a run of its own
     "slurm_cluster": "clean-run",    # tests/test_slurm.py: one local cluster, compared with the clean run
 }
 

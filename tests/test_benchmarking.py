@@ -1,20 +1,12 @@
-"""Unit tests of geldp.benchmarking and the pipeline's consumers/run helpers (small, synthetic)."""
+"""The numerics of the performance studies (geldp.study.benchmarking, geldp.study.scaling): GCI,
+errors, equal-error comparison, the sweep's order, slopes (small, synthetic)."""
 
 import math
-from pathlib import Path
 
 import numpy as np
 import pytest
 
 from geldp.study import benchmarking as B
-
-ROOT = Path(__file__).resolve().parents[1]
-
-
-def _simulate_module():
-    from geldp.pipeline import runner
-
-    return runner
 
 
 # ----------------------------------------------------------------------------- GCI
@@ -127,103 +119,10 @@ def test_case_quantities_model_ii_and_model_i():
     assert q1["t_max"] == pytest.approx(0.2 * math.log(10), rel=2e-2)  # t at 90 % of the rise
 
 
-# ----------------------------------------------------------------------------- stress map
-def test_stress_runs_cartesian_product_and_ids():
-    runs = B.stress_runs({
-        "a": {"case": "s1_1M", "axes": {"acid_fraction": [0.006, 0.06], "n_gel": [20, 32]}},
-        "b": {"case": "s2_R1.00", "set": {"nu_dp_mode": "constant"}, "axes": {"rtol": [1e-3]}},
-    })
-    assert len(runs) == 5
-    r = runs["a__acid_fraction=0.06__n_gel=20"]
-    assert r["case"] == "s1_1M" and r["options"] == {"acid_fraction": 0.06, "n_gel": 20}
-    assert runs["b__rtol=0.001"]["options"] == {"nu_dp_mode": "constant", "rtol": 1e-3}
-    assert B.option_sets({"n_gel": 20, "check_parabolicity": False, "rtol": 1e-3}) == [
-        "check_parabolicity=false", "n_gel=20", "rtol=0.001"]
-
-
-def test_classify():
-    assert B.classify({"status": "ok"})["class"] == "ok"
-    c = B.classify({"status": "failed", "category": "ill-posed", "cause": "parabolicity", "t_fail": 0.07,
-                    "reason": "loss of parabolicity at t = 0.07: ...\nmore"})
-    assert c == {"class": "ill-posed", "known": True, "cause": "parabolicity", "t_fail": 0.07,
-                 "evidence": "loss of parabolicity at t = 0.07: ..."}
-    assert not B.classify({"status": "failed", "category": "weird"})["known"]
-    assert set(B.CLASSES[1:]) == {"ill-posed", "step-size collapse", "unphysical state", "out of time"}
-
-
-def test_engine_failure_classes_are_the_map_classes():
-    from geldp.engine.solver import FAILURE_CLASSES
-
-    assert set(FAILURE_CLASSES.values()) <= set(B.CLASSES)
-
-
-# ----------------------------------------------------------------------------- pipeline helpers
-def test_consumer_needs_union_window_and_sets():
-    sim = _simulate_module()
-    config = {
-        "figures": {"f1": {"cases": ["s1_1M", "s1_2M"], "profile_case": "s1_1M"}},
-        "consumers": {
-            "tables": {"cases": "all", "profiles": ["J"]},
-            "f1": {"profiles": ["strain_rate"]},
-            "f1_profile": {"cases": "figures.f1.profile_case", "profiles": ["z_supernatant"], "t_end": 3.0},
-            "short": {"cases": ["s1_2M"], "profiles": [], "t_end": 0.5},
-        },
-    }
-    needs = sim.consumer_needs(config, {"f1": ["s1_1M", "s1_2M"]}, ["s1_1M", "s1_2M"])
-    assert needs["s1_1M"]["profiles"] == {"J", "strain_rate", "z_supernatant"}
-    assert needs["s1_1M"]["t_end"] == 3.0            # the longest window wins
-    assert needs["s1_2M"]["t_end"] == 2.0            # the case's own window (0.5 is shorter)
-    sets = sim.simulation_sets("s1_1M", needs, ["n_gel=12"])
-    assert sets == ["n_gel=12", "profiles=J,z_supernatant,strain_rate", "store_trajectory=false", "t_end=3.0"]
-    # the user's overrides win over what the consumers ask for
-    assert "profiles=all" in sim.simulation_sets("s1_2M", needs, ["profiles=all"])
-
-
-def test_run_case_writes_verified_result_and_failure_marker(tmp_path):
-    import h5py
-
-    sim = _simulate_module()
-    out = tmp_path / "ok.h5"
-    s = sim.run_case("s1_1M", str(out), ["n_gel=8", "n_supernatant=16", "n_output=21", "t_end=0.2",
-                                          "profiles=J", "store_trajectory=false"], str(tmp_path / "ok.log"))
-    assert s["status"] == "ok" and out.exists()
-    log = (tmp_path / "ok.log").read_text()
-    assert "timing {" in log and "integrator_s" in log
-    with h5py.File(out) as f:
-        assert list(f["profiles"]) == ["J", "Z"] and "data" not in f
-    # Model I results (no bound species) pass the read-back; profiles=none stores only Z
-    s1 = sim.run_case("model1_alpha20", str(tmp_path / "m1.h5"), ["n_gel=8", "n_supernatant=16", "n_output=11",
-                                                                   "t_end=0.1", "profiles=none"])
-    assert s1["status"] == "ok"
-    with h5py.File(tmp_path / "m1.h5") as f:
-        assert list(f["profiles"]) == ["Z"]
-    # a run out of its wall-clock budget -> failure marker with the category
-    bad = tmp_path / "bad.h5"
-    s2 = sim.run_case("s3_5M", str(bad), ["solver=scipy_bdf", "max_wall_time=0.05", "profiles=J"], str(tmp_path / "bad.log"))
-    assert s2["status"] == "failed" and s2["category"] == "out of time"
-    from geldp.engine.io import attributes, kind
-
-    a = attributes(bad)
-    assert kind(bad) == "marker"
-    assert a["status"] == "failed" and a["category"] == "out of time"
-    assert a["cause"] == "out-of-time" and np.isfinite(a["t_fail"])
-    assert "simulation failed (out of time): s3_5M:" in (tmp_path / "bad.log").read_text()
-
-
-def test_run_case_bad_input_raises(tmp_path):
-    from geldp.engine.parameters import ParameterError
-
-    sim = _simulate_module()
-    with pytest.raises(ParameterError):
-        sim.run_case("s1_1M", str(tmp_path / "x.h5"), ["no_such_option=1"], str(tmp_path / "x.log"))
-    assert not (tmp_path / "x.h5").exists()
-    assert "error: ParameterError" in (tmp_path / "x.log").read_text()
-
-
 def test_scaling_slopes_find_where_growth_stops_being_linear():
     import pandas as pd
 
-    from geldp.pipeline.study_jobs import scaling_summary
+    from geldp.study.scaling import summary as scaling_summary
 
     n = np.array([16, 32, 64, 128, 256])
     linear = 1e-3 * n

@@ -10,10 +10,14 @@ import pytest
 
 from geldp.engine.cases import case_parameters
 from geldp.engine.model import GelDiffusiophoresisPDE
-from geldp.study import calibration as C
-from geldp.study import calibration_report as R
 from geldp.study import claims
 from geldp.study import headline as H
+from geldp.study.calibration import fit as F
+from geldp.study.calibration import forward as FW
+from geldp.study.calibration import problem as P
+from geldp.study.calibration import report as R
+from geldp.study.calibration import targets as C
+from geldp.study.calibration import verdict as V
 from geldp.study.runs import run
 
 TRUTH = {"mixing_prefactor": 500.0, "perm_scale": 2.0, "nu_dp": 2500.0, "release_threshold": 0.05}
@@ -25,16 +29,18 @@ IDS = ["S1a 1M", "S1a 5M", "S1c 1M", "S1c 5M", "S2a 3R", "S3a 5M"]
 TOL_X = {"mixing_prefactor": 0.15, "perm_scale": 0.10, "nu_dp": 0.02, "release_threshold": 0.01}
 GRID = "all16"  # 12 cells flag early boundary layers of Scenario 3 as grid-scale structure
 WINDOW = {"t_end": 0.6, "n_output": 61}
+TARGETS = C.make_targets()  # the schema's tolerances
+BY_ID = TARGETS.by_id
 
 
 def test_targets_are_the_registry_numbers_marked_fit():
     keys = [n.key for n in claims.numbers(fit=True)]
-    assert [t.id for t in C.TARGETS] == keys
+    assert TARGETS.ids == keys
     assert {"S1a 1M", "S1a 2M", "S1a 5M", "S1c 1M", "S1c 5M", "E1", "S2a 3R", "S3a 5M"} == set(keys)
-    by = C.TARGET_BY_ID
-    assert by["E1"].sigma == pytest.approx(math.log1p(0.30)) and by["S2a 3R"].sigma == pytest.approx(math.log1p(0.10))
-    assert [t.id for t in C.TARGETS if t.metric == "tau"] == ["S1a 1M", "S1a 2M", "S1a 5M"]
-    assert C.build_targets({"relative": 0.2})[0].tol == 0.2  # the config's tolerance is used
+    assert BY_ID["E1"].sigma == pytest.approx(math.log1p(0.30)) and BY_ID["S2a 3R"].sigma == pytest.approx(math.log1p(0.10))
+    assert [t.id for t in TARGETS if t.metric == "tau"] == ["S1a 1M", "S1a 2M", "S1a 5M"]
+    # the config's tolerances are used, passed in (no module-level setting changes)
+    assert C.make_targets({"relative": 0.2}).all[0].tol == 0.2 and TARGETS.all[0].tol == 0.1
 
 
 def test_readings_compose_from_the_fidelity_registry():
@@ -87,20 +93,21 @@ def test_time_unit_reading_is_the_kf_scale_reading_at_c_nu():
 def test_numbers_are_evaluated_as_the_headline_evaluates_them():
     """The slim run summary of the calibration gives the headline's own value (claims registry,
     headline rows) for a fitted number, at any release threshold."""
-    fw = C.Forward(grid="tiny", window={"t_end": 0.6, "n_output": 61})
+    fw = FW.Forward(grid="tiny", window={"t_end": 0.6, "n_output": 61})
     sim = {"mixing_prefactor": 300.0, "perm_scale": 1.0, "nu_dp": 1500.0}
     summ = fw.predict(["s1_1M"], {}, sim)["s1_1M"]
     full = run("s1_1M", fw.overrides("s1_1M", {}, sim)).as_dict()
     for thr in (0.01, 0.05):
         analysis = {**C.BASE_ANALYSIS, "release_threshold": thr}
-        ev = H.evidence({"s1_1M": full}, {}, {}, {"tolerance": C.DEFAULT_TOLERANCE, "checks": C.CHECKS}, analysis)
+        ev = H.evidence({"s1_1M": full}, {}, {}, {"tolerance": C.DEFAULT_TOLERANCE, "checks": C.DEFAULT_CHECKS},
+                        analysis)
         for key in ("S1a 1M", "S1c 1M", "E1"):
             ours, _ = claims.entry(key).evaluate(ev)
-            assert C.metric_value(summ, C.TARGET_BY_ID[key], thr) == pytest.approx(ours, rel=1e-12)
+            assert P.metric_value(summ, BY_ID[key], thr) == pytest.approx(ours, rel=1e-12)
 
 
 def test_failure_barrier_exceeds_every_regular_residual():
-    t = C.TARGET_BY_ID["S3a 5M"]
+    t = BY_ID["S3a 5M"]
     params = {"model": "II", "scenario": 3, "acid_fraction": 0.03}
 
     def summary(h_peak):
@@ -109,14 +116,14 @@ def test_failure_barrier_exceeds_every_regular_residual():
 
     failed = {"ok": False, "status": "failed", "t_fail": 0.5}
     tiny, huge = summary(1.0 + 1e-30), summary(1e30)
-    assert C.residual(failed, t, 0.01) > abs(C.residual(tiny, t, 0.01))
-    assert C.residual(failed, t, 0.01) > abs(C.residual(huge, t, 0.01))
+    assert P.residual(failed, t, 0.01) > abs(P.residual(tiny, t, 0.01))
+    assert P.residual(failed, t, 0.01) > abs(P.residual(huge, t, 0.01))
     earlier = {"ok": False, "status": "failed", "t_fail": 0.1}
-    assert C.residual(earlier, t, 0.01) > C.residual(failed, t, 0.01)  # graded: pushes back out
+    assert P.residual(earlier, t, 0.01) > P.residual(failed, t, 0.01)  # graded: pushes back out
 
 
 def test_cache_shares_scenario1_runs_across_readings():
-    fw = C.Forward(grid="tiny", window={"t_end": 0.05, "n_output": 6})
+    fw = FW.Forward(grid="tiny", window={"t_end": 0.05, "n_output": 6})
     sim = {"mixing_prefactor": 0.0, "perm_scale": 1.0, "nu_dp": 900.0}
     for rd in C.DEFAULT_READINGS:
         fw.predict(["s1_1M"], C.reading_options(rd), sim)
@@ -129,8 +136,8 @@ def _fake_study(ours_by_reading):
     fits, preds, unc = {}, {}, {}
     for rd, ours in ours_by_reading.items():
         rows = {t.id: {"ours": ours[t.id], "paper": t.paper, "tol": t.tol, "fitted": True,
-                       "within": C.within(ours[t.id], t.paper, t.tol),
-                       "r": math.log(ours[t.id] / t.paper) / t.sigma} for t in C.TARGETS}
+                       "within": P.within(ours[t.id], t.paper, t.tol),
+                       "r": math.log(ours[t.id] / t.paper) / t.sigma} for t in TARGETS}
         cost = 0.5 * sum(r["r"] ** 2 for r in rows.values())
         fits[rd] = [{"cost": cost, "values": vals, "residuals": {k: r["r"] for k, r in rows.items()}}]
         preds[rd] = {"rows": rows, "cost": cost}
@@ -138,38 +145,39 @@ def _fake_study(ours_by_reading):
     best = min(fits, key=lambda r: fits[r][0]["cost"])
     s1 = {"cost": 0.1}
     return {"fits": fits, "predictions": preds, "uncertainty": unc, "best_reading": best, "loo": {},
-            "heldout": copy.deepcopy(preds), "heldout_fits": [s1], "readings": {rd: {} for rd in fits}}
+            "heldout": copy.deepcopy(preds), "heldout_fits": [s1], "readings": {rd: {} for rd in fits},
+            "targets": [t.__dict__ for t in TARGETS]}
 
 
 def test_verdict_and_residual_bookkeeping():
     """r = log(ours/paper)/log(1 + tol); 'within' is the headline's |ours/paper - 1| <= tol; the
     verdict says yes only when one reading has every number within, and names the misses."""
-    paper = {t.id: t.paper for t in C.TARGETS}
-    t = C.TARGET_BY_ID["S2a 3R"]
-    assert C.within(t.paper * 1.099, t.paper, t.tol) and not C.within(t.paper * 1.101, t.paper, t.tol)
+    paper = {t.id: t.paper for t in TARGETS}
+    t = BY_ID["S2a 3R"]
+    assert P.within(t.paper * 1.099, t.paper, t.tol) and not P.within(t.paper * 1.101, t.paper, t.tol)
     # one reading 12 % over on S2a, one 20 % under on S3a: no reading reproduces everything
     off = {**paper, "S2a 3R": paper["S2a 3R"] * 1.12}
     res = _fake_study({"scale_copper": off, "default": {**paper, "S3a 5M": paper["S3a 5M"] * 0.8}})
-    text = R.verdict(res)
+    text = V.verdict(res)
     assert text.startswith("**No.**") and "S2a 3R" in text and "+12.0%" in text and "S3a 5M" in text
     rows = {r["number"]: r for r in R.residual_rows(res, "scale_copper")}
     assert rows["S2a 3R"]["r"] == pytest.approx(math.log(1.12) / math.log(1.1))
     assert not rows["S2a 3R"]["within"] and rows["S1c 1M"]["within"]
     res = _fake_study({"scale_copper_gel": {**paper, "S3a 5M": paper["S3a 5M"] * 0.95}, "scale_copper": off})
-    text = R.verdict(res)
+    text = V.verdict(res)
     assert text.startswith("**Yes") and "scale_copper_gel" in text
-    assert [r["within_tol"] for r in R.readings_rows(res)] == [f"{len(C.TARGETS)}/{len(C.TARGETS)}",
-                                                                f"{len(C.TARGETS) - 1}/{len(C.TARGETS)}"]
+    assert [r["within_tol"] for r in R.readings_rows(res)] == [f"{len(TARGETS)}/{len(TARGETS)}",
+                                                                f"{len(TARGETS) - 1}/{len(TARGETS)}"]
 
 
 def test_calibration_recovers_known_constants_from_synthetic_numbers():
     """'Paper numbers' made by the engine at TRUTH; the fit from the engine default
     must return TRUTH within TOL_X and reproduce every number."""
-    fw = C.Forward(grid=GRID, window=WINDOW)
-    paper = C.synthetic_targets(fw, "default", TRUTH, IDS)
+    fw = FW.Forward(grid=GRID, window=WINDOW)
+    paper = F.synthetic_targets(fw, "default", TRUTH, TARGETS, IDS)
     assert all(math.isfinite(v) and v > 0 for v in paper.values())
-    prob = C.Problem(fw, "default", IDS, paper_values=paper)
-    f = C.fit(prob, C.STARTS[0], max_nfev=40)  # from the engine default (0, 1, 900)
+    prob = P.Problem(fw, "default", TARGETS, IDS, paper_values=paper)
+    f = F.fit(prob, F.STARTS[0], max_nfev=40)  # from the engine default (0, 1, 900)
     for name, tol in TOL_X.items():
         v = C.VAR[name]
         assert abs(v.to_x(f.values[name]) - v.to_x(TRUTH[name])) < tol, (name, f.values[name], TRUTH[name])

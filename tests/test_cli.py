@@ -50,11 +50,10 @@ def test_simulate_writes_complete_file(tmp_path):
         (["simulate", "s1_1M", "--set", "rtol"], "--set expects KEY=VALUE"),
     ],
 )
-def test_bad_input_one_line_nothing_written(tmp_path, args, message):
+def test_bad_input_one_line_nothing_written(tmp_path, capsys, args, message):
     out = tmp_path / "x.h5"
-    res = run_cli(*args, "--out", str(out))
-    assert res.returncode == 2
-    lines = res.stderr.strip().splitlines()
+    assert main([*args, "--out", str(out)]) == 2  # the command, in this process
+    lines = capsys.readouterr().err.strip().splitlines()
     assert len(lines) == 1 and message in lines[0]
     assert not out.exists() and not list(tmp_path.iterdir())
 

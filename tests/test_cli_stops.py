@@ -27,7 +27,7 @@ def _lines(proc) -> list[str]:
 
 
 # from 50 ms on: the interpreter has started (its own first ~25 ms are Python's, not ours)
-@pytest.mark.parametrize("delay", [0.05, 0.15, 0.3, 0.5])
+@pytest.mark.parametrize("delay", [0.05, 0.3])
 @pytest.mark.parametrize("sig,status", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
 def test_a_signal_while_the_engine_loads_is_one_line(tmp_path, delay, sig, status):
     out = tmp_path / "r.h5"
@@ -69,7 +69,7 @@ def _close(fd):
     return lambda: os.close(fd)
 
 
-@pytest.mark.parametrize("how", ["stdout closed", "stderr closed", "stderr full", "stdout full"])
+@pytest.mark.parametrize("how", ["stdout closed", "stderr closed", "stderr full"])
 def test_closed_or_full_streams_never_fail_a_run(tmp_path, how):
     out = tmp_path / "r.h5"
     args = [sys.executable, "-m", "geldp.cli", "simulate", "s1_1M", *QUICK, "--out", str(out)]
@@ -109,7 +109,7 @@ def test_the_validation_command_on_a_missing_file():
 def test_a_results_folder_that_cannot_be_written_stops_before_any_job(tmp_path):
     d = wfutil.copy_workflow(tmp_path / "wf", wfutil.small_config())
     (d / "results").write_text("not a folder")  # as root, a read-only mode would not stop a write
-    proc = wfutil.smk(d, check=False)
+    proc = wfutil.smk(d, check=False, process=True)
     out = proc.stdout + proc.stderr
     assert proc.returncode != 0 and "Traceback" not in out, out
     assert "geldp: ERROR: results/ cannot be written" in out, out

@@ -68,6 +68,13 @@ STUDY_SETTINGS = [
     ("explicit-step", lambda c: c["benchmark"]["explicit"].update(dt_start=5), "explicit"),
     ("explicit-order", lambda c: c["benchmark"]["explicit"].update(dt_min=1e-3, dt_start=1e-4), "dt_min"),
     ("stress-budget", lambda c: c["stress"].update(max_wall_time=1e8), "max_wall_time"),
+    # a GCI needs three grids refined by one ratio; every ratio is to CVODE
+    ("gci-two-grids", lambda c: c["benchmark"]["gci"].update(n_gel=[64, 128]), "at least 3 entries"),
+    ("gci-ratio", lambda c: c["benchmark"]["gci"].update(n_gel=[64, 128, 512]), "one ratio"),
+    ("baseline-solver", lambda c: c["benchmark"].update(solvers=["scipy_bdf", "cvode"]), "cvode first"),
+    # a list entry twice: two runs of one name (found by tools/pipeline_census.py)
+    ("scaling-solver-twice", lambda c: c["benchmark"]["scaling"].update(solvers=["cvode", "cvode"]), "repeats an entry"),
+    ("stress-value-twice", lambda c: c["stress"]["blocks"]["s1"]["axes"].update(n_gel=[20, 20.0]), "repeats an entry"),
 ]
 
 
@@ -79,7 +86,7 @@ def test_study_settings_are_resolved_by_the_engine_before_any_job(mutate, needle
 def test_a_refused_setting_stops_snakemake_before_any_job(tmp_path):
     d = wfutil.copy_workflow(tmp_path / "wf")
     (d / "bad.yaml").write_text("benchmark: {n_gel: [5000]}\n")
-    proc = wfutil.smk(d, "-n", "--configfile", str(d / "bad.yaml"), check=False)
+    proc = wfutil.smk(d, "-n", "--configfile", str(d / "bad.yaml"), check=False, process=True)
     out = proc.stdout + proc.stderr
     assert proc.returncode != 0 and "Traceback" not in out
     assert [line for line in out.splitlines() if line.startswith("config benchmark")], out

@@ -6,7 +6,6 @@ written by the engine would."""
 
 import json
 from pathlib import Path
-from types import SimpleNamespace
 
 import wfutil
 import yaml
@@ -16,16 +15,10 @@ from geldp.engine.io import save_marker
 from geldp.engine.parameters import Parameters
 from geldp.pipeline import jobs
 from geldp.pipeline import tables as T
+from geldp.pipeline.job import Job, named
 
 CONFIG = yaml.safe_load((wfutil.ROOT / "config" / "config.yaml").read_text())
 HOSTILE = "<img src=x onerror=alert(1)><script>alert(2)</script>"
-
-
-def _named(**items):
-    out = jobs.Named(items.values())
-    for key, value in items.items():
-        setattr(out, key, value)
-    return out
 
 
 def _marker(tmp_path: Path, case: str, reason: str) -> str:
@@ -39,12 +32,10 @@ def test_headline_page_escapes_the_label_and_failure_reasons(tmp_path):
     estimates = tmp_path / "parameters.json"
     estimates.write_text(json.dumps(Parameters().estimates()))
     out = {k: str(tmp_path / f"headline.{k}") for k in ("csv", "md", "json", "html")}
-    smk = SimpleNamespace(
-        input=_named(sims=[sim], estimates=str(estimates)), output=_named(**out), log=[str(tmp_path / "h.log")],
-        params=_named(analysis=CONFIG["analysis"], headline=CONFIG["headline"], figures=CONFIG["figures"],
-                      run_label=HOSTILE, plan=None),
-        wildcards=_named(), config=CONFIG, in_process=True)
-    jobs.headline(smk)
+    params = named(analysis=CONFIG["analysis"], headline=CONFIG["headline"], figures=CONFIG["figures"],
+                   run_label=HOSTILE, plan=None)
+    jobs.headline(Job(named(sims=[sim], estimates=str(estimates)), named(**out), params, named(),
+                      [str(tmp_path / "h.log")], 1, CONFIG))
     page = Path(out["html"]).read_text()
     assert "<img" not in page and "<script" not in page
     assert page.count("&lt;img src=x onerror=alert(1)&gt;") >= 3  # the title, the run line, the failure line

@@ -71,9 +71,9 @@ def test_public_api_resolves():
 
 
 def test_simulation_jobs_do_not_import_the_table_stack():
-    """The engine's worker processes (the benchmark's and the fidelity study's simulation jobs;
-    geldp.pipeline.workers) import this module once each, and a cluster job imports it for
-    one job: it must not pull in pandas, matplotlib or Snakemake (pandas alone is 0.4 s)."""
+    """A study job's worker (the benchmark's and the fidelity study's simulation jobs;
+    geldp.pipeline.pool) imports this module once, and a cluster job imports it for one job:
+    it must not pull in pandas, matplotlib or Snakemake (pandas alone is 0.4 s)."""
     import subprocess
     import sys
 

@@ -1,15 +1,11 @@
-"""The figures' shared mathtext parses (geldp.plotting.shared_mathtext_parses): in effect with
-this matplotlib, one parse per label across renderers, and the same pixels and PDF bytes as
-matplotlib's own per-renderer cache. The figures' layout (geldp.plotting.tight_layout): done
-once, so that saving a PNG and a PDF draws the figure twice, with the same bytes as matplotlib's
-extra layout pass."""
+"""The figures' layout (geldp.plotting.common.tight_layout): done once, so that saving a PNG and
+a PDF draws the figure twice, with the same bytes as matplotlib's extra layout pass; figures
+drawn in threads of one process, one at a time (geldp.plotting.common.LOCK)."""
 
 import io
 from pathlib import Path
 
-import pytest
-
-from geldp import plotting
+from geldp.plotting import common, paper
 
 LABELS = [r"$t/\tau$", r"$\phi^{(b)}_{total} = \int_0^1 \Phi^{(b)} dZ$", r"$R_e/R$ = 1.25", r"$\alpha$ = 20"]
 
@@ -17,7 +13,7 @@ LABELS = [r"$t/\tau$", r"$\phi^{(b)}_{total} = \int_0^1 \Phi^{(b)} dZ$", r"$R_e/
 def figure_bytes() -> tuple[bytes, bytes]:
     """A small figure with math in its labels, legend and title at two font sizes, and in its
     log axis's tick labels, as PNG and PDF."""
-    fig, ax = plotting.subplots(figsize=(3, 2), dpi=60)
+    fig, ax = common.subplots(figsize=(3, 2), dpi=60)
     for i, lab in enumerate(LABELS):
         ax.plot([1, 2], [i + 1, 10 * i + 3], label=lab)
     ax.set_yscale("log")  # tick labels in mathtext: $\mathdefault{10^{0}}$
@@ -27,62 +23,29 @@ def figure_bytes() -> tuple[bytes, bytes]:
     return save_both(fig)
 
 
+def test_figures_drawn_in_threads_are_those_drawn_alone():
+    """Figures drawn by several threads at once (the jobs of one Snakemake process) are drawn one
+    at a time (a figure function under common.LOCK) and give the bytes of a figure drawn alone:
+    matplotlib's mathtext parser fails when two threads parse at once."""
+    import threading
+
+    alone = figure_bytes()
+    got = []
+    draw = common.drawn_alone(lambda: got.append(figure_bytes()))
+    threads = [threading.Thread(target=draw) for _ in range(4)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert got == [alone] * 4
+
+
 def save_both(fig) -> tuple[bytes, bytes]:
     """``fig`` as PNG and PDF, without the metadata that changes from run to run."""
     png, pdf = io.BytesIO(), io.BytesIO()
     fig.savefig(png, format="png", dpi=fig.dpi, metadata={"Software": None})
     fig.savefig(pdf, format="pdf", metadata={"CreationDate": None, "Producer": None, "Creator": None})
     return png.getvalue(), pdf.getvalue()
-
-
-def test_the_shared_cache_is_in_effect_with_this_matplotlib():
-    """Fails where a matplotlib upgrade changed the private function it wraps (the figures
-    then fall back to matplotlib's own cache: correct, but slower)."""
-    assert plotting.MATHTEXT_SHARED, "geldp.plotting could not share mathtext parses with this matplotlib"
-
-
-def test_a_label_is_parsed_once_across_figures_and_renderers():
-    from matplotlib import mathtext
-
-    info = mathtext.MathTextParser._parse_cached.cache_info
-    figure_bytes()
-    before = info()
-    figure_bytes()  # new renderers (Agg and PDF), the same labels: nothing parsed again
-    after = info()
-    assert after.misses == before.misses
-    assert after.hits > before.hits + 2 * len(LABELS)
-
-
-def test_shared_parses_draw_what_matplotlib_draws():
-    shared = figure_bytes(), figure_bytes()  # the second from the cache alone
-    try:
-        assert plotting.shared_mathtext_parses(False) is False
-        stock = figure_bytes()
-    finally:
-        assert plotting.shared_mathtext_parses(True)
-    for got in shared:
-        assert got[0] == stock[0], "PNG differs from matplotlib's own drawing"
-        assert got[1] == stock[1], "PDF differs from matplotlib's own drawing"
-
-
-# a custom math font set reads its fonts from rcParams (mathtext.it, ...), which the font
-# properties do not hold; the size is in the font properties
-@pytest.mark.parametrize("changed", [{"mathtext.it": "serif:italic"}, {"font.size": 14}])
-def test_a_changed_math_setting_is_parsed_again(changed):
-    import matplotlib
-
-    base = {"mathtext.fontset": "custom"}
-    with matplotlib.rc_context(base):
-        before = figure_bytes()  # cached with the base settings
-    with matplotlib.rc_context({**base, **changed}):
-        shared = figure_bytes()
-        try:
-            plotting.shared_mathtext_parses(False)
-            stock = figure_bytes()
-        finally:
-            plotting.shared_mathtext_parses(True)
-    assert shared == stock
-    assert shared != before
 
 
 def test_a_figure_is_laid_out_once_and_saved_in_two_draws(tmp_path, monkeypatch):
@@ -108,7 +71,7 @@ def test_a_figure_is_laid_out_once_and_saved_in_two_draws(tmp_path, monkeypatch)
     draw = Figure.draw
     monkeypatch.setattr(Figure, "draw", lambda fig, renderer: draws.append(fig) or draw(fig, renderer))
 
-    fig = plotting.make_figure(name, results, spec, cfg["analysis"], dpi=60)
+    fig = paper.make_figure(name, results, spec, cfg["analysis"], dpi=60)
     assert fig.get_layout_engine() is None
     draws.clear()
     once = save_both(fig)

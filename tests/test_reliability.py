@@ -21,7 +21,6 @@ import threading
 import time
 from pathlib import Path
 
-import forkrun
 import h5py
 import numpy as np
 import pytest
@@ -112,7 +111,7 @@ def test_save_result_safe_while_children_inherit_descriptors(tmp_path, monkeypat
 def test_runner_under_concurrent_subprocesses(tmp_path):
     """The pipeline's in-process runner writes and reads back results while another thread
     starts processes in a tight loop (as Snakemake's scheduler and shell jobs do)."""
-    sim = wfutil.simulate_runner()
+    from geldp.pipeline import runner as sim
     stop = threading.Event()
 
     def spawner():
@@ -197,16 +196,18 @@ def handlers_installed(proc, timeout=60.0) -> None:
     raise AssertionError(f"the command did not install its signal handlers within {timeout} s")
 
 
-@pytest.mark.parametrize("sig,status", [(signal.SIGINT, 130), (signal.SIGTERM, 143), (signal.SIGHUP, 129)])
+# SIGTERM: tests/test_cli_stops.py (while the engine loads)
+@pytest.mark.parametrize("sig,status", [(signal.SIGINT, 130), (signal.SIGHUP, 129)])
 def test_cli_signal_leaves_nothing_and_says_interrupted(tmp_path, sig, status):
     """12. SIGINT/SIGTERM/SIGHUP stop the run inside its step: exit 128 + N, one line
     'interrupted', no output and no temporary file (was: .part files; Ctrl-C reported as
     'step-size collapse' with exit 3)."""
     out, streams = tmp_path / "out" / "x.h5", tmp_path / "streams"
     streams.mkdir()
-    # forked (tests/forkrun.py): the command as `python -m geldp.cli` runs it
-    proc = forkrun.start("geldp.cli", ["simulate", "s1_1M", "--set", "solver=explicit", "--set", "explicit_dt=1e-8",
-                                       "--out", str(out)], wfutil.env(), streams / "stdout", streams / "stderr")
+    cmd = [sys.executable, "-m", "geldp", "simulate", "s1_1M", "--set", "solver=explicit", "--set", "explicit_dt=1e-8",
+           "--out", str(out)]
+    with open(streams / "stdout", "w") as o, open(streams / "stderr", "w") as e:
+        proc = subprocess.Popen(cmd, stdout=o, stderr=e, env=wfutil.env())
     try:
         handlers_installed(proc)
         time.sleep(0.5)  # stepping, where the machine is not loaded
@@ -419,7 +420,7 @@ def test_sigterm_stops_the_pipeline_within_seconds(tmp_path):
     # only the two runs as targets: the rest of the pipeline would run first (minutes)
     # and adds nothing to what is tested here
     targets = [f"results/sims/{c}.h5" for c in ("s1_1M", "s3_5M")]
-    proc = forkrun.start("snakemake", wfutil.smk_args(d, *targets), wfutil.env(), log_path)
+    proc = wfutil.start(wfutil.smk_cmd(d, *targets), log_path)
     start = time.time()
     while not all(f"case={c}" in log_path.read_text() for c in ("s1_1M", "s3_5M")):
         assert proc.poll() is None and time.time() - start < 180, log_path.read_text()[-3000:]

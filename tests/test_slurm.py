@@ -1,7 +1,7 @@
 """The pipeline on a real SLURM cluster (profiles/slurm, snakemake-executor-plugin-slurm):
 the same tables as a local run, jobs seen by squeue, a cancelled job and a job past its
-time limit reported as failed and re-made cleanly by the next invocation, and a status
-query that cannot work refused with one line. docs/cluster.md.
+time limit reported as failed and re-made cleanly by the next invocation, and the pre-flight
+command refusing a status query that cannot work, in one line. docs/cluster.md.
 
 Opt-in (GELDP_SLURM_TESTS=1; .ci/run sets it): it needs root, installs Debian's slurm-wlm
 and munge with apt-get when they are missing (~10 s) and starts a one-node cluster on this
@@ -110,12 +110,15 @@ def _no_partial_results(results: Path) -> None:
 
 def test_slurm_run_matches_local_run(tmp_path, clean_run, slurm_cluster):
     remote = wfutil.copy_workflow(tmp_path / "slurm", wfutil.small_config())
+    # the pre-flight a user runs first (docs/cluster.md): the profile's status query works here
+    check = subprocess.run([sys.executable, "-m", "geldp.pipeline.cluster"], capture_output=True, text=True,
+                           env=wfutil.env(), cwd=remote)
+    assert check.returncode == 0 and check.stdout.startswith("cluster pre-flight ok: status via squeue"), check
     t0 = time.perf_counter()
     proc = _slurm(remote, "all")
     wall = time.perf_counter() - t0
     out = proc.stdout + proc.stderr
     assert proc.returncode == 0, out[-6000:]
-    assert "cluster pre-flight ok: status via squeue" in out
     # a handful of SLURM jobs, all seen by squeue as completed
     jobs = _submitted(out)
     assert 3 <= len(jobs) <= 6, jobs
@@ -186,15 +189,15 @@ def test_job_past_its_time_limit_fails_and_is_remade(tmp_path, slurm_cluster):
     print(f"time-limit fault: reported after {failed_after:.0f} s; re-made in {time.perf_counter() - t0 - failed_after:.0f} s")
 
 
-def test_status_query_that_cannot_work_is_one_line(tmp_path, slurm_cluster):
-    """sacct without an accounting database: the plugin would lose every job and wait
-    forever; the workflow stops before submitting anything, with one line."""
+def test_status_query_that_cannot_work_is_one_line(slurm_cluster):
+    """sacct without an accounting database: the plugin would lose every job and wait forever;
+    the pre-flight command (docs/cluster.md) says so in one line before anything is submitted,
+    and passes the profile's squeue."""
     if subprocess.run(["sacct", "-X", "-n"], capture_output=True).returncode == 0:
         pytest.skip("this cluster has accounting: sacct works")
-    work = wfutil.copy_workflow(tmp_path / "w", wfutil.small_config())
-    proc = _slurm(work, "fig_ch2_figure1", "--slurm-status-command", "sacct", timeout=120)
-    out = proc.stdout + proc.stderr
-    assert proc.returncode != 0
-    errors = [line for line in out.splitlines() if line.startswith("geldp: ERROR")]
-    assert len(errors) == 1 and "status query 'sacct' fails here" in errors[0], out[-3000:]
-    assert not _submitted(out)
+    check = [sys.executable, "-m", "geldp.pipeline.cluster"]
+    bad = subprocess.run([*check, "--status-command", "sacct"], capture_output=True, text=True, env=wfutil.env())
+    lines = (bad.stdout + bad.stderr).strip().splitlines()
+    assert bad.returncode == 2 and len(lines) == 1 and "status query 'sacct' fails here" in lines[0], lines
+    good = subprocess.run(check, capture_output=True, text=True, env=wfutil.env())
+    assert good.returncode == 0 and good.stdout.startswith("cluster pre-flight ok: status via squeue"), good.stderr

@@ -51,7 +51,7 @@ def test_outputs_exist_and_are_sane(workdir):
         for ext in ("png", "pdf"):
             p = res / "figures" / f"{name}.{ext}"
             assert p.exists() and p.stat().st_size > 5000, p
-        # --cores 2 in the main process: drawn in the worker pool (geldp.pipeline.workers)
+        # --cores 2 in the main process: drawn in the worker pool (geldp.pipeline.pool)
         assert "drawn in a worker process" in (res / "logs" / "figures" / f"{name}.log").read_text()
     est = json.loads((res / "parameters.json").read_text())
     assert est["gamma"] == pytest.approx(6.08, rel=2e-3)
@@ -103,7 +103,7 @@ def test_second_run_does_nothing(workdir):
 
 def test_plotting_change_reruns_no_simulation(workdir):
     """Editing the plotting library re-runs figures, no simulation (nor table)."""
-    for path in (workdir / "src" / "geldp" / "plotting.py",):
+    for path in (workdir / "src" / "geldp" / "plotting" / "paper.py",):
         original, st = path.read_text(), path.stat()
         try:
             path.write_text(original + "\n# cosmetic edit\n")
@@ -147,12 +147,12 @@ def test_lint_and_report(workdir, tmp_path):
 
 
 def test_a_figure_drawn_in_a_worker_is_the_one_drawn_in_a_thread(workdir, tmp_path):
-    """A figure worker (forked from the pool's forkserver, geldp.pipeline.workers) draws the
-    pixels a job's thread draws: the same settings, fonts and code in either place."""
+    """A worker process (forked from the pool's forkserver, geldp.pipeline.pool) draws the pixels
+    a job's thread draws: the same settings, fonts and code in either place."""
     import numpy as np
     from PIL import Image
 
-    from geldp.pipeline import jobs, workers
+    from geldp.pipeline import jobs, pool
 
     cfg = yaml.safe_load((workdir / "config" / "config.yaml").read_text())
     name = "ch2_figure3"  # log axes, legends, mathtext in labels, ticks and legend entries
@@ -162,14 +162,14 @@ def test_a_figure_drawn_in_a_worker_is_the_one_drawn_in_a_thread(workdir, tmp_pa
                   analysis=cfg["analysis"], dpi=cfg["plot"]["dpi"], png_meta={}, pdf_meta={})
     pixels = {}
     for where, n in (("thread", 0), ("worker", 2)):
-        workers.configure(figures=n)
+        pool.configure(n)
         try:
             png = tmp_path / f"{where}.png"
-            log = workers.call("figures", jobs.draw_figure, png=str(png), pdf=str(tmp_path / f"{where}.pdf"), **kwargs)
-            assert log.endswith("drawn in a worker process" if where == "worker" else "drawn in the job's thread")
+            log = pool.call(jobs.draw_figure, png=str(png), pdf=str(tmp_path / f"{where}.pdf"), **kwargs)
+            assert ("drawn in a worker process" if where == "worker" else "drawn in the job's thread") in log
             pixels[where] = np.asarray(Image.open(png).convert("RGB"))
         finally:
-            workers.configure(figures=0)
-            workers.discard_all()
+            pool.configure(0)
+            pool.shutdown()
     assert pixels["thread"].shape == pixels["worker"].shape
     assert (pixels["thread"] == pixels["worker"]).all()

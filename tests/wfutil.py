@@ -1,4 +1,4 @@
-"""Shared helpers of the reliability tests: a private copy of the workflow, a small
+"""Shared helpers of the pipeline tests: a private copy of the workflow, a small
 configuration, snakemake runs, and the makers of the pipeline runs several test modules
 share (made once per test process by the session fixtures of tests/conftest.py)."""
 
@@ -12,11 +12,11 @@ import shutil
 import signal
 import subprocess
 import sys
+import tempfile
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
-import forkrun
 import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -41,13 +41,6 @@ SMALL_FIGURES = {
 SMALL_CASES = sorted({c for cases in SMALL_FIGURES.values() for c in cases})
 
 
-def simulate_runner():
-    """The pipeline's in-process simulation runner."""
-    from geldp.pipeline import runner
-
-    return runner
-
-
 def base_config() -> dict:
     return yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
 
@@ -61,6 +54,21 @@ def small_config(**case_overrides) -> dict:
         cfg["figures"][fig]["cases"] = list(cases)
     for fig in ("model1", "ap_Phi_model1"):
         cfg["figures"][fig]["profile_times"] = [0.0, 0.5, 5.0]
+    return cfg
+
+
+def small_study_config() -> dict:
+    """The small configuration with study sections small enough to run in seconds (the studies'
+    test, tools/pipeline_census.py)."""
+    cfg = small_config()
+    cfg["benchmark"].update(cases=["s1_1M"], n_gel=[16], rtol=[1.0e-3], solvers=["cvode"], repeats=1,
+                            reference={"n_gel": 32, "rtol": 1.0e-6}, gci={"n_gel": [16, 32, 64], "rtol": 1.0e-6},
+                            explicit={"window": 1.0e-3, "dt_start": 1.0e-4, "dt_min": 1.0e-5, "accept": 1.0e-3})
+    cfg["benchmark"]["scaling"].update(n_gel=[16, 24], windows=[0.5, 1.0], repeats=1, solvers=["cvode"])
+    cfg["stress"] = {"max_wall_time": 5.0, "blocks": {"s1": {"case": "s1_1M", "axes": {"n_gel": [16, 20]}}}}
+    sens = cfg["sensitivity"]
+    sens.update(readings=["default"], cases=["s1_1M", "s1_5M"])
+    sens["scans"] = {"mixing": {"option": "mixing_prefactor", "values": [0, 100], "targets": ["S1c 1M"]}}
     return cfg
 
 
@@ -92,25 +100,64 @@ def smk_cmd(workdir: Path, *args) -> list[str]:
     return [*SNAKEMAKE, *smk_args(workdir, *args)]
 
 
-def smk(workdir: Path, *args, check=True, timeout=300) -> subprocess.CompletedProcess:
-    """``snakemake --cores 2 -s workdir/Snakefile --directory workdir *args``, its output captured;
-    forked from a process that has imported Snakemake already (tests/forkrun.py) unless
-    GELDP_TESTS_FORK=0."""
-    if forkrun.ENABLED:
-        proc = forkrun.run("snakemake", smk_args(workdir, *args), env(), timeout=timeout)
-    else:
+def smk(workdir: Path, *args, check=True, timeout=300, process=False) -> subprocess.CompletedProcess:
+    """``snakemake --cores 2 -s workdir/Snakefile --directory workdir *args``: its exit status and
+    output, as a command gives them. In this process through Snakemake's own command-line entry
+    point (``snakemake.cli.main``: the imports of Snakemake and the engine are paid once per
+    test process, not once per run); with ``process`` (or GELDP_TESTS_PROCESS=1) as a command."""
+    if process or os.environ.get("GELDP_TESTS_PROCESS") == "1":
         proc = subprocess.run(smk_cmd(workdir, *args), capture_output=True, text=True, env=env(), timeout=timeout)
+    else:
+        proc = _in_this_process(smk_args(workdir, *args))
     if check and proc.returncode != 0:
         raise AssertionError(f"snakemake {' '.join(args)} failed ({proc.returncode}):\n{proc.stdout}\n{proc.stderr}")
     return proc
 
 
+def _in_this_process(args: list[str]) -> subprocess.CompletedProcess:
+    """``snakemake.cli.main(args)`` with file descriptors 1 and 2 (and ``sys.stdout``/``sys.stderr``)
+    captured; the working directory restored; ``SystemExit`` as an exit status (a message as the
+    interpreter would print it, with status 1)."""
+    from snakemake.cli import main
+
+    cwd, streams = os.getcwd(), (sys.stdout, sys.stderr)
+    with tempfile.TemporaryFile("w+") as out, tempfile.TemporaryFile("w+") as err:
+        for stream in streams:
+            stream.flush()
+        saved = (os.dup(1), os.dup(2))
+        os.dup2(out.fileno(), 1)
+        os.dup2(err.fileno(), 2)
+        sys.stdout, sys.stderr = os.fdopen(os.dup(1), "w", buffering=1), os.fdopen(os.dup(2), "w", buffering=1)
+        code = 0
+        try:
+            main(args)
+        except SystemExit as exc:
+            code = exc.code if isinstance(exc.code, int) or exc.code is None else 1
+            if not isinstance(exc.code, int) and exc.code is not None:
+                print(exc.code, file=sys.stderr)
+            code = code or 0
+        finally:
+            sys.stdout.close()
+            sys.stderr.close()
+            sys.stdout, sys.stderr = streams
+            for fd, copy in zip((1, 2), saved, strict=True):
+                os.dup2(copy, fd)
+                os.close(copy)
+            os.chdir(cwd)
+        out.seek(0)
+        err.seek(0)
+        return subprocess.CompletedProcess(["snakemake", *args], code, out.read(), err.read())
+
+
+def start(cmd: list[str], log: Path) -> subprocess.Popen:
+    """``cmd`` started in a process group of its own (as a shell starts a command), its output to ``log``."""
+    with open(log, "w") as out:
+        return subprocess.Popen(cmd, stdout=out, stderr=subprocess.STDOUT, env=env(), start_new_session=True)
+
+
 def geldp(*args, timeout=60) -> subprocess.CompletedProcess:
-    """``python -m geldp.cli *args``, its output captured; forked like :func:`smk` unless
-    GELDP_TESTS_FORK=0."""
-    if forkrun.ENABLED:
-        return forkrun.run("geldp.cli", list(args), env(), timeout=timeout)
-    return subprocess.run([sys.executable, "-m", "geldp.cli", *args], capture_output=True, text=True, env=env(),
+    """``python -m geldp *args`` (the ``geldp`` command), its output captured."""
+    return subprocess.run([sys.executable, "-m", "geldp", *args], capture_output=True, text=True, env=env(),
                           timeout=timeout)
 
 
@@ -266,8 +313,7 @@ def snapshot(d: Path, outputs: set[str]) -> dict[str, int]:
 
 def run_and_kill(d: Path, sig: int, ready, timeout=240) -> int:
     """Start a run, wait until ``ready(d)``, send ``sig`` to its process group, wait."""
-    # forked (tests/forkrun.py), the run a process group of its own
-    proc = forkrun.start("snakemake", smk_args(d), env(), d / f"run-{sig}.log")
+    proc = start(smk_cmd(d), d / f"run-{sig}.log")
     t0 = time.time()
     while not ready(d):
         assert proc.poll() is None, "the run ended before it could be interrupted (the gate holds it open)"

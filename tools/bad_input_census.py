@@ -6,10 +6,10 @@ For each case, every option (``geldp options``) is set to each of a list of extr
 (NaN, +-inf, 1e400, +-1e300, 1e-300, 0, -1, 2^70, 3.5, '', 'abc', true). Each attempt must
 end in exactly one of:
 
-* refused: :class:`geldp.parameters.ParameterError`, one line naming the key (the CLI's
+* refused: :class:`geldp.engine.parameters.ParameterError`, one line naming the key (the CLI's
   exit status 2, nothing written);
-* ran: the run finished and its result verifies (:func:`geldp.io.result_bytes`);
-* failed cleanly: :class:`geldp.solver.SimulationError` (the CLI's exit status 3), within
+* ran: the run finished and its result verifies (:func:`geldp.engine.io.result_bytes`);
+* failed cleanly: :class:`geldp.engine.errors.SimulationError` (the CLI's exit status 3), within
   the wall-clock budget;
 
 anything else (another exception, a message of several lines, a refusal that does not

@@ -1,6 +1,6 @@
 """Census of hostile and careless pipeline configurations, end to end.
 
-    python tools/pipeline_census.py [--attempts 300] [--seed 1] [--confirm-every 5] [--jobs 1]
+    python tools/pipeline_census.py [--attempts 300] [--seed 1] [--confirm-every 5]
 
 Every attempt mutates one key of a small configuration (every key of config/config.yaml is a
 candidate, nested ones included, and the names of the sections whose keys are names): a value
@@ -69,7 +69,7 @@ def plausible(value, rng: random.Random):
     if isinstance(value, str):
         return value.upper() if value.islower() else value + "x"
     return value
-NAMED_SECTIONS = ("stress.blocks", "sensitivity.scans", "consumers", "case_overrides", "figures", "overrides")
+NAMED_SECTIONS = ("stress.blocks", "sensitivity.scans", "case_overrides", "figures", "overrides")
 
 
 def small_config() -> dict:
@@ -77,16 +77,7 @@ def small_config() -> dict:
     sys.path.insert(0, str(ROOT / "tests"))
     import wfutil
 
-    cfg = wfutil.small_config()
-    cfg["benchmark"].update(cases=["s1_1M"], n_gel=[16], rtol=[1.0e-3], solvers=["cvode"], repeats=1,
-                            reference={"n_gel": 32, "rtol": 1.0e-6}, gci={"n_gel": [16, 32], "rtol": 1.0e-6},
-                            explicit={"window": 1.0e-3, "dt_start": 1.0e-4, "dt_min": 1.0e-5, "accept": 1.0e-3})
-    cfg["benchmark"]["scaling"].update(n_gel=[16, 24], windows=[0.5, 1.0], repeats=1, solvers=["cvode"])
-    cfg["stress"] = {"max_wall_time": 5.0, "blocks": {"s1": {"case": "s1_1M", "axes": {"n_gel": [16, 20]}}}}
-    sens = cfg["sensitivity"]
-    sens.update(readings=["default"], cases=["s1_1M", "s1_5M"])
-    sens["scans"] = {"mixing": {"option": "mixing_prefactor", "values": [0, 100], "targets": ["S1c 1M"]}}
-    return cfg
+    return wfutil.small_study_config()
 
 
 def leaves(node, path=()):

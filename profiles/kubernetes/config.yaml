@@ -1,4 +1,4 @@
-# Kubernetes (snakemake-executor-plugin-kubernetes, pinned in envs/requirements.txt):
+# Kubernetes (snakemake-executor-plugin-kubernetes, pinned in envs/requirements-kubernetes.txt):
 #   snakemake --workflow-profile profiles/kubernetes --container-image YOUR-IMAGE
 # Every job is a pod running the container image (build it from envs/requirements.txt +
 # `pip install -e .`). Inputs and outputs live on a shared volume: the persistent volume

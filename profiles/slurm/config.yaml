@@ -12,9 +12,9 @@
 # (a --default-resources on the command line replaces this whole list: repeat lanes=1).
 #
 # Job status: squeue. The plugin's default, sacct, needs an accounting database; where a
-# status query fails the plugin drops the job silently and Snakemake waits forever. The
-# workflow tries the query before it submits anything and stops with one line when it
-# cannot work (workflow/rules/cluster.smk); squeue needs slurm.conf MinJobAge >= 240 s.
+# status query fails the plugin drops the job silently and Snakemake waits forever. Run
+# `python -m geldp.pipeline.cluster` first: it tries the query and says in one line when it
+# cannot work (docs/cluster.md); squeue needs slurm.conf MinJobAge >= 240 s.
 executor: slurm
 jobs: 64
 latency-wait: 60

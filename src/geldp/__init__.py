@@ -6,11 +6,12 @@ The package has three layers, imported one way (engine <- study <- pipeline):
   right-hand side, the integrators, one run, the result files;
 * :mod:`geldp.study` -- what the runs mean: analysis, the claims registry, the headline,
   the fidelity study, scans, calibration, benchmarks;
-* :mod:`geldp.pipeline` -- the Snakemake glue: the simulation runner, jobs, tables,
-  integrity, configuration checks, provenance;
+* :mod:`geldp.pipeline` -- the Snakemake glue: the jobs, their renderers, the simulation
+  runner, integrity and the plan, configuration checks, provenance;
 
-plus :mod:`geldp.plotting` (the figures), :mod:`geldp.report` (the figure registry and
-captions) and :mod:`geldp.cli` (the ``geldp`` command).
+plus :mod:`geldp.plotting` (the paper's figures and the studies' plots), :mod:`geldp.report`
+(the figure registry and captions) and :mod:`geldp.cli` (the ``geldp`` command, entered
+through :mod:`geldp.__main__`).
 
 The public API (imported on first use, so ``import geldp`` stays light)::
 

@@ -2,7 +2,7 @@
 
 :data:`FIGURES` lists every figure the pipeline draws, by the paper's label: the report
 category it appears in, its short target alias and what it shows. The Snakemake rules,
-the per-figure targets and the captions all read it (:func:`geldp.plotting.make_figure`
+the per-figure targets and the captions all read it (:func:`geldp.plotting.paper.make_figure`
 draws each).
 
 :func:`caption` writes a figure's caption in reStructuredText: the description, then

@@ -1,8 +1,8 @@
 # Work-precision study and grid convergence (GCI) of the headline cases: `snakemake benchmark`
 # (not part of `all`). One job per case and kind; the sweep runs every solver side by side in
-# one process. The runs' jobs go to the engine's worker processes (geldp.pipeline.workers:
-# their timings share no interpreter lock, and the engine is imported once per worker, not
-# once per job). The longest chain first: the references, then the sweeps (most of the
+# one process. The runs' jobs go to a worker process where the run has them
+# (geldp.pipeline.pool: their timings share no interpreter lock, and the engine is imported
+# once per worker, not once per job). The longest chain first: the references, then the sweeps (most of the
 # study's time), then the GCI and explicit jobs fill the cores (priority:; without it the
 # greedy scheduler started the explicit jobs first and the last sweep ran alone at the end).
 # Settings: config `benchmark`. See docs/performance.md.
@@ -42,11 +42,12 @@ rule benchmark_reference:
     log:
         f"{BENCH_DIR}/logs/reference_{{bcase}}.log",
     priority: 3
+    threads: 0 if _pool.enabled() else 1
     params:
         cfg=BENCH_CFG["reference"],
         mode="reference",
     run:
-        _jobs.study_job("benchmark_case", input, output, params, log, wildcards)
+        study_jobs.benchmark_case(Job(input, output, params, wildcards, log, threads, config))
 
 
 rule benchmark_sweep:
@@ -59,11 +60,12 @@ rule benchmark_sweep:
     log:
         f"{BENCH_DIR}/logs/sweep_{{bcase}}.log",
     priority: 2
+    threads: 0 if _pool.enabled() else 1
     params:
         cfg=BENCH_CFG["sweep"],
         mode="sweep",
     run:
-        _jobs.study_job("benchmark_case", input, output, params, log, wildcards)
+        study_jobs.benchmark_case(Job(input, output, params, wildcards, log, threads, config))
 
 
 rule benchmark_explicit:
@@ -75,11 +77,12 @@ rule benchmark_explicit:
     log:
         f"{BENCH_DIR}/logs/explicit_{{bcase}}.log",
     priority: 0
+    threads: 0 if _pool.enabled() else 1
     params:
         cfg=BENCH_CFG["explicit"],
         mode="explicit",
     run:
-        _jobs.study_job("benchmark_case", input, output, params, log, wildcards)
+        study_jobs.benchmark_case(Job(input, output, params, wildcards, log, threads, config))
 
 
 rule benchmark_gci:
@@ -92,11 +95,12 @@ rule benchmark_gci:
     log:
         f"{BENCH_DIR}/logs/gci_{{bcase}}.log",
     priority: 1
+    threads: 0 if _pool.enabled() else 1
     params:
         cfg=BENCH_CFG["gci"],
         mode="gci",
     run:
-        _jobs.study_job("benchmark_case", input, output, params, log, wildcards)
+        study_jobs.benchmark_case(Job(input, output, params, wildcards, log, threads, config))
 
 
 rule benchmark_report:
@@ -132,7 +136,7 @@ rule benchmark_report:
     params:
         cfg=BENCH,
     run:
-        _jobs.study_job("benchmark_report", input, output, params, log, wildcards)
+        study_jobs.benchmark_report(Job(input, output, params, wildcards, log, threads, config))
 
 
 rule benchmark:
@@ -166,13 +170,12 @@ rule benchmark_scaling:
         ),
     log:
         f"{BENCH_DIR}/logs/scaling.log",
-    conda:
-        ENV
+    threads: 0 if _pool.enabled() else 1
     params:
         cfg=BENCH["scaling"],
         atol_ratio=BENCH["atol_ratio"],
-    script:
-        "../scripts/benchmark_scaling.py"
+    run:
+        study_jobs.benchmark_scaling(Job(input, output, params, wildcards, log, threads, config))
 
 
 rule scaling:

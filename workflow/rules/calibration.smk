@@ -3,7 +3,8 @@
 # tau_total, fitted by least squares to the claims registry's published numbers (fit=True)
 # under each discrete reading of config calibration.readings; standard errors, profiles,
 # held-out predictions, leave one out, the verdict. One job on 2 threads: the engine runs
-# in-process on a pool of 2 forked workers with a shared cache of runs.
+# in this process and on a pool of 2 forked workers with a shared cache of runs (the
+# calibration's own, geldp.study.calibration.forward).
 #
 #   snakemake --cores 2 calibrate      results/calibration/* (category "Calibration")
 
@@ -69,8 +70,6 @@ rule calibrate:
         "results/logs/calibration.log",
     group:
         "calibration"
-    conda:
-        ENV
     threads: 2
     resources:
         **RESOURCES["table"],
@@ -78,5 +77,5 @@ rule calibrate:
         cfg=config["calibration"],
         tolerance=config["headline"]["tolerance"],
         checks=config["headline"]["checks"],
-    script:
-        "../scripts/calibrate.py"
+    run:
+        study_jobs.calibrate(Job(input, output, params, wildcards, log, threads, config))

@@ -1,28 +1,27 @@
-# Shared definitions: cases, figures, options, library inputs, paths. No rules here.
+# Shared definitions: cases, figures, options, library inputs, paths, the plan; no rules here.
 import os
 import re
-import shlex
+import sys as _sys
 from pathlib import Path
 
+from geldp.engine import control as _control
 from geldp.engine.cases import CASES
 from geldp.pipeline import integrity as _integrity
-from geldp.pipeline import jobs as _jobs
-from geldp.pipeline import provenance as _provenance
-from geldp.pipeline import runner as _runner
-from geldp.pipeline import shutdown as _shutdown
-from geldp.pipeline import workers as _workers
+from geldp.pipeline import jobs, pool as _pool, runner as _runner, study_jobs
+from geldp.pipeline.job import Job
 from geldp.report import FIGURES
 
 ROOT = Path(workflow.basedir)
-# figures and study runs go to worker processes when this process runs several jobs at once
-# (a local run's main process with --cores >= 2): matplotlib holds the interpreter lock that
-# the in-process jobs share, and a benchmark's timings must not share it (geldp.pipeline.workers)
-_LOCAL_CORES = (workflow.resource_settings.cores if workflow.is_main_process and workflow.local_exec else 0) or 0
-_workers.configure(figures=min(_LOCAL_CORES, len(FIGURES)), engine=_LOCAL_CORES)
 PKG = ROOT / "src" / "geldp"
 ENV = "../../envs/geldp.yaml"
 # what each kind of job asks a cluster for (config cluster.resources; docs/cluster.md)
 RESOURCES = config["cluster"]["resources"]
+# the figure and study jobs' worker processes: in the main process of a local run with
+# --cores >= 2 (geldp.pipeline.pool); a cluster job runs in a process of its own, and its
+# runs stop when the job's parent process is gone (SLURM ended the job)
+_pool.configure(workflow.cores if workflow.is_main_process else 0)
+if not workflow.is_main_process:
+    _runner.stop_when_orphaned()
 
 
 def sources(*patterns):
@@ -30,18 +29,30 @@ def sources(*patterns):
     return [local(str(p)) for pattern in patterns for p in sorted(PKG.glob(pattern))]
 
 
-# A change to the engine (src/geldp/engine/) re-runs the simulations; a change to the study
-# or pipeline library re-runs only the jobs that read it (config track_engine_sources:
+# A change to the engine (src/geldp/engine/) re-runs the simulations; a change to the study,
+# plotting or pipeline library re-runs only the jobs that read it (config track_engine_sources:
 # false turns the first off, e.g. for tests while the engine is edited).
 ENGINE_SOURCES = sources("engine/*.py") if config["track_engine_sources"] else []
 LIB = {
-    "figures": sources("plotting.py", "study/analysis.py", "pipeline/jobs.py"),
-    "tables": sources("study/analysis.py", "pipeline/jobs.py", "pipeline/tables.py"),
+    "figures": sources("plotting/*.py", "study/analysis.py", "pipeline/jobs.py"),
+    "tables": sources("study/analysis.py", "pipeline/jobs.py", "pipeline/tables.py", "pipeline/render.py"),
     "headline": sources(
-        "study/analysis.py", "study/claims.py", "study/headline.py", "pipeline/jobs.py", "pipeline/tables.py"
+        "study/analysis.py",
+        "study/claims.py",
+        "study/headline.py",
+        "pipeline/jobs.py",
+        "pipeline/tables.py",
+        "pipeline/render.py",
     ),
     "captions": sources("report.py", "study/claims.py", "pipeline/jobs.py"),
-    "study": sources("study/*.py", "plotting.py", "pipeline/study_jobs.py", "pipeline/tables.py"),
+    "study": sources(
+        "study/*.py",
+        "study/calibration/*.py",
+        "plotting/*.py",
+        "pipeline/study_jobs.py",
+        "pipeline/tables.py",
+        "pipeline/render.py",
+    ),
 }
 
 
@@ -78,12 +89,17 @@ def figure_files(fig):
     return [f"results/figures/{fig}.png", f"results/figures/{fig}.pdf"]
 
 
-ALL_FIGURES = [f for fig in FIGURES for f in figure_files(fig)]
-# the simulations are targets too: a deleted or quarantined result is re-made (and then,
-# by modification time, everything that reads it); Snakemake does not re-make a missing
-# file that only intermediate jobs need while their outputs exist
-ALL_SIMS = [sim(c) for c in ALL_CASES]
+def simulation_log(case):
+    return f"results/logs/simulate/{case}.log"
 
+
+ALL_FIGURES = [f for fig in FIGURES for f in figure_files(fig)]
+# the simulations are targets too: a deleted result is re-made (and then, by modification
+# time, everything that reads it); Snakemake does not re-make a missing file that only
+# intermediate jobs need while their outputs exist
+ALL_SIMS = [sim(c) for c in ALL_CASES]
+CHECK = "results/checks/{case}.json"
+ALL_CHECKS = [CHECK.format(case=c) for c in ALL_CASES]
 
 # the cases the figures show together; one job per case, or per family (cluster runs:
 # config cluster.simulation_jobs, docs/cluster.md)
@@ -92,14 +108,8 @@ FAMILIES = _FAMILIES if config["cluster"]["simulation_jobs"] == "family" else {}
 # the simulations start family by family, the smallest first: a family's figures are drawn
 # while the next one's simulations run (geldp.pipeline.runner.simulation_priorities)
 SIMULATION_PRIORITY = _runner.simulation_priorities(_FAMILIES)
-
-
-def simulation_log(case):
-    return f"results/logs/simulate/{case}.log"
-
-
-# what each simulation stores and how long it runs: the config's `consumers` table
-CONSUMER_NEEDS = _runner.consumer_needs(config, {fig: figure_cases(fig) for fig in FIGURES}, ALL_CASES)
+# what each simulation stores and how long it runs: what its figures and tables read
+CONSUMER_NEEDS = _runner.consumer_needs(config["figures"], {fig: figure_cases(fig) for fig in FIGURES}, ALL_CASES)
 
 
 def simulation_options(case):
@@ -120,16 +130,13 @@ def plan_stamp(case):
     return f"results/plans/{case}.{_integrity.identity_hash(PLAN[case])}.json"
 
 
-def run_simulations(cases, output, sets, log):
-    # provenance (config hash, code version) is read here, not a param: no re-run when it changes
-    provenance = _provenance.record(config)
-    for case, out, case_log in zip(cases, output, log):
-        # a cluster job is a process of its own: its runs stop when SLURM ends the job
-        _runner.run_case(
-            case, out, list(sets[case]), case_log, provenance=provenance, own_process=not workflow.is_main_process
-        )
-
-
-def check_simulations(cases, inputs, policy, output, log, plan):
-    for case, path, out, case_log in zip(cases, inputs, output, log):
-        _integrity.check_case(case, path, policy, out, case_log, config, plan[case])
+# Before planning (main process only; cluster jobs re-parse this file): corrupt, truncated or
+# altered result files go to results/quarantine/ and are re-made, never plotted; every planned
+# case gets its plan stamp (an input of its simulation), and a result that is not its plan's
+# (another case, other options) has it renewed, so it is re-made with all that reads it.
+if workflow.is_main_process:
+    try:
+        _integrity.check_writable("results")  # one line now, not a job's traceback later
+        _integrity.startup_pass("results/sims", "results/quarantine", plan=PLAN)
+    except _integrity.NotWritable as _err:
+        _sys.exit(f"geldp: ERROR: {_err}")

@@ -1,7 +1,7 @@
 # Reproduction fidelity (docs/fidelity.md): which reading of the paper reproduces its
 # numbers. One job per reading runs every headline case through the engine's API in a loop;
-# one job per one-parameter scan. Both go to the engine's worker processes
-# (geldp.pipeline.workers), which import the engine once, not once per job. Readings:
+# one job per one-parameter scan; both in a worker process where the run has them
+# (geldp.pipeline.pool), which imports the engine once, not once per job. Readings:
 # geldp.study.fidelity.READINGS; the numbers and checks: the claims registry
 # geldp.study.claims; config `sensitivity` picks the readings, cases, run limits and scans.
 #
@@ -37,6 +37,7 @@ rule fidelity_reading:
         READING,
     log:
         "results/logs/sensitivity/{reading}.log",
+    threads: 0 if _pool.enabled() else 1
     params:
         cases=SENS_CASES,
         limits=SENS.get("limits", {}),
@@ -44,7 +45,7 @@ rule fidelity_reading:
         analysis=config["analysis"],
         headline=config["headline"],
     run:
-        _jobs.study_job("fidelity_reading", input, output, params, log, wildcards)
+        study_jobs.fidelity_reading(Job(input, output, params, wildcards, log, threads, config))
 
 
 rule fidelity_scan:
@@ -56,12 +57,13 @@ rule fidelity_scan:
         SCAN,
     log:
         "results/logs/sensitivity/scan_{scan}.log",
+    threads: 0 if _pool.enabled() else 1
     params:
         spec=lambda wc: SENS_SCANS[wc.scan],
         limits=SENS.get("limits", {}),
         analysis=config["analysis"],
     run:
-        _jobs.study_job("fidelity_scan", input, output, params, log, wildcards)
+        study_jobs.fidelity_scan(Job(input, output, params, wildcards, log, threads, config))
 
 
 rule fidelity_table:
@@ -94,15 +96,13 @@ rule fidelity_table:
         ),
     log:
         "results/logs/sensitivity/table.log",
-    conda:
-        ENV
     params:
         overrides=config["overrides"],
         scans=SENS_SCANS,
         tolerance=config["headline"]["tolerance"],
         conservation_tol=SENS["conservation_tol"],
-    script:
-        "../scripts/fidelity_table.py"
+    run:
+        study_jobs.fidelity_table(Job(input, output, params, wildcards, log, threads, config))
 
 
 rule fidelity:

@@ -23,10 +23,9 @@ for _fig, _spec in FIGURES.items():
             f"results/logs/figures/{_fig}.log",
         group:
             "figures"
-        # drawn in the worker pool (geldp.pipeline.workers), which bounds them to --cores
-        # processes: the job's own thread only waits, and does not hold a core from the
-        # simulations
-        threads: 0 if _workers.configured() else 1
+        # drawn in a worker process where the run has them (geldp.pipeline.pool): the job's
+        # own thread only waits
+        threads: 0 if _pool.enabled() else 1
         resources:
             **RESOURCES["figure"],
         params:
@@ -38,7 +37,7 @@ for _fig, _spec in FIGURES.items():
             run_label=config["run_label"],
             plan=plan_for(figure_cases(_fig)),
         run:
-            _jobs.figure(_jobs.in_process(input, output, params, log, wildcards, config))
+            jobs.figure(Job(input, output, params, wildcards, log, threads, config))
 
     for _target in [f"fig_{_fig}"] + ([_spec.alias] if _spec.alias else []):
 

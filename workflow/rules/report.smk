@@ -18,4 +18,4 @@ rule captions:
     resources:
         **RESOURCES["table"],
     run:
-        _jobs.captions(_jobs.in_process(input, output, params, log, wildcards, config))
+        jobs.captions(Job(input, output, params, wildcards, log, threads, config))

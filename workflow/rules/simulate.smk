@@ -1,6 +1,6 @@
-# The parameter estimation and one simulation job per case. Both run in this process
-# (run:, with the default profile's force-use-threads), so the engine is imported once per
-# workflow run; the simulate job's runner is geldp.pipeline.runner.
+# The parameter estimation, one simulation job per case (or per family of cases: cluster
+# runs) and its read-back check. They run in this process (run:, with the default profile's
+# force-use-threads), so the engine is imported once per workflow run.
 
 
 wildcard_constraints:
@@ -22,13 +22,13 @@ rule parameters:
     params:
         sets=option_sets(),
     run:
-        _jobs.estimates(_jobs.in_process(input, output, params, log, wildcards, config))
+        jobs.estimates(Job(input, output, params, wildcards, log, threads, config))
 
 
 if not FAMILIES:
 
     rule simulate:
-        """One case, in-process. Failed/ill-posed run -> a failure marker; bad input -> rule fails."""
+        """One case. Failed/ill-posed run -> a failure marker; bad input -> the job fails."""
         input:
             ENGINE_SOURCES,
             plan=lambda wc: plan_stamp(wc.case),
@@ -42,9 +42,30 @@ if not FAMILIES:
         resources:
             **RESOURCES["simulate"],
         params:
-            sets=lambda wc: simulation_options(wc.case),
+            cases=lambda wc: [wc.case],
+            sets=lambda wc: {wc.case: simulation_options(wc.case)},
         run:
-            run_simulations([wildcards.case], output, {wildcards.case: params.sets}, log)
+            jobs.simulate(Job(input, output, params, wildcards, log, threads, config))
+
+    rule check_simulation:
+        """Read one result back and apply the failure policy (config failed_runs): with
+        failed_runs=fail a failed case fails this job, naming the case, time and cause."""
+        input:
+            sims=rules.simulate.output,
+        output:
+            CHECK,
+        log:
+            "results/logs/check/{case}.log",
+        group:
+            "sims"
+        resources:
+            **RESOURCES["check"],
+        params:
+            cases=lambda wc: [wc.case],
+            policy=config["failed_runs"],
+            plan=lambda wc: plan_for([wc.case]),
+        run:
+            jobs.check(Job(input, output, params, wildcards, log, threads, config))
 
 
 for _family, _members in FAMILIES.items():
@@ -69,4 +90,25 @@ for _family, _members in FAMILIES.items():
             cases=_members,
             sets={c: simulation_options(c) for c in _members},
         run:
-            run_simulations(params.cases, output, params.sets, log)
+            jobs.simulate(Job(input, output, params, wildcards, log, threads, config))
+
+    rule:
+        """The read-back checks of one family of cases (see check_simulation)."""
+        name:
+            f"check_{_family}"
+        input:
+            sims=getattr(rules, f"simulate_{_family}").output,
+        output:
+            [CHECK.format(case=c) for c in _members],
+        log:
+            [f"results/logs/check/{c}.log" for c in _members],
+        group:
+            "sims"
+        resources:
+            **RESOURCES["check"],
+        params:
+            cases=_members,
+            policy=config["failed_runs"],
+            plan=plan_for(_members),
+        run:
+            jobs.check(Job(input, output, params, wildcards, log, threads, config))

@@ -1,11 +1,11 @@
 # Stability stress map: `snakemake stress` (not part of `all`). One job per run (a case with
-# extreme options), executed in-process (run:, force-use-threads) with a wall-clock budget
-# (engine option max_wall_time), classified as ok / ill-posed / step-size collapse /
-# unphysical state / out of time with the detector's evidence. Settings: config `stress`.
-from geldp.study import benchmarking as _bench
+# extreme options), in this process, with a wall-clock budget (engine option max_wall_time),
+# classified as ok / ill-posed / step-size collapse / unphysical state / out of time with the
+# detector's evidence (geldp.study.stress). Settings: config `stress`.
+from geldp.study import stress as _stress
 
 STRESS = config["stress"]
-STRESS_RUNS = _bench.stress_runs(STRESS["blocks"])
+STRESS_RUNS = _stress.stress_runs(STRESS["blocks"])
 STRESS_DIR = "results/stress"
 STRESS_RUN = f"{STRESS_DIR}/runs/{{srun}}.json"
 
@@ -23,13 +23,10 @@ rule stress_run:
     log:
         f"{STRESS_DIR}/logs/{{srun}}.log",
     params:
-        case=lambda wc: STRESS_RUNS[wc.srun]["case"],
-        sets=lambda wc: _bench.option_sets(
-            {**STRESS_RUNS[wc.srun]["options"], "max_wall_time": STRESS["max_wall_time"]}
-        ),
-        meta=lambda wc: STRESS_RUNS[wc.srun],
+        spec=lambda wc: STRESS_RUNS[wc.srun],
+        max_wall_time=STRESS["max_wall_time"],
     run:
-        _runner.stress_job(wildcards.srun, params.case, list(params.sets), dict(params.meta), output[0], log[0])
+        study_jobs.stress_run(Job(input, output, params, wildcards, log, threads, config))
 
 
 rule stress_report:
@@ -51,12 +48,10 @@ rule stress_report:
         ),
     log:
         f"{STRESS_DIR}/logs/stress.log",
-    conda:
-        ENV
     params:
         cfg=STRESS,
-    script:
-        "../scripts/stress_report.py"
+    run:
+        study_jobs.stress_report(Job(input, output, params, wildcards, log, threads, config))
 
 
 rule stress:

@@ -1,5 +1,5 @@
-# The tables: the paper's Table next to ours, tidy tables of every case, the headline
-# (every claim of the registry geldp.study.claims, judged).
+# The tables: the paper's Table next to ours, tidy tables of every case, the headline (every
+# claim of the registry geldp.study.claims, judged), the provenance of every result.
 
 
 rule parameter_table:
@@ -24,7 +24,7 @@ rule parameter_table:
     params:
         sets=option_sets(),
     run:
-        _jobs.parameter_table(_jobs.in_process(input, output, params, log, wildcards, config))
+        jobs.parameter_table(Job(input, output, params, wildcards, log, threads, config))
 
 
 rule tables:
@@ -47,7 +47,7 @@ rule tables:
         analysis=config["analysis"],
         plan=PLAN,
     run:
-        _jobs.tables(_jobs.in_process(input, output, params, log, wildcards, config))
+        jobs.tables(Job(input, output, params, wildcards, log, threads, config))
 
 
 rule headline:
@@ -78,4 +78,28 @@ rule headline:
         run_label=config["run_label"],
         plan=PLAN,
     run:
-        _jobs.headline(_jobs.in_process(input, output, params, log, wildcards, config))
+        jobs.headline(Job(input, output, params, wildcards, log, threads, config))
+
+
+rule provenance:
+    """Per case: status (ok / not computed and why), code version, options hash; with the
+    workflow's code version, config hash and package versions (report category 0)."""
+    input:
+        sims=ALL_SIMS,
+    output:
+        csv="results/tables/provenance.csv",
+        html=report(
+            "results/tables/provenance.html",
+            caption="../report/provenance.rst",
+            category="0 Headline",
+        ),
+    log:
+        "results/logs/provenance.log",
+    group:
+        "tables"
+    resources:
+        **RESOURCES["table"],
+    params:
+        plan=PLAN,
+    run:
+        jobs.provenance(Job(input, output, params, wildcards, log, threads, config))

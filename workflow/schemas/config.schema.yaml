@@ -5,7 +5,7 @@ additionalProperties: false
 definitions:
   option_values:
     # Placeholder: geldp.pipeline.validation (workflow/rules/validate.smk) replaces it, before any job,
-    # with one property per engine option generated from geldp.parameters.OPTIONS (type,
+    # with one property per engine option generated from geldp.engine.parameters.OPTIONS (type,
     # range, allowed values; no other keys), so the ranges live only in the engine.
     # `python -m geldp.pipeline.validation --schema` prints the generated schema.
     description: geldp option overrides (keys from `geldp options`; ranges from the engine)
@@ -13,22 +13,22 @@ definitions:
     additionalProperties:
       type: [string, number, boolean]
   case_name:
-    # Placeholder: replaced by an enum of geldp.cases.CASES (`geldp cases --all`).
+    # Placeholder: replaced by an enum of geldp.engine.cases.CASES (`geldp cases --all`).
     type: string
   option_name:
-    # Placeholder: replaced by an enum of the engine options (geldp.parameters.OPTIONS).
+    # Placeholder: replaced by an enum of the engine options (geldp.engine.parameters.OPTIONS).
     type: string
   profile_name:
-    # Placeholder: replaced by an enum of geldp.parameters.PROFILE_NAMES.
+    # Placeholder: replaced by an enum of geldp.engine.parameters.PROFILE_NAMES.
     type: string
   reading_name:
-    # Placeholder: replaced by an enum of the fidelity study's readings (geldp.sensitivity.READINGS).
+    # Placeholder: replaced by an enum of the fidelity study's readings (geldp.study.fidelity.READINGS).
     type: string
   reading_combination:
     # Placeholder: replaced by a pattern of fidelity reading names joined by "+" (geldp.study.fidelity.READINGS).
     type: string
   scan_target:
-    # Placeholder: replaced by an enum of the scan targets (geldp.sensitivity.SCAN_METRICS, SCAN_RATIOS).
+    # Placeholder: replaced by an enum of the scan targets (geldp.study.claims.scan_targets()).
     type: string
   window:
     # Placeholder: replaced by the range of the engine option t_end.
@@ -53,13 +53,14 @@ definitions:
       1-64 characters: letters, digits and _ . + - (not starting with a dot or a sign; no / or spaces)
   case_list:
     type: array
+    uniqueItems: true
     items: {$ref: "#/definitions/case_name"}
     minItems: 1
   figure:
     type: object
     additionalProperties: false
     properties:
-      cases: {$ref: "#/definitions/case_list"}
+      cases: {description: "the cases drawn", $ref: "#/definitions/case_list"}
     required: [cases]
   job_resources:
     type: object
@@ -70,6 +71,7 @@ definitions:
     required: [runtime, mem_mb]
   times:
     type: array
+    uniqueItems: true
     items: {type: number, minimum: 0, maximum: 1.0e+6}
     minItems: 1
 properties:
@@ -109,22 +111,12 @@ properties:
         additionalProperties: false
         default: {}
         properties:
-          simulate: {$ref: "#/definitions/job_resources", default: {runtime: 15, mem_mb: 2000}}
-          check: {$ref: "#/definitions/job_resources", default: {runtime: 5, mem_mb: 1000}}
-          figure: {$ref: "#/definitions/job_resources", default: {runtime: 10, mem_mb: 3000}}
-          table: {$ref: "#/definitions/job_resources", default: {runtime: 15, mem_mb: 4000}}
-      guard:
-        description: the SLURM run watchdog's intervals in seconds (geldp.pipeline.cluster)
-        type: object
-        additionalProperties: false
-        default: {}
-        properties:
-          poll_s: {type: number, exclusiveMinimum: 0, maximum: 3600, default: 5}
-          down_s: {type: number, exclusiveMinimum: 0, maximum: 86400, default: 60}
-          stall_s: {type: number, exclusiveMinimum: 0, maximum: 86400, default: 300}
-          pending_s: {type: number, exclusiveMinimum: 0, maximum: 86400, default: 60}
-          grace_s: {type: number, exclusiveMinimum: 0, maximum: 86400, default: 240}
+          simulate: {description: "one simulation (a family job asks for this times its cases)", $ref: "#/definitions/job_resources", default: {runtime: 15, mem_mb: 2000}}
+          check: {description: "one check of a simulation result", $ref: "#/definitions/job_resources", default: {runtime: 5, mem_mb: 1000}}
+          figure: {description: "one figure", $ref: "#/definitions/job_resources", default: {runtime: 10, mem_mb: 3000}}
+          table: {description: "one table, report or study job", $ref: "#/definitions/job_resources", default: {runtime: 15, mem_mb: 4000}}
   overrides:
+    description: "engine options applied to every simulation and to the parameter estimation (empty: the engine defaults, its choices for the paper's ambiguous points)"
     $ref: "#/definitions/option_values"
     default: {}
   case_overrides:
@@ -135,24 +127,27 @@ properties:
       $ref: "#/definitions/option_values"
     default: {}
   figures:
+    description: "which cases each figure shows; a figure target runs only these simulations"
     type: object
     additionalProperties: false
     properties:
       model1:
+        description: "Model I heights and profiles (Fig. model1)"
         type: object
         additionalProperties: false
         properties:
-          cases: {$ref: "#/definitions/case_list"}
-          profile_case: {$ref: "#/definitions/case_name"}
-          profile_times: {$ref: "#/definitions/times"}
+          cases: {description: "the cases drawn", $ref: "#/definitions/case_list"}
+          profile_case: {description: "the case whose profiles are drawn", $ref: "#/definitions/case_name"}
+          profile_times: {description: "the times (tau) of the profiles", $ref: "#/definitions/times"}
         required: [cases, profile_case, profile_times]
       ap_Phi_model1:
+        description: "Model I solvent fraction profiles"
         type: object
         additionalProperties: false
         properties:
-          cases: {$ref: "#/definitions/case_list"}
-          profile_case: {$ref: "#/definitions/case_name"}
-          profile_times: {$ref: "#/definitions/times"}
+          cases: {description: "the cases drawn", $ref: "#/definitions/case_list"}
+          profile_case: {description: "the case whose profiles are drawn", $ref: "#/definitions/case_name"}
+          profile_times: {description: "the times (tau) of the profiles", $ref: "#/definitions/times"}
         required: [cases, profile_case, profile_times]
       ch2_figure1: {$ref: "#/definitions/figure"}
       app_figure2: {$ref: "#/definitions/figure"}
@@ -163,86 +158,74 @@ properties:
         type: object
         additionalProperties: false
         properties:
-          cases: {$ref: "#/definitions/case_list"}
-          inset_t_max: {type: number, exclusiveMinimum: 0, maximum: 1.0e+6}
+          cases: {description: "the cases drawn", $ref: "#/definitions/case_list"}
+          inset_t_max: {description: "right end (tau) of the semilog insets (b), (d)", type: number, exclusiveMinimum: 0, maximum: 1.0e+6}
         required: [cases]
     required: [model1, ap_Phi_model1, ch2_figure1, app_figure2, ch2_figure5, ap_phi_varying_R,
                diffusive_force_vs_diffusiophoretic_force, ch2_figure3]
-  consumers:
-    description: what each figure/table reads from the simulations (profiles, window, trajectory); see config.yaml
-    type: object
-    propertyNames: {$ref: "#/definitions/safe_name"}
-    additionalProperties:
-      type: object
-      additionalProperties: false
-      properties:
-        cases:
-          oneOf:
-            - {type: string, pattern: "^(all|figures\\.[A-Za-z0-9_]+\\.[A-Za-z0-9_]+)$"}
-            - {$ref: "#/definitions/case_list"}
-        profiles:
-          type: array
-          items: {$ref: "#/definitions/profile_name"}
-          default: []
-        t_end:
-          anyOf:
-            - {$ref: "#/definitions/window"}
-            - {type: "null"}
-        trajectory: {type: boolean, default: false}
   analysis:
+    description: "post-processing definitions the paper leaves open"
     type: object
     additionalProperties: false
     properties:
-      release_threshold: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 0.01}
+      release_threshold: {description: "tau_total is the first time the bound copper falls to this fraction of its initial value (linear interpolation; the paper gives no definition)", type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 0.01}
       release_thresholds_extra:
+        description: "tau_total at these thresholds too, in results/tables/metrics.csv"
         type: array
+        uniqueItems: true
         items: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
         default: []
-      profile_times: {$ref: "#/definitions/times"}
-      model1_rise_fraction: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.9}
+      profile_times: {description: "times (tau) of the F_DP and strain-rate profiles (Fig. app_figure2)", $ref: "#/definitions/times"}
+      model1_rise_fraction: {description: "Model I strain rate uses the first time h - h0 reaches this fraction of h_end - h0", type: number, exclusiveMinimum: 0, maximum: 1, default: 0.9}
     required: [release_threshold, profile_times]
   headline:
+    description: "how each claim of the headline table is judged"
     type: object
     additionalProperties: false
     properties:
       tolerance:
+        description: "relative tolerances of the verdicts, by kind of claim"
         type: object
         additionalProperties: false
         properties:
-          parameter: {type: number, minimum: 0}
-          relative: {type: number, minimum: 0}
-          approximate: {type: number, minimum: 0}
-          order_log10: {type: number, minimum: 0}
+          parameter: {description: "estimated parameters P1-P4", type: number, minimum: 0}
+          relative: {description: "numbers the paper prints with 2-4 digits", type: number, minimum: 0}
+          approximate: {description: "numbers the paper gives with ~ or about", type: number, minimum: 0}
+          order_log10: {description: "order-of-magnitude claims: |log10(ours/paper)|", type: number, minimum: 0}
         required: [parameter, relative, approximate, order_log10]
       checks:
+        description: "thresholds of the qualitative claims"
         type: object
         additionalProperties: false
         properties:
-          m2_linear_tol: {type: number, minimum: 0}
-          s2a_min_r2: {type: number, minimum: 0, maximum: 1}
-          s2b_max_spread: {type: number, minimum: 0}
-          s2c_force_floor: {type: number, minimum: 0}
-          s3b_equal_tol: {type: number, minimum: 0}
-          s3b_differ_min: {type: number, minimum: 0}
+          m2_linear_tol: {description: "M2: max |phi0 - linear| / phi_in at t = 0 and t_end", type: number, minimum: 0}
+          s2a_min_r2: {description: "S2a: R^2 of the linear fit s(R_e/R)", type: number, minimum: 0, maximum: 1}
+          s2b_max_spread: {description: "S2b: max over t of the spread of phi_b_total / phi_b_total(0) across radii", type: number, minimum: 0}
+          s2c_force_floor: {description: "S2c: f_DP counts as > 0 where f_DP > -floor * max|f_DP|", type: number, minimum: 0}
+          s3b_equal_tol: {description: "S3b: spread of the 1-5 M end heights (units of H)", type: number, minimum: 0}
+          s3b_differ_min: {description: "S3b: |h_end(0 M) - mean h_end(1-5 M)| must exceed this", type: number, minimum: 0}
         required: [m2_linear_tol, s2a_min_r2, s2b_max_spread, s2c_force_floor, s3b_equal_tol, s3b_differ_min]
     required: [tolerance, checks]
   plot:
+    description: "figure output"
     type: object
     additionalProperties: false
     default: {}
     properties:
-      dpi: {type: integer, minimum: 30, maximum: 1200, default: 150}
+      dpi: {description: "PNG resolution (every figure is written as PNG and PDF)", type: integer, minimum: 30, maximum: 1200, default: 150}
   sensitivity:
-    description: the fidelity study (docs/fidelity.md); readings are names from geldp.sensitivity.READINGS
+    description: the fidelity study (docs/fidelity.md); readings are names from geldp.study.fidelity.READINGS
     type: object
     additionalProperties: false
     properties:
       readings:
+        description: "the readings each case runs under"
         type: array
+        uniqueItems: true
         items: {$ref: "#/definitions/reading_name"}
         minItems: 1
-      cases: {$ref: "#/definitions/case_list"}
-      conservation_tol: {type: number, exclusiveMinimum: 0, default: 1.0e-6}
+      cases: {description: "the cases each reading runs", $ref: "#/definitions/case_list"}
+      conservation_tol: {description: "max relative drift of copper and acid (net of inflow)", type: number, exclusiveMinimum: 0, default: 1.0e-6}
       limits:
         description: engine options that bound each run of the study (max_steps, max_wall_time)
         $ref: "#/definitions/option_values"
@@ -260,10 +243,12 @@ properties:
                 - {enum: [analysis.release_threshold]}
             values:
               type: array
+              uniqueItems: true
               items: {type: number}
               minItems: 2
             targets:
               type: array
+              uniqueItems: true
               items: {$ref: "#/definitions/scan_target"}
               minItems: 1
             base: {$ref: "#/definitions/reading_name", default: default}
@@ -280,11 +265,12 @@ properties:
           the discrete readings fitted: names of geldp.study.fidelity.READINGS, composed with "+"
           (overrides merged left to right)
         type: array
+        uniqueItems: true
         items: {$ref: "#/definitions/reading_combination"}
         minItems: 1
         default: [default, scale_copper, inlet_flux, inlet_flux+scale_copper, scale_copper_gel]
       grid:
-        description: per-scenario grids of the fit (geldp.study.calibration.GRIDS; coarse = 16/48 cells, 32/96 for Scenario 2)
+        description: per-scenario grids of the fit (geldp.study.calibration.forward.GRIDS; coarse = 16/48 cells, 32/96 for Scenario 2)
         enum: [coarse, all16, default, fine]
         default: coarse
       n_profile:
@@ -303,56 +289,65 @@ properties:
     type: object
     additionalProperties: false
     properties:
-      cases: {$ref: "#/definitions/case_list"}
-      target_error: {type: number, exclusiveMinimum: 0}
+      cases: {description: "the cases of the work-precision study", $ref: "#/definitions/case_list"}
+      target_error: {description: "max_t |h - h_ref| at which solvers are compared", type: number, exclusiveMinimum: 0}
       solvers:
+        description: "the integrators compared; the first, cvode, is the baseline of the ratios"
         type: array
+        uniqueItems: true
         items: {enum: [cvode, scipy_bdf, scipy_bdf_dense]}
         minItems: 1
-      n_gel: {type: array, items: {type: integer, minimum: 4}, minItems: 1}
-      rtol: {type: array, items: {type: number, exclusiveMinimum: 0}, minItems: 1}
-      max_wall_time: {type: number, exclusiveMinimum: 0}
-      skip_dominated: {type: boolean}
+      n_gel: {description: "gel cells of the sweep (3N supernatant cells, the first 4/N wide)", type: array, uniqueItems: true, items: {type: integer, minimum: 4}, minItems: 1}
+      rtol: {description: "relative tolerances of the sweep", type: array, uniqueItems: true, items: {type: number, exclusiveMinimum: 0}, minItems: 1}
+      max_wall_time: {description: "seconds per sweep run (out of time beyond); the reference and GCI runs get 10x", type: number, exclusiveMinimum: 0}
+      skip_dominated: {description: "skip a setting when one of the same solver with a grid no finer and a tolerance no tighter ran out of time", type: boolean}
       reference:
+        description: "the converged reference"
         type: object
         additionalProperties: false
         properties:
-          n_gel: {type: integer, minimum: 4}
-          rtol: {type: number, exclusiveMinimum: 0}
+          n_gel: {description: "its gel cells", type: integer, minimum: 4}
+          rtol: {description: "its relative tolerance", type: number, exclusiveMinimum: 0}
         required: [n_gel, rtol]
-      atol_ratio: {type: number, exclusiveMinimum: 0}
-      dense_max_n_gel: {type: integer, minimum: 4}
-      repeats: {type: integer, minimum: 1}
+      atol_ratio: {description: "atol = atol_ratio * rtol", type: number, exclusiveMinimum: 0}
+      dense_max_n_gel: {description: "plain scipy BDF (dense finite-difference Jacobian) only up to this grid", type: integer, minimum: 4}
+      repeats: {description: "best of this many, for runs under 2 s", type: integer, minimum: 1}
       explicit:
+        description: "the explicit-stepping comparison over a short window"
         type: object
         additionalProperties: false
         properties:
-          window: {type: number, exclusiveMinimum: 0}
-          dt_start: {type: number, exclusiveMinimum: 0}
-          dt_min: {type: number, exclusiveMinimum: 0}
-          accept: {type: number, exclusiveMinimum: 0}
+          window: {description: "the window (tau)", type: number, exclusiveMinimum: 0}
+          dt_start: {description: "first step", type: number, exclusiveMinimum: 0}
+          dt_min: {description: "smallest step before the run counts as collapsed", type: number, exclusiveMinimum: 0}
+          accept: {description: "error accepted against the reference", type: number, exclusiveMinimum: 0}
         required: [window, dt_start, dt_min, accept]
       gci:
+        description: "the grid convergence index"
         type: object
         additionalProperties: false
         properties:
-          n_gel: {type: array, items: {type: integer, minimum: 4}, minItems: 1}
-          rtol: {type: number, exclusiveMinimum: 0}
+          n_gel: {description: "its three grids, refined by one ratio", type: array, uniqueItems: true, items: {type: integer, minimum: 4},
+                  minItems: 3, maxItems: 3}
+          rtol: {description: "its relative tolerance", type: number, exclusiveMinimum: 0}
         required: [n_gel, rtol]
       scaling:
+        description: "how the cost grows with the grid and the time window (`snakemake scaling`)"
         type: object
         additionalProperties: false
         properties:
-          case: {$ref: "#/definitions/case_name"}
+          case: {description: "the case", $ref: "#/definitions/case_name"}
           solvers:
+            description: "the integrators"
             type: array
+            uniqueItems: true
             items: {enum: [cvode, scipy_bdf, scipy_bdf_dense]}
             minItems: 1
-          n_gel: {type: array, items: {type: integer, minimum: 4}, minItems: 2}
-          rtol: {type: number, exclusiveMinimum: 0}
-          windows: {type: array, items: {type: number, exclusiveMinimum: 0, maximum: 1}, minItems: 2}
-          repeats: {type: integer, minimum: 1}
-          max_wall_time: {type: number, exclusiveMinimum: 0}
+          n_gel: {description: "gel cells", type: array, uniqueItems: true, items: {type: integer, minimum: 4}, minItems: 2}
+          rtol: {description: "relative tolerance (tight enough that the finest grids pass the grid-scale monitor)", type: number, exclusiveMinimum: 0}
+          windows: {description: "time windows, fractions of the case's t_end", type: array, uniqueItems: true, items: {type: number, exclusiveMinimum: 0, maximum: 1}, minItems: 2}
+          repeats: {description: "best of this many", type: integer, minimum: 1}
+          max_wall_time: {description: "seconds per run", type: number, exclusiveMinimum: 0}
         required: [case, solvers, n_gel, rtol, windows, repeats, max_wall_time]
     required: [cases, target_error, reference, atol_ratio, solvers, n_gel, rtol, dense_max_n_gel, max_wall_time,
                skip_dominated, repeats, explicit, gci, scaling]
@@ -361,8 +356,9 @@ properties:
     type: object
     additionalProperties: false
     properties:
-      max_wall_time: {type: number, exclusiveMinimum: 0}
+      max_wall_time: {description: "seconds per run (engine option max_wall_time)", type: number, exclusiveMinimum: 0}
       blocks:
+        description: "block name -> option sweep: the cartesian product of `axes` on top of `set`, from the base `case`"
         type: object
         propertyNames: {$ref: "#/definitions/safe_name"}
         additionalProperties:
@@ -376,9 +372,10 @@ properties:
               propertyNames: {$ref: "#/definitions/option_name"}
               additionalProperties:
                 type: array
+                uniqueItems: true
                 items: {type: [string, number, boolean]}
                 minItems: 1
           required: [case, axes]
     required: [max_wall_time, blocks]
 # the sections whose values live only in config/config.yaml (the others have schema defaults)
-required: [figures, consumers, analysis, headline, sensitivity, benchmark, stress]
+required: [figures, analysis, headline, sensitivity, benchmark, stress]

@@ -3,10 +3,10 @@
 A run must never hang and must stop promptly when the user (or a workflow manager)
 asks it to. Both are checked where the integrators spend their time: in every call of
 the right-hand side and of the Jacobian (CVODE, scipy BDF and py-pde's explicit Euler
-all call back into :class:`geldp.model.GelDiffusiophoresisPDE` many times per step),
+all call back into :class:`geldp.engine.model.GelDiffusiophoresisPDE` many times per step),
 not only between steps, so a single step that never ends is still caught.
 
-* :class:`RunGuard` -- one per run: raises :class:`geldp.solver.SimulationError`
+* :class:`RunGuard` -- one per run: raises :class:`geldp.engine.errors.SimulationError`
   (cause ``out-of-time``) when the run's ``max_wall_time`` is used up and
   :class:`RunInterrupted` when a stop was requested.
 * :func:`request_stop` / :func:`clear_stop` -- a process-wide stop request (a
@@ -16,7 +16,7 @@ not only between steps, so a single step that never ends is still caught.
   then call the handler that was installed before (so Snakemake's own graceful exit
   still happens, but after the engine's runs have already stopped).
 
-Nothing here writes files: the writers (:mod:`geldp.io`) remove their temporary file
+Nothing here writes files: the writers (:mod:`geldp.engine.io`) remove their temporary file
 when the exception passes through them.
 """
 
@@ -38,7 +38,7 @@ class RunInterrupted(Exception):
         self.why = why
         self.t = t
 
-    def __reduce__(self):  # from a worker process (geldp.pipeline.workers), the same message
+    def __reduce__(self):  # from a worker process (geldp.pipeline.pool), the same message
         return type(self), (self.why, self.t)
 
 

@@ -329,7 +329,7 @@ def save_result(path: str | os.PathLike, result, case: str, extra: dict[str, Any
 
 
 def marker_bytes(case: str, overrides: dict[str, Any], error, params: dict[str, Any] | None = None) -> bytes:
-    """A failure marker for a run that raised :class:`geldp.solver.SimulationError`;
+    """A failure marker for a run that raised :class:`geldp.engine.errors.SimulationError`;
     ``params``: every resolved option of the run (what a reader compares with its plan)."""
 
     def build(f):

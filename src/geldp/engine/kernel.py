@@ -8,7 +8,7 @@ Its parameters arrive as two numpy records built by the model, with fields by na
 nothing here depends on positions. Each comes as a one-element structured array (``prm_array``,
 ``flg_array``; the kernels read element 0): numba types a record scalar passed from Python in
 Python, about 4.5 us per record and call, against 0.5 us for an array, and the right-hand side
-itself takes 3-4 us (docs/performance.md). ``prm`` holds every option marked ``kernel=True`` in the
+itself takes 3-4 us. ``prm`` holds every option marked ``kernel=True`` in the
 option registry (``geldp.engine.parameters``), under the option's key, plus the derived
 values ``geldp.engine.model.KERNEL_DERIVED`` (mobility, flux_factor, xi_copper_gel,
 xi_acid_gel, d_copper_sup, d_acid_sup); ``flg`` holds the flags

@@ -151,7 +151,7 @@ class GelDiffusiophoresisPDE(PDEBase):
         self.i_sup = self.i_height + 1
         self.size = self.i_sup + M * self.nvs + self.n_out
         self.diagnostics = {}
-        self.guard = None  # geldp.control.RunGuard of the run in progress: budget and stop request
+        self.guard = None  # geldp.engine.control.RunGuard of the run in progress: budget and stop request
         self._prm, self._flg = self._kernel_arrays()
         # work space of the solvers' fast paths (rhs_into, jacobian_into, checks): one model per run
         self._work = (np.empty(N), np.empty(N + 1), np.empty(N), np.empty(N), np.empty(6))
@@ -285,7 +285,7 @@ class GelDiffusiophoresisPDE(PDEBase):
 
     def rhs(self, t: float, y: np.ndarray, detail: bool = False, flow: float | None = None,
             mesh: tuple[float, float] | None = None):
-        """d y / d t for the compact state vector ``y`` (compiled: :mod:`geldp.kernel`).
+        """d y / d t for the compact state vector ``y`` (compiled: :mod:`geldp.engine.kernel`).
 
         ``flow`` freezes the Scenario 3 speed U and ``mesh`` the supernatant length
         and mesh speed (L, h_t).  Jacobians use both: every balance law holds for any

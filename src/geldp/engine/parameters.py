@@ -334,7 +334,7 @@ class Parameters:
                 "(allowed: fewer cells or output times, or a larger max_memory_gb)")
 
     def state_size(self) -> int:
-        """Length of the compact state vector (geldp.model: gel cells x fields, h, supernatant, flow states)."""
+        """Length of the compact state vector (geldp.engine.model: gel cells x fields, h, supernatant, flow states)."""
         v = self._values
         model2 = v["model"] == "II"
         extra = (1 + int(v["outlet_condition"] == "outflow")) if (model2 and v["scenario"] == 3) else 0

@@ -357,7 +357,7 @@ class CompactEulerSolver(EulerSolver):
     into a zeroed field array), so the states are bit for bit those of ``EulerSolver(model, backend="numpy")``
     (tests/test_engine.py). It leaves out the two FieldCollections py-pde's numpy backend
     builds around every call (``state.copy()`` for the rate and the state view): ~90 % of a
-    step's time (0.34 ms a step against 0.08 ms for s1_1M: docs/performance.md).
+    step's time (0.34 ms a step against 0.08 ms for s1_1M, timed in one process).
     """
 
     name = "geldp_explicit"

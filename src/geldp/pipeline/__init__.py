@@ -1,8 +1,10 @@
-"""The pipeline: the Snakemake workflow's jobs as plain functions.
+"""The pipeline: the Snakemake workflow's jobs as plain functions (no Snakemake import).
 
-``runner`` (the in-process simulation and stress jobs, the consumers table), ``jobs``
-and ``study_jobs`` (every script job, a function of the ``snakemake`` object),
-``tables`` (the one table writer), ``integrity`` (read-back checks, quarantine),
-``validation`` (the one configuration check), ``provenance``, ``workers`` (the figure and
-engine worker pools) and ``shutdown`` (the end of a run).
+``job`` (the job model: every rule calls ``jobs.<name>`` or ``study_jobs.<name>`` with a
+``Job``), ``jobs`` and ``study_jobs`` (the jobs: short adapters), ``render`` (every result
+written as CSV, Markdown, HTML, figures), ``tables`` (the one table writer), ``runner`` (one
+simulation run and written; what each simulation stores), ``integrity`` (read-back checks,
+the plan, quarantine), ``config_schema`` and ``validation`` (the one configuration check),
+``provenance``, ``pool`` (the worker processes of the figure and study jobs) and ``cluster``
+(the pre-flight of a SLURM run).
 """

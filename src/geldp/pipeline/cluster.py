@@ -1,73 +1,43 @@
-"""A run through the SLURM executor plugin that cannot hang (docs/cluster.md).
+"""Before a cluster run: can the SLURM executor plugin track every job to its end here?
+
+    python -m geldp.pipeline.cluster [--status-command squeue] [--init-seconds 2]
 
 snakemake-executor-plugin-slurm (2.8) loses a job *silently* when its status query fails
-(five failed attempts in one cycle and the job leaves its list; Snakemake then waits for
-it forever), and it waits just as long for a job that pends with a reason that never
-clears. Where that can be foreseen, :func:`preflight` turns it into one line before
-anything is submitted; while the run goes on, :class:`Watchdog` (a thread of the main
-Snakemake process) stops it with one line when it can no longer finish:
+(five failed attempts in one cycle and the job leaves its list; Snakemake then waits for it
+forever). This command turns what can be foreseen into one line before anything is submitted
+(docs/cluster.md): it exits 0 with a one-line summary, or 2 with ``geldp: ERROR: ...`` when
 
+* slurmctld does not answer, or no node can run a job;
 * the status query the plugin will use does not work here (``sacct`` without an accounting
   database; ``squeue`` with a ``MinJobAge`` below 3 x the init seconds, where the plugin
-  switches to ``sacct`` by itself; ``squeue`` with a ``MinJobAge`` shorter than the plugin's
-  longest status interval, where a finished job leaves ``squeue`` before it is seen);
-* slurmctld does not answer, or no node can run a job (pre-flight);
-* ``squeue`` fails for ``down_s`` seconds during the run (the plugin drops its jobs);
-* Snakemake waits for cluster jobs of which SLURM holds none for ``stall_s`` seconds (it
-  lost one); ``stall_s`` exceeds the plugin's longest status interval, 180 s;
-* a job pends ``pending_s`` seconds with a reason that never clears by itself
-  (``PartitionConfig``, ``ReqNodeNotAvail``, ...).
+  switches to ``sacct`` by itself);
+* ``squeue`` with a ``MinJobAge`` shorter than the plugin's longest status interval, where a
+  finished job leaves ``squeue`` before it is seen.
 
-The watchdog stops the run as Ctrl-C does (SIGINT: Snakemake cancels its SLURM jobs,
-``scancel``); if Snakemake has not exited ``grace_s`` seconds later it cancels the jobs by
-name itself and exits with status 3.
-
-This module runs commands (``scontrol``, ``squeue``, ``sinfo``) but does not import
-Snakemake or the plugin: the workflow (``workflow/rules/cluster.smk``) passes the plugin's
-own query commands and the scheduler's state in.
+It runs SLURM's own commands (``scontrol``, ``sinfo``, ``squeue``, ``sacct``) and imports
+neither Snakemake nor the plugin. ``profiles/slurm`` sets the plugin's options it checks.
 """
 
 from __future__ import annotations
 
-import os
+import argparse
 import re
 import shlex
-import signal
+import shutil
 import subprocess
 import sys
-import threading
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass
 
 # the plugin's status interval grows by 10 s per check up to this (2.8: __init__.py)
 PLUGIN_MAX_STATUS_INTERVAL_S = 180
-# pending reasons that never clear by themselves (squeue %r)
-STUCK_REASONS = re.compile(
-    r"^(PartitionConfig|BadConstraints|ReqNodeNotAvail.*|PartitionNodeLimit|PartitionTimeLimit|PartitionDown|"
-    r"PartitionInactive|InvalidAccount|InvalidQOS|AccountNotAllowed|QOSNotAllowed|DependencyNeverSatisfied|"
-    r"JobHeldAdmin|.*Max.*PerJob.*Limit.*)$"
-)
-ACTIVE_STATES = "PD,R,CG,CF,S,RQ,RS,RH,SE,SO,ST,RD"
 UNUSABLE_NODE_STATES = ("down", "drain", "fail", "unknown", "not_responding", "future", "inval")
+# the two status queries, for a job name no job has (the plugin queries by its run's name)
+QUERIES = {"squeue": "squeue --noheader --name geldp-preflight",
+           "sacct": "sacct --allocations --noheader --name geldp-preflight --starttime now-1days"}
 
 
 class ClusterError(RuntimeError):
-    """A cluster run cannot work (or can no longer finish); the message is one line."""
-
-
-@dataclass(frozen=True)
-class GuardSettings:
-    """The config's ``cluster_guard`` block (config/schema.yaml)."""
-
-    poll_s: float = 5.0
-    down_s: float = 60.0
-    stall_s: float = 300.0
-    pending_s: float = 60.0
-    grace_s: float = 240.0
-
-    @classmethod
-    def from_config(cls, block: Mapping | None) -> GuardSettings:
-        return cls(**{k: float(v) for k, v in (block or {}).items()})
+    """A cluster run cannot work; the message is one line."""
 
 
 def _run(command: str | list[str], timeout: float = 30.0) -> subprocess.CompletedProcess:
@@ -97,12 +67,12 @@ def effective_status_command(requested: str, min_job_age: int | None, init_secon
 
 
 def preflight(requested: str, init_seconds: float, queries: Mapping[str, str], min_job_age: int | None,
-              sacct_available: bool, run: Callable = _run) -> str:
+              sacct_available: bool, run: Callable | None = None) -> str:
     """Check, before anything is submitted, that the run can be tracked to its end.
 
-    ``queries``: the plugin's exact status commands by name (``sacct``, ``squeue``) for a
-    run id no job has. Returns a one-line summary; raises :class:`ClusterError`.
+    ``queries``: the status commands by name (``sacct``, ``squeue``) for a job name no job has. Returns a one-line summary; raises :class:`ClusterError`.
     """
+    run = run or _run
     ping = run("scontrol ping")
     if ping.returncode != 0 or "DOWN" in ping.stdout:
         raise ClusterError(f"slurmctld does not answer (scontrol ping: {_first_line(ping.stdout + ping.stderr)}); "
@@ -132,8 +102,9 @@ def preflight(requested: str, init_seconds: float, queries: Mapping[str, str], m
     return f"status via {command} (MinJobAge {min_job_age} s, init {init_seconds:g} s)"
 
 
-def min_job_age(run: Callable = _run) -> int | None:
+def min_job_age(run: Callable | None = None) -> int | None:
     """slurm.conf MinJobAge in seconds (``scontrol show config``), None when unknown."""
+    run = run or _run
     out = run("scontrol show config")
     if out.returncode != 0:
         return None
@@ -145,89 +116,22 @@ def min_job_age(run: Callable = _run) -> int | None:
     return None
 
 
-class Watchdog(threading.Thread):
-    """Stops a cluster run that can no longer finish (module docstring).
-
-    ``run_name``: the SLURM job name of this run's jobs (the plugin's run id);
-    ``waiting``: how many cluster jobs Snakemake is waiting for now.
-    """
-
-    def __init__(self, run_name: str, waiting: Callable[[], int], settings: GuardSettings,
-                 run: Callable = _run, stop: Callable[[str], None] | None = None, say=None):
-        super().__init__(name="geldp-cluster-watchdog", daemon=True)
-        self.run_name = run_name
-        self.waiting = waiting
-        self.settings = settings
-        self._run = run
-        self._stop_run = stop or self._interrupt
-        self._say = say or (lambda msg: print(msg, file=sys.stderr, flush=True))
-        self.finished = threading.Event()
-        self.reason: str | None = None
-
-    def check(self, clock: dict) -> str | None:
-        """One poll; ``clock`` carries the running counters. Returns a reason to stop."""
-        s = self.settings
-        out = self._run(["squeue", "-h", "--name", self.run_name, "-t", ACTIVE_STATES, "-o", "%i|%T|%r"])
-        if out.returncode != 0:
-            clock["down"] += s.poll_s
-            if clock["down"] >= s.down_s:
-                return (f"squeue has failed for {clock['down']:.0f} s ({_first_line(out.stderr)}): the SLURM plugin "
-                        "drops jobs whose status it cannot query and would wait for them forever")
-            return None
-        clock["down"] = 0.0
-        jobs = [line.split("|", 2) for line in out.stdout.splitlines() if line.count("|") >= 2]
-        if not jobs and self.waiting() > 0:
-            clock["idle"] += s.poll_s
-            if clock["idle"] >= s.stall_s:
-                return (f"SLURM has held no job of this run for {clock['idle']:.0f} s while Snakemake still waits for "
-                        f"{self.waiting()}: the plugin lost track of a job (a failed status query drops it silently)")
-        else:
-            clock["idle"] = 0.0
-        pending = clock.setdefault("pending", {})
-        seen = set()
-        for job_id, state, reason in jobs:
-            seen.add(job_id)
-            if state == "PENDING" and STUCK_REASONS.match(reason.strip()):
-                pending[job_id] = pending.get(job_id, 0.0) + s.poll_s
-                if pending[job_id] >= s.pending_s:
-                    return (f"SLURM job {job_id} has pended {pending[job_id]:.0f} s with Reason={reason.strip()}, "
-                            "which never clears by itself (fix its resources: config `resources`)")
-        for job_id in list(pending):
-            if job_id not in seen:
-                del pending[job_id]
-        return None
-
-    def run(self) -> None:
-        clock = {"down": 0.0, "idle": 0.0}
-        while not self.finished.wait(self.settings.poll_s):
-            reason = self.check(clock)
-            if reason:
-                self.reason = reason
-                self._say(f"geldp: ERROR: {reason}. Stopping the run (its SLURM jobs are cancelled); "
-                          "run the same command again to resume")
-                self._stop_run(reason)
-                return
-
-    def cancel_jobs(self) -> None:
-        self._run(["scancel", "--name", self.run_name])
-
-    def _interrupt(self, reason: str) -> None:
-        """As Ctrl-C: Snakemake cancels its jobs and exits; after grace_s, do it here."""
-        os.kill(os.getpid(), signal.SIGINT)
-        if self.finished.wait(self.settings.grace_s):
-            return
-        self._say(f"geldp: Snakemake did not stop within {self.settings.grace_s:.0f} s: cancelling the run's "
-                  f"SLURM jobs ({self.run_name}) and exiting with status 3")
-        self.cancel_jobs()
-        os._exit(3)
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m geldp.pipeline.cluster", description=__doc__.split("\n\n")[0])
+    ap.add_argument("--status-command", choices=sorted(QUERIES), default="squeue",
+                    help="the plugin's --slurm-status-command (profiles/slurm: squeue)")
+    ap.add_argument("--init-seconds", type=float, default=2.0,
+                    help="the plugin's --slurm-init-seconds-before-status-checks (profiles/slurm: 2)")
+    args = ap.parse_args(argv)
+    try:
+        summary = preflight(args.status_command, args.init_seconds, QUERIES, min_job_age(),
+                            sacct_available=shutil.which("sacct") is not None)
+    except ClusterError as err:
+        print(f"geldp: ERROR: {err}", file=sys.stderr)
+        return 2
+    print(f"cluster pre-flight ok: {summary}")
+    return 0
 
 
-def interrupt_on_terminate() -> None:
-    """SIGTERM and SIGHUP stop a cluster run as SIGINT does (its jobs are cancelled).
-
-    Snakemake's own SIGTERM handler waits for the running jobs to finish, which on a
-    cluster may be hours or, with a lost job, forever. Main thread only."""
-    for name in ("SIGTERM", "SIGHUP"):
-        sig = getattr(signal, name, None)
-        if sig is not None:
-            signal.signal(sig, signal.default_int_handler)
+if __name__ == "__main__":
+    sys.exit(main())

@@ -84,20 +84,26 @@ def check_planned(path, attrs: dict[str, Any], planned: dict[str, Any] | None) -
 
 
 def quarantine(path, quarantine_dir, keep: bool = False) -> Path:
-    """Move ``path`` (``keep``: copy it) to ``quarantine_dir`` under a time-stamped name;
-    returns the new path."""
+    """Move ``path`` to ``quarantine_dir`` under a time-stamped name, or (``keep``) copy it there
+    under a name with its content's digest, once (a file seen again is not copied again);
+    returns the quarantined path."""
+    import hashlib
+
     Path(quarantine_dir).mkdir(parents=True, exist_ok=True)
+    if keep:
+        digest = hashlib.sha256(Path(path).read_bytes()).hexdigest()[:16]
+        dest = Path(quarantine_dir) / f"{Path(path).name}.{digest}"
+        if not dest.exists():
+            shutil.copy2(path, dest)
+        return dest
     stamp = datetime.datetime.now().strftime("%Y%m%dT%H%M%S%f")
     dest = Path(quarantine_dir) / f"{Path(path).name}.{stamp}"
-    if keep:
-        shutil.copy2(path, dest)
-    else:
-        shutil.move(str(path), str(dest))
+    shutil.move(str(path), str(dest))
     return dest
 
 
 def verify(path) -> dict[str, Any]:
-    """:func:`geldp.io.verify_result` (model-aware, digest-checked); returns the decoded attributes."""
+    """:func:`geldp.engine.io.verify_result` (model-aware, digest-checked); returns the decoded attributes."""
     return verify_result(path)
 
 

@@ -1,9 +1,9 @@
 """The pipeline's simulation jobs: run one case in the calling process and record its outcome.
 
-Used by the ``simulate`` and ``stress_run`` rules' ``run:`` directives: with the default
-profile (``force-use-threads``) Snakemake executes them in its own process, so py-pde,
-numba and scipy are imported once per workflow run instead of once per job (~0.6 s each
-against ~0.1 s of solving); on a cluster each job (or group) is a process of its own.
+Used by the ``simulate`` job (:func:`geldp.pipeline.jobs.simulate`): with the default profile
+(``force-use-threads``) Snakemake executes it in its own process, so py-pde, numba and scipy
+are imported once per workflow run instead of once per job (~0.9 s each against ~0.1 s of
+solving); on a cluster each job (or group) is a process of its own.
 
 Outcomes, as with ``geldp simulate``:
 
@@ -17,8 +17,8 @@ Outcomes, as with ``geldp simulate``:
   (:class:`geldp.engine.control.RunInterrupted`, raised inside the run's current step
   when Snakemake receives SIGINT, SIGTERM or SIGHUP).
 
-What each simulation stores and how long it runs comes from the config's ``consumers``
-table (:func:`consumer_needs`, :func:`simulation_sets`). Every job's log ends with one
+What each simulation stores and how long it runs comes from what its consumers read
+(:data:`CONSUMERS`, :func:`consumer_needs`, :func:`simulation_sets`). Every job's log ends with one
 line ``timing {json}``: import, set-up, integrator, controller and write seconds
 (``tools/pipeline_timing.py`` sums them over a run).
 """
@@ -30,6 +30,7 @@ import shlex
 import threading
 import time
 from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -52,51 +53,70 @@ def _import_engine() -> float:
         return time.perf_counter() - t0
 
 
-# --- the consumers table: what each simulation stores and how long it runs ----------------
+# --- what each simulation stores and how long it runs ---------------------------------------
 def case_window(case: str) -> float:
     """The case's own window t_end (the case registry, else the engine default)."""
     return float(CASES[case].overrides.get("t_end", OPTIONS["t_end"].default))
 
 
-def consumer_cases(config: Mapping[str, Any], name: str, spec: Mapping[str, Any],
-                   figure_cases: Mapping[str, list], all_cases: Sequence[str]) -> list[str]:
-    """Cases a consumer reads: 'all', a list, 'figures.<fig>.<key>', or its own figure's.
+@dataclass(frozen=True)
+class Consumer:
+    """What one figure or table reads from the simulations: the cases (``"all"``, its own
+    figure's, or ``figures.<fig>.<key>`` of the configuration), the profiles, the window
+    (``None``: each case's own) and whether it needs the raw py-pde trajectory."""
 
-    Args:
-        config: the workflow configuration (its ``figures`` section resolves references).
-        name: the consumer's name (a figure label or a table).
-        spec: its entry in ``consumers``.
-        figure_cases: figure label -> the cases it shows.
-        all_cases: every simulated case.
-    """
-    sel = spec.get("cases")
+    cases: str | None = None
+    profiles: tuple[str, ...] = ()
+    t_end: float | None = None
+    trajectory: bool = False
+
+
+_PROFILE_M2 = ("J", "free_copper", "z_supernatant", "supernatant_copper")
+# The one declaration of what every consumer reads (a simulation stores the union of the
+# profiles its consumers read, and no raw trajectory unless one asks): a code fact, next to the
+# code that reads them (geldp.study.analysis, geldp.study.claims, geldp.plotting.paper)
+CONSUMERS: dict[str, Consumer] = {
+    # tidy_series (f_DP, f_el) and tidy_profiles of every case
+    "tables": Consumer("all", ("J", "free_copper", "bound_copper", "strain_rate", "diffusiophoretic_force",
+                               "elastic_force")),
+    "headline": Consumer("all", ("strain_rate", "diffusiophoretic_force", "elastic_force")),  # A1, S2c
+    "headline_m2": Consumer("figures.model1.profile_case", _PROFILE_M2),  # M2: phi0 in gel and supernatant
+    "model1": Consumer("figures.model1.cases"),
+    "model1_profile": Consumer("figures.model1.profile_case", _PROFILE_M2),
+    "ap_Phi_model1": Consumer(profiles=("free_copper",)),
+    "ch2_figure1": Consumer(),
+    "app_figure2": Consumer(profiles=("strain_rate", "diffusiophoretic_force")),
+    "ch2_figure5": Consumer(),
+    "ap_phi_varying_R": Consumer(),
+    "diffusive_force_vs_diffusiophoretic_force": Consumer(profiles=("diffusiophoretic_force", "elastic_force")),
+    "ch2_figure3": Consumer(),
+}
+
+
+def consumer_cases(figures: Mapping[str, Any], name: str, consumer: Consumer, figure_cases: Mapping[str, list],
+                   all_cases: Sequence[str]) -> list[str]:
+    """Cases a consumer reads: its own figure's, every case, or a key of config ``figures``."""
+    sel = consumer.cases
     if sel is None:
         return list(figure_cases[name])
     if sel == "all":
         return list(all_cases)
-    if isinstance(sel, str):
-        _, fig, key = sel.split(".")
-        value = config["figures"][fig][key]
-        return [value] if isinstance(value, str) else list(value)
-    return list(sel)
+    _, fig, key = sel.split(".")
+    value = figures[fig][key]
+    return [value] if isinstance(value, str) else list(value)
 
 
-def consumer_needs(config: Mapping[str, Any], figure_cases: Mapping[str, list], all_cases: Sequence[str]) -> dict:
-    """case -> {'profiles': set, 't_end': float, 'trajectory': bool, 'consumers': [names]}.
-
-    The union over the consumers (config ``consumers``, validated by
-    :mod:`geldp.pipeline.validation`) that read the case; the window is the longest one
-    they need (``t_end`` omitted = the case's own window).
-    """
+def consumer_needs(figures: Mapping[str, Any], figure_cases: Mapping[str, list], all_cases: Sequence[str]) -> dict:
+    """case -> {'profiles': set, 't_end': float, 'trajectory': bool, 'consumers': [names]}: the
+    union over the :data:`CONSUMERS` that read the case; the window is the longest they need."""
     needs: dict = {}
-    for name, spec in (config.get("consumers") or {}).items():
-        spec = spec or {}
-        for case in consumer_cases(config, name, spec, figure_cases, all_cases):
+    for name, consumer in CONSUMERS.items():
+        for case in consumer_cases(figures, name, consumer, figure_cases, all_cases):
             n = needs.setdefault(case, {"profiles": set(), "t_end": 0.0, "trajectory": False, "consumers": []})
-            n["profiles"].update(spec.get("profiles", []))
-            window = spec.get("t_end")
+            n["profiles"].update(consumer.profiles)
+            window = consumer.t_end
             n["t_end"] = max(n["t_end"], case_window(case) if window is None else float(window))
-            n["trajectory"] = n["trajectory"] or bool(spec.get("trajectory", False))
+            n["trajectory"] = n["trajectory"] or consumer.trajectory
             n["consumers"].append(name)
     return needs
 
@@ -155,7 +175,7 @@ def simulation_priorities(families: Mapping[str, Sequence[str]]) -> dict[str, in
     The figures are drawn in worker processes beside the simulations. Started in this order, a
     family's figures are drawn while the next family's simulations run, and the last family's
     figures are the run's tail; started in the DAG's order, the figures waited for nearly all
-    the simulations (docs/performance.md, "the order of the simulations").
+    the simulations.
     """
     order = [c for cases in sorted(families.values(), key=len) for c in cases]
     return {case: len(order) - k for k, case in enumerate(order)}
@@ -163,7 +183,7 @@ def simulation_priorities(families: Mapping[str, Sequence[str]]) -> dict[str, in
 
 # --- running --------------------------------------------------------------------------------
 def run_case(case: str, out: str, sets: list[str], log: str | None = None, *, write: bool = True,
-             provenance: dict | None = None, own_process: bool = False) -> dict:
+             provenance: dict | None = None) -> dict:
     """Simulate ``case`` with ``KEY=VALUE`` overrides ``sets`` into ``out``.
 
     Returns a summary dict: ``status`` (``ok`` or ``failed``), ``category``, ``cause``,
@@ -177,7 +197,7 @@ def run_case(case: str, out: str, sets: list[str], log: str | None = None, *, wr
     left under ``out``.
     """
     try:
-        return _run_case(case, out, sets, log, write=write, provenance=provenance, own_process=own_process)
+        return _run_case(case, out, sets, log, write=write, provenance=provenance)
     except BaseException as err:
         if log:
             Path(log).parent.mkdir(parents=True, exist_ok=True)
@@ -189,9 +209,10 @@ def run_case(case: str, out: str, sets: list[str], log: str | None = None, *, wr
 _ORPHAN_WATCH = {"started": False}
 
 
-def _stop_when_orphaned(poll_s: float = 0.5) -> None:
-    """In a job process of its own (a cluster job: ``own_process``), stop the process's runs
-    inside their current step once the process that started it is gone.
+def stop_when_orphaned(poll_s: float = 0.5) -> None:
+    """In a job process of its own (a cluster job: the workflow calls this when it is not the
+    main process), stop the process's runs inside their current step once the process that
+    started it is gone.
 
     Snakemake runs a job's ``run:`` code in a thread, where no signal handler can be set,
     and its own SIGTERM handler waits for the job to finish; when SLURM ends a job (time
@@ -215,11 +236,9 @@ def _stop_when_orphaned(poll_s: float = 0.5) -> None:
     _ORPHAN_WATCH["started"] = True
 
 
-def _run_case(case, out, sets, log, *, write, provenance, own_process=False) -> dict:
+def _run_case(case, out, sets, log, *, write, provenance) -> dict:
     t_start = time.perf_counter()
     t_import = _import_engine()
-    if own_process:
-        _stop_when_orphaned()
     from ..engine import control
     from ..engine.io import save_marker, save_result
     from ..engine.parameters import parse_assignments
@@ -273,19 +292,3 @@ def _write_log(log, command, case, out, summary) -> None:
             f.write(f"geldp: simulation failed ({summary['category']}): {case}: {summary['reason']}\n")
             f.write(f"FAILED (marker written): {summary['reason']}\n")
         f.write("timing " + json.dumps({k: round(v, 5) for k, v in timing.items()}) + "\n")
-
-
-def stress_job(run_id: str, case: str, sets: list[str], meta: dict, out: str, log: str) -> dict:
-    """One run of the stability stress map: simulate without writing a result file and
-    record its class (ok or the engine's failure category) and evidence as JSON."""
-    from ..engine.io import write_bytes_atomic
-    from ..study.benchmarking import classify
-
-    summary = run_case(case, out, sets, log, write=False)
-    row = {"id": run_id, "block": meta["block"], "case": case, "axes": meta["axes"], "options": meta["options"],
-           "sets": sets, **classify(summary), "reason": summary["reason"],
-           "wall_s": summary["timing"].get("total_s"), "integrator_s": summary["timing"].get("integrator_s"),
-           "steps": summary["stats"].get("steps"), "h_max": float(max(summary["h"])) if "h" in summary else None,
-           "h_end": float(summary["h"][-1]) if "h" in summary else None}
-    write_bytes_atomic(out, json.dumps(row, indent=1, default=str).encode())
-    return row

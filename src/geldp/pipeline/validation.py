@@ -1,233 +1,30 @@
 """Check the pipeline's configuration before any job runs, with one clear line per problem.
 
-The static structure (keys, types, ranges) is ``workflow/schemas/config.schema.yaml``.
-Two parts of it are generated here from the engine, so that no range is written twice:
+:func:`check_workflow_config` is the workflow's one check (workflow/rules/validate.smk, right
+after ``configfile:``): every config file read strictly (duplicate keys), numbers given as text
+on the command line parsed, no NaN or infinity, the schema with its defaults filled in
+(:mod:`geldp.pipeline.config_schema`), the options the pipeline sets itself, and every option
+set the pipeline and its studies will pass resolved by the engine itself
+(:func:`geldp.engine.cases.case_parameters`), which also checks the cross-option rules.
 
-* ``definitions.option_values``: one property per engine option
-  (:data:`geldp.parameters.OPTIONS`: type, range, allowed values), no other keys;
-* ``definitions.case_name``: the names in :data:`geldp.cases.CASES`.
-
-After the schema, every option set the pipeline will pass (global ``overrides``, then each
-case's ``case_overrides``) is resolved by the engine itself
-(:func:`geldp.cases.case_parameters`), which also checks the cross-option rules (e.g. the
-solid fraction below ``initial_height``).
-
->>> check_config(config, "workflow/schemas/config.schema.yaml")   # raises ConfigError
-
-``python -m geldp.validation [CONFIG]`` checks a file; ``--schema`` prints the full schema.
+``python -m geldp.pipeline.validation [CONFIG]`` checks a file.
 """
 
 from __future__ import annotations
 
-import copy
-import json
 import math
 import re
 import sys
-import unicodedata
 from pathlib import Path
 from typing import Any, Mapping
 
 import yaml
 
-from ..engine.cases import CASES, case_parameters
-from ..engine.parameters import OPTIONS, PROFILE_NAMES, Option, ParameterError, Parameters
+from ..engine.cases import case_parameters
+from ..engine.parameters import OPTIONS, ParameterError, Parameters
+from .config_schema import SCHEMA, ConfigError, full_schema, key_path, schema_at, validate, with_defaults
 
-
-class ConfigError(ValueError):
-    """A bad pipeline configuration; ``str()`` is one line naming the key and what is allowed."""
-
-
-# ----------------------------------------------------------------------------- schema
-def _option_schema(opt: Option) -> dict[str, Any]:
-    """JSON schema of one engine option, derived from its registry entry."""
-    allowed = opt.describe_range()
-    if opt.kind in (int, float) and opt.choices is None:
-        kind = "integer" if opt.kind is int else "number"
-        allowed = kind if allowed == "any" else f"{kind} {allowed}"
-    if opt.default is None:  # estimated when absent ('auto')
-        allowed += ", or auto"
-    s: dict[str, Any] = {"description": opt.meaning, "x-allowed": allowed}
-    if opt.choices is not None:
-        s["enum"] = list(opt.choices)
-    elif opt.kind is bool:
-        s["type"] = "boolean"
-    elif opt.kind in (int, float):
-        s["type"] = "integer" if opt.kind is int else "number"
-        if opt.low is not None:
-            s["exclusiveMinimum" if opt.low_open else "minimum"] = opt.low
-        if opt.high is not None:
-            s["maximum"] = opt.high
-    else:
-        s["type"] = "string"
-    if opt.default is None:
-        s = {"description": s.pop("description"), "x-allowed": s.pop("x-allowed"),
-             "anyOf": [s, {"enum": ["auto"]}]}
-    return s
-
-
-def option_values_schema() -> dict[str, Any]:
-    return {
-        "description": "geldp engine options (`geldp options`); generated from geldp.parameters.OPTIONS",
-        "type": "object",
-        "additionalProperties": False,
-        "x-allowed-keys": "an engine option (see 'geldp options')",
-        "properties": {key: _option_schema(opt) for key, opt in OPTIONS.items()},
-    }
-
-
-# libyaml's parser where PyYAML was built with it (PyPI wheels are): 8x faster than the
-# pure-Python one, which took 0.3 s of every Snakemake start for the schema and config
 _SafeLoader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
-_SCHEMAS: dict[tuple, dict[str, Any]] = {}
-
-
-def full_schema(schema_path: str | Path) -> dict[str, Any]:
-    """The static schema file with the engine-generated definitions filled in.
-
-    Built once per process and file version (the configuration check needs it three
-    times per Snakemake start); the result is shared: read it, do not modify it."""
-    path = Path(schema_path)
-    stat = path.stat()
-    key = (str(path.resolve()), stat.st_mtime_ns, stat.st_size)
-    if key not in _SCHEMAS:
-        _SCHEMAS[key] = _build_full_schema(path)
-    return _SCHEMAS[key]
-
-
-def _build_full_schema(path: Path) -> dict[str, Any]:
-    schema = yaml.load(path.read_text(), Loader=_SafeLoader)
-    defs = schema.setdefault("definitions", {})
-    defs["option_values"] = option_values_schema()
-    defs["case_name"] = {
-        "type": "string",
-        "enum": list(CASES),
-        "x-allowed": "a case name (see 'geldp cases --all')",
-    }
-    defs["option_name"] = {"type": "string", "enum": list(OPTIONS), "x-allowed": "an engine option (see 'geldp options')"}
-    defs["profile_name"] = {"type": "string", "enum": list(PROFILE_NAMES),
-                            "x-allowed": "one of " + ", ".join(PROFILE_NAMES)}
-    from ..study.claims import scan_targets
-    from ..study.fidelity import READINGS
-
-    defs["reading_name"] = {"type": "string", "enum": list(READINGS),
-                            "x-allowed": "a reading of geldp.study.fidelity.READINGS: " + ", ".join(READINGS)}
-    names = "|".join(re.escape(r) for r in READINGS)
-    defs["reading_combination"] = {"type": "string", "pattern": f"^({names})(\\+({names}))*$",
-                                   "x-allowed": "reading names of geldp.study.fidelity.READINGS joined by '+': "
-                                                + ", ".join(READINGS)}
-    targets = scan_targets()
-    defs["scan_target"] = {"type": "string", "enum": targets, "x-allowed": "one of " + ", ".join(targets)}
-    window = _option_schema(OPTIONS["t_end"])
-    window["description"] = "a time window t/tau (the range of the engine option t_end)"
-    defs["window"] = window
-    return schema
-
-
-# ----------------------------------------------------------------------------- messages
-def _name(part) -> str:
-    """A key as it is shown in a one-line message: as written, or quoted when it holds
-    characters that would break the line or hide text (control, invisible formatting)."""
-    text = str(part)
-    plain = text.isprintable() and not any(unicodedata.category(c) == "Cf" for c in text)
-    return text if plain and text.strip() == text and text else repr(text)
-
-
-def _key_path(path) -> str:
-    out = ""
-    for part in path:
-        out += f"[{part}]" if isinstance(part, int) else (f".{_name(part)}" if out else _name(part))
-    return out or "(top level)"
-
-
-def _range_text(schema: Mapping[str, Any]) -> str:
-    if "x-allowed" in schema:
-        return str(schema["x-allowed"])
-    if "enum" in schema:
-        return "one of " + ", ".join(map(str, schema["enum"]))
-    parts = []
-    if "exclusiveMinimum" in schema:
-        parts.append(f"> {schema['exclusiveMinimum']}")
-    if "minimum" in schema:
-        parts.append(f">= {schema['minimum']}")
-    if "exclusiveMaximum" in schema:
-        parts.append(f"< {schema['exclusiveMaximum']}")
-    if "maximum" in schema:
-        parts.append(f"<= {schema['maximum']}")
-    text = " and ".join(parts)
-    if "type" in schema:
-        kind = schema["type"] if isinstance(schema["type"], str) else "/".join(schema["type"])
-        text = f"{kind} {text}".strip()
-    return text or "see workflow/schemas/config.schema.yaml"
-
-
-def _schema_at(root: Mapping[str, Any], schema: Mapping[str, Any]) -> Mapping[str, Any]:
-    """Follow a local ``$ref`` (one level is all the file uses)."""
-    ref = schema.get("$ref") if isinstance(schema, Mapping) else None
-    if ref and ref.startswith("#/"):
-        node: Any = root
-        for part in ref[2:].split("/"):
-            node = node[part]
-        return node
-    return schema
-
-
-def _message(err, root) -> str:
-    """One line for a jsonschema ValidationError: the key, the problem, what is allowed."""
-    v = err.validator
-    where = _key_path(err.absolute_path)
-    schema = _schema_at(root, err.schema)
-    if err.parent is not None and err.parent.validator == "anyOf":  # an 'auto'-able option
-        schema = err.parent.schema
-    if v == "additionalProperties":
-        props = schema.get("properties", {})
-        extra = [k for k in err.instance if k not in props]
-        key = _name(extra[0]) if extra else "?"
-        allowed = schema.get("x-allowed-keys") or ("one of " + ", ".join(props) if props else "none")
-        name = f"{where}.{key}" if err.absolute_path else key
-        return f"config {name}: unknown key (allowed: {allowed})"
-    if v == "required":
-        missing = [_name(k) for k in err.validator_value if k not in err.instance]
-        name = f"{where}.{missing[0]}" if err.absolute_path else missing[0]
-        return f"config {name}: required key missing"
-    if v in ("minItems",):
-        return f"config {where}: empty list (at least {err.validator_value} entry required)"
-    if "anyOf" in schema and "x-allowed" not in schema:  # e.g. a window or null: every branch
-        schema = {"x-allowed": " or ".join(_range_text(_schema_at(root, b)) if "type" in b or "$ref" in b
-                                            else _range_text(b) for b in schema["anyOf"])}
-    if v in ("minimum", "maximum", "exclusiveMinimum", "exclusiveMaximum"):
-        return f"config {where}: {err.instance!r} is out of range (allowed: {_range_text(schema)})"
-    if v == "enum":
-        return f"config {where}: {err.instance!r} is not allowed (allowed: {_range_text(schema)})"
-    if v == "type":
-        return (f"config {where}: {err.instance!r} has the wrong type "
-                f"(allowed: {_range_text(schema)})")
-    if v == "anyOf":
-        # an 'auto'-able option: report against the numeric branch
-        sub = schema.get("anyOf", [{}])[0]
-        return f"config {where}: {err.instance!r} is not allowed (allowed: {_range_text(schema) or _range_text(sub)})"
-    if v == "propertyNames":
-        return f"config {where}: unknown name {err.instance!r} (allowed: {_range_text(_schema_at(root, err.validator_value))})"
-    if v in ("pattern", "maxLength", "minLength"):
-        return f"config {where}: {err.instance!r} is not allowed (allowed: {_range_text(schema)})"
-    return f"config {where}: {err.message}"
-
-
-def _first_error(validator, config, root):
-    import jsonschema
-
-    errors = list(validator.iter_errors(config))
-    if not errors:
-        return None
-    # the deepest error is the most specific; anyOf branches are reported by their parent
-    err = jsonschema.exceptions.best_match(errors)
-    while err.context:
-        inner = jsonschema.exceptions.best_match(err.context)
-        if err.validator == "anyOf" and inner.validator in ("type", "enum", "minimum", "maximum",
-                                                              "exclusiveMinimum", "exclusiveMaximum"):
-            break
-        err = inner
-    return err
 
 
 # ----------------------------------------------------------------------------- checks
@@ -261,14 +58,9 @@ def _coerced(config: Mapping[str, Any]) -> dict[str, Any]:
     return plain
 
 
-def check_schema(config: Mapping[str, Any], schema_path: str | Path) -> None:
-    import jsonschema
-
-    root = full_schema(schema_path)
-    validator = jsonschema.Draft202012Validator(root)
-    err = _first_error(validator, _coerced(config), root)
-    if err is not None:
-        raise ConfigError(_message(err, root))
+def check_schema(config: Mapping[str, Any], schema_path: str | Path = SCHEMA) -> None:
+    """The schema, on a copy with engine options given as text parsed (the engine parses them)."""
+    validate(_coerced(config), schema_path)
 
 
 def check_engine_options(config: Mapping[str, Any], cases=None) -> None:
@@ -309,38 +101,28 @@ def check_finite(node: Any, path: tuple = ()) -> None:
         for i, value in enumerate(node):
             check_finite(value, (*path, i))
     elif isinstance(node, float) and not math.isfinite(node):
-        raise ConfigError(f"config {_key_path(path)}: {node!r} is not a finite number (allowed: a finite number)")
+        raise ConfigError(f"config {key_path(path)}: {node!r} is not a finite number (allowed: a finite number)")
 
 
-# engine options the pipeline sets itself, from `consumers` (what each figure and table reads)
+# engine options the pipeline sets itself, from what each figure and table reads
+# (geldp.pipeline.runner.CONSUMERS)
 PIPELINE_OPTIONS = {
-    "profiles": "declare the profiles a figure or table reads in consumers.<name>.profiles",
-    "store_trajectory": "set consumers.<name>.trajectory: true",
+    "profiles": "a simulation stores the profiles its figures and tables read",
+    "store_trajectory": "a simulation stores the raw trajectory only where a figure or table reads it",
 }
 
 
 def check_pipeline_options(config: Mapping[str, Any]) -> None:
-    sets = [("overrides", config.get("overrides") or {})]
-    sets += [(f"case_overrides.{c}", v or {}) for c, v in (config.get("case_overrides") or {}).items()]
+    """Refuse the options the pipeline sets itself, whatever their value (before the schema,
+    whose message would only say the value's type is wrong)."""
+    per_case = config.get("case_overrides")
+    sets = [("overrides", config.get("overrides"))]
+    sets += [(f"case_overrides.{c}", v) for c, v in per_case.items()] if isinstance(per_case, Mapping) else []
     for where, values in sets:
         for key, hint in PIPELINE_OPTIONS.items():
-            if key in values:
-                raise ConfigError(f"config {where}.{key}: set by the pipeline from `consumers` ({hint}; "
-                                  f"allowed: any engine option except {', '.join(PIPELINE_OPTIONS)})")
-
-
-def check_consumers(config: Mapping[str, Any]) -> None:
-    figures = config.get("figures") or {}
-    for name, spec in (config.get("consumers") or {}).items():
-        sel = (spec or {}).get("cases")
-        if sel is None and name not in figures:
-            raise ConfigError(f"config consumers.{name}.cases: required unless {name!r} is a figure "
-                              f"(allowed: all, a case list, figures.<figure>.<key>)")
-        if isinstance(sel, str) and sel != "all":
-            _, fig, key = sel.split(".")
-            if fig not in figures or key not in (figures[fig] or {}):
-                raise ConfigError(f"config consumers.{name}.cases: {sel!r} names no figure entry "
-                                  f"(allowed: all, a case list, figures.<figure>.<key> of config figures)")
+            if isinstance(values, Mapping) and key in values:
+                raise ConfigError(f"config {where}.{key}: set by the pipeline ({hint}, geldp.pipeline.runner."
+                                  f"CONSUMERS; allowed: any engine option except {', '.join(PIPELINE_OPTIONS)})")
 
 
 def _resolve(where: str, case: str, options: Mapping[str, Any]) -> None:
@@ -360,7 +142,7 @@ def check_studies(config: Mapping[str, Any]) -> None:
     here, not at job time."""
     stress = config.get("stress")
     if stress:
-        from ..study.benchmarking import stress_runs
+        from ..study.stress import stress_runs
 
         for run_id, run in stress_runs(stress.get("blocks") or {}).items():
             if not SAFE_FILE_NAME.match(run_id):
@@ -379,9 +161,16 @@ def check_studies(config: Mapping[str, Any]) -> None:
             raise ConfigError(f"config benchmark.explicit: dt_min {explicit['dt_min']:g} <= dt_start "
                               f"{explicit['dt_start']:g} <= window {explicit['window']:g} does not hold "
                               "(allowed: steps no longer than the window, the first no shorter than the last)")
+        if bench["solvers"][0] != "cvode":
+            raise ConfigError(f"config benchmark.solvers: {bench['solvers'][0]!r} first (allowed: cvode first, the "
+                              "baseline of every ratio)")
+        coarse, medium, fine = sorted(bench["gci"]["n_gel"])
+        if abs(fine / medium - medium / coarse) > 1e-9 * fine / medium:
+            raise ConfigError(f"config benchmark.gci.n_gel: {coarse}, {medium}, {fine} do not refine by one ratio "
+                              "(allowed: three grids, each the last times the same factor, e.g. 64, 128, 256)")
     calibration = config.get("calibration")
     if calibration:
-        from ..study.calibration import reading_options
+        from ..study.calibration.targets import reading_options
 
         for reading in calibration.get("readings") or []:
             relaxed = {**reading_options(reading), "mixing_prefactor": calibration.get("m_max_relaxed", 64000.0)}
@@ -448,29 +237,14 @@ def check_yaml_file(path: str | Path) -> dict[str, Any]:
     return dict(data)
 
 
-def apply_defaults(config: dict, schema_path: str | Path) -> dict:
-    """Fill in the schema's ``default`` values (in place, recursively through ``properties``
-    and ``$ref``s), as Snakemake's ``validate(..., set_default=True)`` would."""
+def apply_defaults(config: dict, schema_path: str | Path = SCHEMA) -> dict:
+    """Fill in the schema's ``default`` values (in place), as Snakemake's
+    ``validate(..., set_default=True)`` would (jsonschema's recipe; problems are the check's)."""
+    import jsonschema
+
     root = full_schema(schema_path)
-
-    def fill(node: Any, schema: Mapping[str, Any]) -> None:
-        schema = _schema_at(root, schema)
-        if not isinstance(node, dict):
-            return
-        for key, raw in (schema.get("properties") or {}).items():
-            sub = _schema_at(root, raw)
-            default = raw.get("default", sub.get("default"))
-            if key not in node and default is not None:
-                node[key] = copy.deepcopy(default)
-            if key in node:
-                fill(node[key], sub)
-        extra = schema.get("additionalProperties")
-        if isinstance(extra, Mapping):
-            for key, value in node.items():
-                if key not in (schema.get("properties") or {}):
-                    fill(value, extra)
-
-    fill(config, root)
+    for _ in with_defaults(jsonschema.Draft202012Validator)(root).iter_errors(config):
+        pass
     return config
 
 
@@ -498,7 +272,7 @@ def coerce_text(config: dict, schema_path: str | Path) -> dict:
         return value
 
     def walk(node: Any, schema: Mapping[str, Any]) -> None:
-        schema = _schema_at(root, schema)
+        schema = schema_at(root, schema)
         if not isinstance(node, dict):
             return
         props = schema.get("properties") or {}
@@ -506,7 +280,7 @@ def coerce_text(config: dict, schema_path: str | Path) -> dict:
             sub = props.get(key, schema.get("additionalProperties"))
             if not isinstance(sub, Mapping):
                 continue
-            sub = _schema_at(root, sub)
+            sub = schema_at(root, sub)
             kinds = sub.get("type")
             kinds = {kinds} if isinstance(kinds, str) else set(kinds or ())
             if isinstance(value, str) and kinds & {"integer", "number", "boolean"}:
@@ -518,7 +292,7 @@ def coerce_text(config: dict, schema_path: str | Path) -> dict:
     return config
 
 
-def check_workflow_config(config: dict, files, schema_path: str | Path) -> dict:
+def check_workflow_config(config: dict, files, schema_path: str | Path = SCHEMA) -> dict:
     """The workflow's one configuration check (workflow/rules/validate.smk): every config file
     read strictly, numbers given as text on the command line parsed (:func:`coerce_text`),
     then :func:`check_config`, then the schema's defaults filled in (in place)."""
@@ -529,14 +303,13 @@ def check_workflow_config(config: dict, files, schema_path: str | Path) -> dict:
     return apply_defaults(config, schema_path)
 
 
-def check_config(config: Mapping[str, Any], schema_path: str | Path) -> None:
+def check_config(config: Mapping[str, Any], schema_path: str | Path = SCHEMA) -> None:
     """Raise :class:`ConfigError` (one line) for the first problem in ``config``."""
     if not isinstance(config, Mapping):
         raise ConfigError(f"config: the top level is a {type(config).__name__}, not a mapping of keys")
     check_finite(_plain(config))
-    check_schema(config, schema_path)
     check_pipeline_options(config)
-    check_consumers(config)
+    check_schema(config, schema_path)
     check_engine_options(config, used_cases(config))
     check_studies(config)
 
@@ -544,14 +317,10 @@ def check_config(config: Mapping[str, Any], schema_path: str | Path) -> None:
 def main(argv: list[str] | None = None) -> int:
     import argparse
 
-    p = argparse.ArgumentParser(prog="python -m geldp.validation", description=__doc__.split("\n\n")[0])
+    p = argparse.ArgumentParser(prog="python -m geldp.pipeline.validation", description=__doc__.split("\n\n")[0])
     p.add_argument("config", nargs="?", default="config/config.yaml")
-    p.add_argument("--schema-file", default="workflow/schemas/config.schema.yaml")
-    p.add_argument("--schema", action="store_true", help="print the full (generated) schema as JSON")
+    p.add_argument("--schema-file", default=str(SCHEMA))
     args = p.parse_args(argv)
-    if args.schema:
-        print(json.dumps(full_schema(args.schema_file), indent=2))
-        return 0
     try:
         config = check_yaml_file(args.config)
         check_config(config, args.schema_file)

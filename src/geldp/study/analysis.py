@@ -3,7 +3,7 @@
 Used by the reproduction pipeline (``workflow/scripts``) and unit-tested on synthetic
 data (``tests/test_analysis.py``). Nothing here knows about Snakemake, and nothing
 here adds physics: every quantity is a definition from the paper applied to the
-engine's output (``geldp.io``).
+engine's output (``geldp.engine.io``).
 
 Definitions (units: lengths in H, time in tau):
 

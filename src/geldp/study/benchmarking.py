@@ -1,7 +1,8 @@
-"""Performance studies of the engine: work-precision, grid convergence (GCI), stability map.
+"""The numerics of the performance studies: grids, errors, equal-error comparison, GCI, slopes.
 
-Pure library (no Snakemake): the benchmark and stress rules (``workflow/rules/
-{benchmark,stress}.smk``) call it, the tests exercise it on synthetic inputs.
+Pure library (no Snakemake): the benchmark rules (``workflow/rules/benchmark.smk``) reach it
+through :mod:`geldp.study.workprecision` and :mod:`geldp.study.scaling`; the tests exercise it
+on synthetic inputs.
 
 * grids and the reference: :func:`grid_options` refines gel and supernatant together
   through the engine's default grid (as ``benchmarks/convergence.py``); the reference
@@ -15,32 +16,28 @@ Pure library (no Snakemake): the benchmark and stress rules (``workflow/rules/
   grids with a constant refinement ratio (Roache 1994; Celik et al. 2008, J. Fluids
   Eng. 130, 078001), with the Richardson-extrapolated value and the asymptotic-range
   ratio;
-* :func:`stress_runs`, :func:`classify`: the run list of the stability stress map
-  (blocks of cartesian products of option values) and the class of each outcome;
 * :func:`planned_runs`: every run the benchmark and scaling studies make, with the options
   each passes (the jobs and the configuration check both read it).
+
+The stability stress map is :mod:`geldp.study.stress`.
 """
 
 from __future__ import annotations
 
-import itertools
 import math
 from collections.abc import Iterable, Iterator, Mapping, Sequence
 from typing import Any
 
 import numpy as np
 
-# outcome classes of the stress map: ok plus the engine's SimulationError.category values
-CLASSES = ("ok", "ill-posed", "step-size collapse", "unphysical state", "out of time")
-
 
 # ----------------------------------------------------------------------------- grids, errors
 def grid_options(n_gel: int) -> dict[str, Any]:
     """Options of the N-cell grid of the refinement family through the engine's default grid.
 
-    Gel and supernatant are refined together (as in benchmarks/convergence.py): the
-    supernatant cell count and the first supernatant cell scale with N so that N =
-    the default n_gel gives exactly the default grid."""
+    Gel and supernatant are refined together: the supernatant cell count and the first
+    supernatant cell scale with N so that N = the default n_gel gives exactly the default
+    grid (3N supernatant cells, the first 4/N wide with the engine's defaults)."""
     from ..engine.parameters import OPTIONS
 
     n = int(n_gel)
@@ -250,51 +247,3 @@ def case_quantities(t: Sequence[float], h: Sequence[float], model: str, rise_fra
                 "t_kind": "t_rise, s_rise (Model I: h rises monotonically)"}
     sr = A.strain_rate(t, h)
     return {"h_max": float(sr["h_max"]), "t_max": float(sr["t_max"]), "s": float(sr["s"]), "t_kind": "t_max, s"}
-
-
-# ----------------------------------------------------------------------------- stress map
-def _fmt(v: Any) -> str:
-    if isinstance(v, bool):
-        return "true" if v else "false"
-    if isinstance(v, float):
-        return f"{v:g}"
-    return str(v)
-
-
-def stress_runs(blocks: Mapping[str, Mapping[str, Any]]) -> dict[str, dict[str, Any]]:
-    """run id -> {block, case, options} for blocks {name: {case, set?, axes: {opt: [values]}}}.
-
-    Each block is the cartesian product of its axes on top of its fixed ``set`` options.
-    Ids are ``<block>__<opt>=<value>__...`` (stable under reordering of other blocks)."""
-    runs: dict[str, dict[str, Any]] = {}
-    for name, block in blocks.items():
-        axes = dict(block.get("axes") or {})
-        keys = list(axes)
-        for combo in itertools.product(*(axes[k] for k in keys)) if keys else [()]:
-            opts = dict(block.get("set") or {})
-            opts.update(zip(keys, combo, strict=True))
-            rid = "__".join([name] + [f"{k}={_fmt(v)}" for k, v in zip(keys, combo, strict=True)])
-            if rid in runs:
-                raise ValueError(f"stress: duplicate run {rid!r}")
-            runs[rid] = {"block": name, "case": block["case"], "options": opts,
-                         "axes": {k: v for k, v in zip(keys, combo, strict=True)}}
-    return runs
-
-
-def option_sets(options: Mapping[str, Any]) -> list[str]:
-    """KEY=VALUE strings (the CLI's --set) of an option dict, sorted."""
-    return [f"{k}={_fmt(v)}" for k, v in sorted(options.items())]
-
-
-def classify(summary: Mapping[str, Any]) -> dict[str, Any]:
-    """Class and evidence of one run summary (``status``, ``category``, ``cause``, ``t_fail``,
-    ``reason`` as returned by the pipeline's run_case).
-
-    ``ok`` for a successful run; otherwise the engine's category (one of :data:`CLASSES`);
-    an unknown category is kept verbatim (and flagged by ``known`` = False)."""
-    if summary.get("status", "ok") == "ok":
-        return {"class": "ok", "known": True, "cause": "", "t_fail": float("nan"), "evidence": ""}
-    cat = str(summary.get("category") or "unknown")
-    reason = str(summary.get("reason", "")).splitlines()[0] if summary.get("reason") else ""
-    return {"class": cat, "known": cat in CLASSES, "cause": str(summary.get("cause", "")),
-            "t_fail": float(summary.get("t_fail", float("nan"))), "evidence": reason}

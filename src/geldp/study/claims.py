@@ -166,8 +166,10 @@ _CLAIM_LIST = [
           "with the mixing stress the swelling peaks before the threshold-based tau_total"),
     Claim("S2a", "Scenario 2: s grows with R_e/R in [1, 3], linear to leading order; 10.89/tau at R_e = 3R, ~25x R_e = R",
           "ch2_figure5",
-          "s(3R) needs a ~8x larger nu_DP (nu_dp scan), the ratio 25 needs the mixing stress (21.7 at 4000); "
-          "Stokes-Einstein scaling of xi_Cu (NOTES 5) raises s(3R) only to ~5"),
+          "no scanned nu_DP or mixing prefactor reaches s(3R) = 10.89: a larger nu_DP drives R_e = 3R past the "
+          "engine's cap on J (unphysical state), and the mixing stress lowers s(3R); the ratio 25 is reached only with "
+          "the mixing stress in the Table's units; Stokes-Einstein scaling of xi_Cu (NOTES 5) also passes the cap on "
+          "J from R_e = 2.5R"),
     Claim("S2b", "Scenario 2: decay of bound copper independent of R_e", "ap_phi_varying_R"),
     Claim("S2c", "Scenario 2: f_DP > 0 damps the elastic relaxation driven by f_el (superdiffusive swelling, subdiffusive relaxation)",
           "diffusive_force_vs_diffusiophoretic_force",
@@ -189,7 +191,7 @@ CLAIMS: dict[str, Claim] = {c.id: c for c in _CLAIM_LIST}
 
 
 # ------------------------------------------------------------------------ value helpers
-def _fmt(x: Any, digits: int = 4) -> str:
+def format_value(x: Any, digits: int = 4) -> str:
     if x is None:
         return ""
     if isinstance(x, str):
@@ -301,9 +303,9 @@ def _check_m1(ev):
     stored = [m[by_alpha[a]]["stored_fraction"] for a in alphas]
     mono = A.is_monotone(strain, increasing=False) and A.is_monotone(rate, increasing=False)
     kept = all(A.finite(x) and x >= 0.95 for x in stored)
-    ours = ("alpha " + ", ".join(f"{a:g}" for a in alphas) + ": strain_end " + ", ".join(_fmt(x, 3) for x in strain)
-            + "; s_rise " + ", ".join(_fmt(x, 3) for x in rate)
-            + "; (h_end-h0)/(h_max-h0) " + ", ".join(_fmt(x, 3) for x in stored))
+    ours = ("alpha " + ", ".join(f"{a:g}" for a in alphas) + ": strain_end " + ", ".join(format_value(x, 3) for x in strain)
+            + "; s_rise " + ", ".join(format_value(x, 3) for x in rate)
+            + "; (h_end-h0)/(h_max-h0) " + ", ".join(format_value(x, 3) for x in stored))
     return (mono and kept, "strain and strain rate vs alpha", ours,
             "strain_end and s_rise strictly decreasing in alpha, and (h_end - h0)/(h_max - h0) >= 0.95 at every alpha",
             ("; ".join(bad) + "; " if bad else "") + "s_rise = strain_end / t_rise (t_rise: 90% of the rise; h(t) has no interior maximum)")
@@ -334,7 +336,7 @@ def _report_s1_2m(ev):
     s = ev.metric("s1_2M", "s")
     if s is None or "s1_2M" not in ev.figure_cases("ch2_figure1"):
         return None
-    return (None if not A.finite(s) else True, "s, 2 M", _fmt(s), "reported only (the paper gives no 2 M value)", "")
+    return (None if not A.finite(s) else True, "s, 2 M", format_value(s), "reported only (the paper gives no 2 M value)", "")
 
 
 def _check_s1d(ev):

@@ -336,3 +336,62 @@ def differences(headline_rows: Sequence[Mapping[str, Any]], summaries: Sequence[
 
 DIFF_COLUMNS = ["id", "quantity", "paper", "ours", "rel_diff", "verdict", "readings that reproduce it",
                 "what it would take (scan)", "most likely cause"]
+
+
+# ------------------------------------------------------------------------- the study's result
+ACCOUNT_COLUMNS = ["target", "option", "base", "paper", "at_default", "best_value", "best_metric", "best_rel_diff",
+                   "crossing", "account", "failed"]
+
+
+@dataclass
+class FidelityStudy:
+    """What the fidelity study's pages show (:func:`study`); :mod:`geldp.pipeline.render` writes them."""
+
+    rows: list[dict[str, Any]]           # the paper, then one row per reading (table_columns())
+    accounts: list[dict[str, Any]]       # per scanned number: what it would take
+    differences: list[dict[str, Any]]    # every headline row the active configuration does not reproduce
+    scan_rows: list[dict[str, Any]]
+    head: str                            # the active and the best reading
+    legend: str
+    intro: str                           # of the differences page
+    readings: list[str]                  # one line per reading: its notes, description, overrides
+    failures: list[str]                  # reading / case: reason
+    summary: dict[str, Any]              # sensitivity.json
+
+
+def study(summaries: Sequence[Mapping[str, Any]], scan_rows: Sequence[Mapping[str, Any]],
+          headline_rows: Sequence[Mapping[str, Any]], overrides: Mapping[str, Any], tolerance: float,
+          conservation_tol: float) -> FidelityStudy:
+    """The fidelity study from the readings' summaries (:func:`reading_summary`), the scans'
+    rows (:func:`geldp.study.scans.scan`) and the headline's rows, for the active ``overrides``."""
+    import json
+
+    from .scans import closest_account
+
+    active = matching_reading(overrides)
+    best = recommend(summaries, conservation_tol)
+    rows = [paper_row()] + table_rows(summaries, active)
+    accounts = closest_account(list(scan_rows), tolerance)
+    diff = differences(headline_rows, summaries, accounts, conservation_tol)
+    failed = {s["reading"]: s["failures"] for s in summaries if s["failures"]}
+    legend = ("Cells: our value, then `ok` (within the headline tolerance) or `x`; `n/c` = not computed "
+              "(a needed case failed or never swelled). Checks: pass / FAIL. `reproduced` counts every "
+              "headline row (P1-E1) reproduced or passed. Conservation: max relative drift of "
+              "series/copper_total and of series/acid_total - series/acid_net_inflow over the closed-system "
+              f"cases (tolerance {conservation_tol:g}).")
+    head = (f"Active configuration (config `overrides` = {json.dumps(dict(overrides))}): reading "
+            f"**{active or 'none of the registry'}**. Best supported reading (most rows reproduced among the "
+            f"mass-conserving readings without failed runs): **{best}**.")
+    readings = [f"`{s['reading']}` (NOTES {READINGS[s['reading']].notes if s['reading'] in READINGS else '?'}): "
+                f"{READINGS[s['reading']].description if s['reading'] in READINGS else ''}; "
+                f"overrides `{json.dumps(s.get('overrides', {}))}`" for s in summaries]
+    failures = [f"{name} / {case}: {info['reason']}" for name, fl in failed.items() for case, info in fl.items()]
+    intro = (f"Every headline claim (P1-E1) that the active configuration (reading {active or 'custom'}) does "
+             "not reproduce, with the paper's number and ours, the readings of the sensitivity study that do "
+             "reproduce it, what a one-parameter scan says it would take, and the most likely cause.")
+    summary = {"active": active, "best": best,
+               "conservation": {s["reading"]: conservation_label(s, conservation_tol) for s in summaries},
+               "process_wall_s": {s["reading"]: s.get("process_wall_s") for s in summaries},
+               "reproduced": {s["reading"]: f"{s['n_reproduced']}/{s['n_rows']}" for s in summaries},
+               "accounts": accounts}
+    return FidelityStudy(rows, accounts, diff, list(scan_rows), head, legend, intro, readings, failures, summary)

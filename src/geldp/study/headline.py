@@ -22,7 +22,7 @@ from collections.abc import Mapping
 from typing import Any
 
 from . import analysis as A
-from .claims import CLAIMS, PARAMETER_TABLE, Check, Evidence, Number, _fmt
+from .claims import CLAIMS, PARAMETER_TABLE, Check, Evidence, Number, format_value
 
 REPRODUCED, DIFFERS = "reproduced", "differs"
 PASSED, FAILED, NOT_COMPUTED, REPORTED = "check passed", "check failed", "not computed", "reported"
@@ -39,8 +39,8 @@ def relative_difference(paper: float | None, ours: float | None) -> float:
 def numeric_row(cid: str, quantity: str, paper: float, ours: float | None, tol: float,
                 tol_kind: str = "relative", note: str = "") -> dict[str, Any]:
     """Compare one number. ``tol_kind``: 'relative' (|ours/paper - 1| <= tol) or 'log10'."""
-    row = {"id": cid, "claim": CLAIMS[cid].text, "quantity": quantity, "paper": _fmt(paper),
-           "ours": _fmt(ours), "rel_diff": relative_difference(paper, ours), "note": note}
+    row = {"id": cid, "claim": CLAIMS[cid].text, "quantity": quantity, "paper": format_value(paper),
+           "ours": format_value(ours), "rel_diff": relative_difference(paper, ours), "note": note}
     if ours is None or not A.finite(ours):
         row.update(tolerance="", verdict=NOT_COMPUTED)
         return row

@@ -1,8 +1,9 @@
-"""Tables and the verdict of a calibration study (:func:`geldp.study.calibration.study`).
+"""Tables and the verdict of a calibration study (:func:`geldp.study.calibration.study.study`).
 
-Markdown for ``calibration.md`` (every part of the study), row lists for the report's
-tables (``*_rows``: the pipeline writes them as CSV/HTML) and :func:`verdict`, the
-paragraph that answers the question, generated from the numbers.
+Markdown for ``calibration.md`` (every part of the study) and row lists for the report's
+tables (``*_rows``: the pipeline writes them as CSV/HTML); the verdict, the paragraph that
+answers the question, is :mod:`.verdict`'s. The fitted numbers are the
+study's own (``res["targets"]``): nothing here reads a module-level setting.
 """
 
 from __future__ import annotations
@@ -11,12 +12,21 @@ import math
 from collections.abc import Mapping, Sequence
 from typing import Any
 
-import numpy as np
+from . import targets as C
+from .problem import within
 
-from . import calibration as C
+
+def study_targets(res: Mapping[str, Any]) -> list[C.Target]:
+    """The study's fitted numbers, in their order."""
+    return [C.Target(**t) for t in res["targets"]]
 
 
-def _f(x: Any, d: int = 3) -> str:
+def fitted_ids(rows: Mapping[str, Mapping[str, Any]]) -> list[str]:
+    """The fitted numbers of a prediction's rows (they come first, in the targets' order)."""
+    return [k for k, r in rows.items() if r.get("fitted")]
+
+
+def fmt(x: Any, d: int = 3) -> str:
     if x is None:
         return ""
     if isinstance(x, bool):
@@ -35,7 +45,7 @@ def _f(x: Any, d: int = 3) -> str:
 def _table(header: Sequence[str], rows: Sequence[Sequence[Any]]) -> str:
     lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     for r in rows:
-        lines.append("| " + " | ".join(_f(c) if not isinstance(c, str) else c for c in r) + " |")
+        lines.append("| " + " | ".join(fmt(c) if not isinstance(c, str) else c for c in r) + " |")
     return "\n".join(lines) + "\n"
 
 
@@ -45,7 +55,7 @@ def _interval(name: str, x: float, se: float) -> str:
         return "unidentified"
     lo = v.from_x(max(x - se, v.x_lo))
     hi = v.from_x(min(x + se, v.x_hi))
-    return f"[{_f(lo)}, {_f(hi)}]"
+    return f"[{fmt(lo)}, {fmt(hi)}]"
 
 
 def constants_table(res: Mapping[str, Any]) -> str:
@@ -60,16 +70,16 @@ def constants_table(res: Mapping[str, Any]) -> str:
         cells = [rd, b["cost"] * 2, u["reduced_chi2"]]
         for n in C.VAR:
             bound = " (at bound)" if u["at_bound"].get(n) else ""
-            cells.append(f"{_f(vals[n], 4)}{bound}; 1σ {_interval(n, xs[n], se[n])}; scaled {_interval(n, xs[n], ses[n])}")
-        n_within = sum(res["predictions"][rd]["rows"][t.id]["within"] for t in C.TARGETS)
-        cells.append(f"{n_within}/{len(C.TARGETS)}")
+            cells.append(f"{fmt(vals[n], 4)}{bound}; 1σ {_interval(n, xs[n], se[n])}; scaled {_interval(n, xs[n], ses[n])}")
+        n_within = sum(res["predictions"][rd]["rows"][t.id]["within"] for t in study_targets(res))
+        cells.append(f"{n_within}/{len(study_targets(res))}")
         rows.append(cells)
     return _table(["reading", "chi² = 2 cost", "chi²/dof", "mixing_prefactor", "perm_scale c", "nu_dp",
                    "release_threshold", "numbers within tol"], rows)
 
 
 def numbers_table(preds: Mapping[str, Mapping[str, Any]], keys: Sequence[str] | None = None) -> str:
-    keys = list(keys or [t.id for t in C.TARGETS] + list(C.REPORTED))
+    keys = list(keys or fitted_ids(next(iter(preds.values()))["rows"]) + list(C.REPORTED))
     header = ["number", "paper"] + [f"{rd}" for rd in preds]
     rows = []
     for k in keys:
@@ -83,9 +93,9 @@ def numbers_table(preds: Mapping[str, Mapping[str, Any]], keys: Sequence[str] | 
             paper = row["paper"]
             mark = "ok" if row["within"] else "x"
             r = row.get("r")
-            rtxt = f", r = {_f(r, 2)}" if r is not None and isinstance(r, float) and math.isfinite(r) else ""
-            cells.append(f"{_f(row['ours'], 4)} {mark}{rtxt}")
-        rows.append([k, _f(paper, 4)] + cells)
+            rtxt = f", r = {fmt(r, 2)}" if r is not None and isinstance(r, float) and math.isfinite(r) else ""
+            cells.append(f"{fmt(row['ours'], 4)} {mark}{rtxt}")
+        rows.append([k, fmt(paper, 4)] + cells)
     return _table(header, rows)
 
 
@@ -94,7 +104,7 @@ def multistart_table(fits: Sequence[Mapping[str, Any]]) -> str:
     for f in fits:
         s = f["start"]
         v = f["values"]
-        rows.append([f"m {_f(s.get('mixing_prefactor'))}, c {_f(s.get('perm_scale'))}, nu {_f(s.get('nu_dp'))}",
+        rows.append([f"m {fmt(s.get('mixing_prefactor'))}, c {fmt(s.get('perm_scale'))}, nu {fmt(s.get('nu_dp'))}",
                      v["mixing_prefactor"], v["perm_scale"], v["nu_dp"], v["release_threshold"], 2 * f["cost"],
                      f["nfev"], f["njev"], f["wall_s"], f["message"][:40]])
     return _table(["start", "m", "c", "nu_dp", "thr", "chi²", "nfev", "njev", "wall s", "stop"], rows)
@@ -110,14 +120,14 @@ def profile_table(res: Mapping[str, Any]) -> str:
     out = []
     for name, rows in res["profiles"].items():
         iv = res["profile_intervals"][name]
-        out.append(f"**{name}** (Δchi² <= 1: [{_f(iv['lo'])}, {_f(iv['hi'])}]"
+        out.append(f"**{name}** (Δchi² <= 1: [{fmt(iv['lo'])}, {fmt(iv['hi'])}]"
                    f"{', lower end at bound' if iv['lo_at_bound'] else ''}{', upper end at bound' if iv['hi_at_bound'] else ''})\n")
         tab = []
         for r in rows:
             v = r["values"]
             worst = max(r["residuals"].items(), key=lambda kv: abs(kv[1]))
             tab.append([r["value"], r["delta_chi2"], v["mixing_prefactor"], v["perm_scale"], v["nu_dp"],
-                        v["release_threshold"], f"{worst[0]} {_f(worst[1], 2)}"])
+                        v["release_threshold"], f"{worst[0]} {fmt(worst[1], 2)}"])
         out.append(_table([name, "Δchi²", "m", "c", "nu_dp", "thr", "largest |r|"], tab))
     return "\n".join(out)
 
@@ -158,17 +168,18 @@ def fits_numbers(items: Mapping[str, Mapping[str, Any]]) -> str:
         f = d["fit"]
         v = f["values"]
         p = d["predictions"]["rows"]
-        nw = sum(p[t.id]["within"] for t in C.TARGETS)
+        fitted = fitted_ids(p)
+        nw = sum(p[t]["within"] for t in fitted)
         worst = max(f["residuals"].items(), key=lambda kv: abs(kv[1]))
         rows.append([lab, v["mixing_prefactor"], v["perm_scale"], v["nu_dp"], v["release_threshold"], 2 * f["cost"],
-                     f"{nw}/{len(C.TARGETS)}", f"{worst[0]} {_f(worst[1], 2)}"])
+                     f"{nw}/{len(fitted)}", f"{worst[0]} {fmt(worst[1], 2)}"])
     return _table(["fit", "m", "c", "nu_dp", "thr", "chi²", "within tol", "largest |r|"], rows)
 
 
 def grid_table(res: Mapping[str, Any]) -> str:
     rows = []
     for rd, g in res["grid_check"].items():
-        for k in [t.id for t in C.TARGETS]:
+        for k in [t.id for t in study_targets(res)]:
             e = g[k]
             rows.append([rd, k, e["coarse"], e["default_grid"], e["grid_rel_err"], e["grid_dr"], e["fine_grid"],
                          e["fine_rel_err"], e["dense_output"], e["sampling_rel_err"]])
@@ -200,6 +211,10 @@ def timing_table(res: Mapping[str, Any]) -> str:
 
 
 def markdown(res: Mapping[str, Any]) -> str:
+    from .verdict import identifiability, verdict
+
+    ids = [t.id for t in study_targets(res)]
+    by_id = {t.id: t for t in study_targets(res)}
     best = res["best_reading"]
     parts = [
         "# Joint calibration of the unstated constants\n",
@@ -225,11 +240,11 @@ def markdown(res: Mapping[str, Any]) -> str:
     for rd, loo in res["loo"].items():
         parts += [f"## Leave one out ({rd})\n", loo_table(loo)]
     parts += [f"## Group fits ({best})\n",
-              numbers_table({g: d["predictions"] for g, d in res["groups"].items()}, [t.id for t in C.TARGETS]),
+              numbers_table({g: d["predictions"] for g, d in res["groups"].items()}, ids),
               "## The Table's physics: m = 4000, nu_dp = 0.899 m = 3596 (only c, thr fitted)\n",
               fits_numbers(res["table_physics"]),
               numbers_table({rd: d["predictions"] for rd, d in res["table_physics"].items()}),
-              f"## Mixing prefactor bound relaxed to {_f(res['relaxed_mixing']['m_max'])} ({best})\n",
+              f"## Mixing prefactor bound relaxed to {fmt(res['relaxed_mixing']['m_max'])} ({best})\n",
               fits_numbers({best: res["relaxed_mixing"]}),
               "## Grid and output-sampling error at each optimum\n", grid_table(res),
               "## Failed runs (calibration grid) and their re-run on the default grid\n", failure_table(res),
@@ -239,27 +254,26 @@ def markdown(res: Mapping[str, Any]) -> str:
               "optimum: " + "; ".join(f"{rd}: {d.get('failed') or 'ok'}" for rd, d in res["cap10_at_optima"].items())
               + ".\n",
               multistart_table(list(res["cap10"].values())),
-              numbers_table({rd: {"rows": {t: {"ours": f["ours"][t], "paper": C.TARGET_BY_ID[t].paper,
-                                                "within": C.within(f["ours"][t], C.TARGET_BY_ID[t].paper,
-                                                                   C.TARGET_BY_ID[t].tol), "r": f["residuals"][t]}
-                                            for t in f["ours"]}} for rd, f in res["cap10"].items()},
-                            [t.id for t in C.TARGETS]),
+              numbers_table({rd: {"rows": {t: {"ours": f["ours"][t], "paper": by_id[t].paper,
+                                                "within": within(f["ours"][t], by_id[t].paper, by_id[t].tol),
+                                                "r": f["residuals"][t]}
+                                            for t in f["ours"]}} for rd, f in res["cap10"].items()}, ids),
               "## Fixed supernatant [1, 2] at the best constants (does not conserve copper)\n",
-              numbers_table({"fixed supernatant": res["fixed_supernatant"]}, [t.id for t in C.TARGETS])]
+              numbers_table({"fixed supernatant": res["fixed_supernatant"]}, ids)]
     return "\n".join(parts)
 
 
 # ----------------------------------------------------------------- the report's tables
-def _within_list(pred: Mapping[str, Any]) -> tuple[list[str], list[str]]:
+def within_list(pred: Mapping[str, Any]) -> tuple[list[str], list[str]]:
     """(fitted numbers within tolerance, those outside, with their relative difference)."""
     good, bad = [], []
-    for t in C.TARGETS:
-        row = pred["rows"][t.id]
+    for tid in fitted_ids(pred["rows"]):
+        row = pred["rows"][tid]
         if row["within"]:
-            good.append(t.id)
+            good.append(tid)
         else:
             rel = row["ours"] / row["paper"] - 1.0 if math.isfinite(row["ours"]) else float("nan")
-            bad.append(f"{t.id} {_f(row['ours'])} vs {_f(row['paper'])} ({rel:+.1%})")
+            bad.append(f"{tid} {fmt(row['ours'])} vs {fmt(row['paper'])} ({rel:+.1%})")
     return good, bad
 
 
@@ -270,11 +284,11 @@ def readings_rows(res: Mapping[str, Any]) -> list[dict[str, Any]]:
     for rd, fl in sorted(res["fits"].items(), key=lambda kv: kv[1][0]["cost"]):
         b = fl[0]
         v = b["values"]
-        good, bad = _within_list(res["predictions"][rd])
+        good, bad = within_list(res["predictions"][rd])
         starts = [2 * f["cost"] for f in fl]
         rows.append({"reading": rd + (" (best)" if rd == best else ""), "overrides": str(res["readings"][rd]),
                      "chi2": 2 * b["cost"], "chi2_per_dof": res["uncertainty"][rd]["reduced_chi2"],
-                     "within_tol": f"{len(good)}/{len(C.TARGETS)}", "outside": "; ".join(bad) or "none",
+                     "within_tol": f"{len(good)}/{len(good) + len(bad)}", "outside": "; ".join(bad) or "none",
                      "mixing_prefactor": v["mixing_prefactor"], "perm_scale": v["perm_scale"], "nu_dp": v["nu_dp"],
                      "release_threshold": v["release_threshold"], "starts": len(fl),
                      "chi2_range_over_starts": f"{min(starts):.4g}-{max(starts):.4g}"})
@@ -305,7 +319,7 @@ def constants_rows(res: Mapping[str, Any], reading: str | None = None) -> list[d
                "transform": C.VAR[n].kind + ("(1 + v/10)" if C.VAR[n].kind == "log1p" else ""),
                "one_sigma_lo": lo, "one_sigma_hi": hi, "at_bound": u["at_bound"].get(n, False),
                "profile_lo": iv["lo"] if iv else float("nan"), "profile_hi": iv["hi"] if iv else float("nan"),
-               "box": f"[{_f(C.VAR[n].lo)}, {_f(C.VAR[n].hi)}]", "table_or_default": C.VAR[n].table}
+               "box": f"[{fmt(C.VAR[n].lo)}, {fmt(C.VAR[n].hi)}]", "table_or_default": C.VAR[n].table}
         for j, m in enumerate(u["names"]):
             row[f"corr_{m}"] = u["corr"][i][j]
         rows.append(row)
@@ -372,121 +386,3 @@ def forward_runs(res: Mapping[str, Any]) -> int:
 
 
 # ------------------------------------------------------------------------- the verdict
-def _n(x: float) -> str:
-    """A constant for prose: whole numbers from 100 up, else 3 significant digits."""
-    return f"{x:.0f}" if math.isfinite(x) and abs(x) >= 100 else _f(x)
-
-
-def _consts(v: Mapping[str, float]) -> str:
-    return (f"mixing_prefactor {_n(v['mixing_prefactor'])}, c {_n(v['perm_scale'])}, "
-            f"nu_DP {_n(v['nu_dp'])}, release threshold {_n(v['release_threshold'])}")
-
-
-def identifiability(res: Mapping[str, Any]) -> str:
-    """Which constants the published numbers pin down (best reading): from the profiles
-    (Delta chi² <= 1, others refitted) and the correlations at the optimum."""
-    rd = res["best_reading"]
-    u = res["uncertainty"][rd]
-    names = u["names"]
-    corr = np.array(u["corr"], float)
-    out = []
-    for i, n in enumerate(names):
-        iv = res["profile_intervals"][n]
-        v = C.VAR[n]
-        best = res["fits"][rd][0]["values"][n]
-        partners = [names[j] for j in range(len(names)) if j != i and abs(corr[i, j]) > 0.9]
-        ends = f"[{_n(iv['lo'])}, {_n(iv['hi'])}]"
-        if iv["lo_at_bound"] and iv["hi_at_bound"]:
-            what = f"not pinned: Delta chi² <= 1 over its whole box {ends}"
-        elif iv["lo_at_bound"] or iv["hi_at_bound"]:
-            side = "upper" if iv["hi_at_bound"] else "lower"
-            what = f"pinned on one side only: {ends}, open at the {side} bound of the box"
-        else:
-            what = f"pinned: {ends} (Delta chi² <= 1)"
-        if abs(math.log(max(best, 1e-300) / v.hi)) < 1e-3 or abs(math.log(max(best, 1e-300) / max(v.lo, 1e-300))) < 1e-3:
-            what += ", the optimum at a bound"
-        if partners:
-            what += (", and only jointly with " + ", ".join(partners)
-                     + " (correlation " + ", ".join(f"{corr[i, names.index(p)]:+.2f}" for p in partners) + ")")
-        out.append(f"{n} {_n(best)}: {what}")
-    return f"Identifiability (`{rd}`, profiles with the others refitted): " + "; ".join(out) + "."
-
-
-def verdict(res: Mapping[str, Any]) -> str:
-    """The answer, one paragraph, generated from the study's numbers."""
-    n = len(C.TARGETS)
-    best = res["best_reading"]
-    fb = res["fits"][best][0]
-    full = [rd for rd in res["fits"] if len(_within_list(res["predictions"][rd])[0]) == n]
-    parts = []
-    if full:
-        rd = min(full, key=lambda r: res["fits"][r][0]["cost"])
-        f = res["fits"][rd][0]
-        worst = max(f["residuals"].items(), key=lambda kv: abs(kv[1]))
-        extra = [k for k, row in res["predictions"][rd]["rows"].items() if not row.get("fitted") and not row["within"]]
-        parts.append(f"**Yes, under one discrete reading.** Under `{rd}` the constants {_consts(f['values'])} "
-                     f"reproduce all {n} published numbers within their tolerances (chi² {2 * f['cost']:.3g} for "
-                     f"{n} numbers and 4 constants; largest |r| {abs(worst[1]):.2f}, {worst[0]}).")
-        if extra:
-            parts.append("Outside the fit, these registry entries still differ or fail at that optimum: "
-                         + ", ".join(extra) + ".")
-    else:
-        parts.append(f"**No.** No combination of the constants reproduces every published number under any of the "
-                     f"{len(res['fits'])} readings; the closest is `{best}` (chi² {2 * fb['cost']:.3g}, "
-                     f"{_consts(fb['values'])}).")
-    others = []
-    for rd in sorted(res["fits"], key=lambda r: res["fits"][r][0]["cost"]):
-        if rd in full:
-            continue
-        good, bad = _within_list(res["predictions"][rd])
-        others.append(f"`{rd}` (chi² {2 * res['fits'][rd][0]['cost']:.3g}, {len(good)}/{n}: {'; '.join(bad)})")
-    if others:
-        parts.append("Every other reading misses at least one number: " + ", ".join(others) + ".")
-    # mutually inconsistent numbers: leave-one-out under the readings that do not fit everything
-    for rd, loo in res["loo"].items():
-        if rd in full:
-            continue
-        rescuers = [tid for tid, d in loo.items() if d["others_within"] and 2 * d["fit"]["cost"] < 2 * res["fits"][rd][0]["cost"]]
-        if rescuers:
-            parts.append(f"Under `{rd}` the numbers " + " and ".join(rescuers) + " are mutually inconsistent: dropping "
-                         "any one of them lets the other " + f"{n - 1} fit within tolerance ("
-                         + "; ".join(f"without {t}: chi² {2 * loo[t]['fit']['cost']:.3g}, {t} then predicted "
-                                     f"{loo[t]['left_out']['ours'] / loo[t]['left_out']['paper'] - 1:+.0%}"
-                                     for t in rescuers) + ").")
-    flux = [rd for rd in res["fits"] if C.is_flux(rd)]
-    for rd in flux:
-        row = res["predictions"][rd]["rows"].get("S3a 5M")
-        if row and math.isfinite(row["ours"]) and row["ours"] > 0 and not row["within"]:
-            parts.append(f"Under `{rd}` (the text's flux inlet) S3a is {row['paper'] / row['ours']:.3g}x short "
-                         f"({_f(row['ours'])} against {_f(row['paper'])}) at its best fit.")
-    # held out
-    ho = res["heldout"]
-    s1 = res["heldout_fits"][0]
-    pr = []
-    for rd, pred in ho.items():
-        if C.is_flux(rd):
-            continue
-        cells = []
-        for key in ("S2a 3R", "S3a 5M"):
-            row = pred["rows"][key]
-            cells.append(f"{key} {row['ours'] / row['paper'] - 1:+.0%}{'' if row['within'] else ' (out)'}")
-        pr.append(f"`{rd}`: " + ", ".join(cells))
-    parts.append(f"Fitted to the Scenario 1 numbers alone (chi² {2 * s1['cost']:.3g} for {len(C.S1_IDS)} numbers), "
-                 "the constants predict " + "; ".join(pr) + ".")
-    v = fb["values"]
-    causes = [f"the printed nu_DP = 900 is {v['nu_dp'] / 900:.2g}x below the fitted {_n(v['nu_dp'])} "
-              f"(NOTES 1: 900 follows from k_f0 = 4e-19 m², while the fitted c = {_f(v['perm_scale'])} puts "
-              f"k_f0 at ≈ {v['perm_scale'] * 1e-19:.2g} m², the Table's 1e-19 (c = 1) rather than the appendix's "
-              "4e-19 (c = 4))"]
-    if abs(math.log(v["release_threshold"] / 0.01)) > math.log(2):
-        causes.append(f"tau_total is defined by a release threshold of ≈ {_f(v['release_threshold'], 2)}, "
-                      "not the default 0.01")
-    if v["mixing_prefactor"] > 1000:
-        causes.append(f"the mixing stress acts with a prefactor near the Table's units ({_n(v['mixing_prefactor'])})")
-    from .fidelity import READINGS
-
-    desc = "; ".join(READINGS[p].description for p in best.split("+") if p in READINGS and p != "default")
-    if desc:
-        causes.append(f"the best reading, `{best}`: {desc}")
-    parts.append("Most likely causes, from the fit: " + "; ".join(causes) + ".")
-    return " ".join(parts)

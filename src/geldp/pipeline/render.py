@@ -1,0 +1,211 @@
+"""The renderers: each writes one result (a table of the pipeline, or a study's result object
+from :mod:`geldp.study`) as its CSV, Markdown, HTML and figure files, with the one table
+writer (:mod:`geldp.pipeline.tables`: pandas, one escaping HTML template). Nothing here
+computes a number: the prose around the tables says what the result object holds.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+from . import tables as T
+
+
+def _g(digits: int):
+    return lambda x: f"{x:.{digits}g}"
+
+
+# ------------------------------------------------------------------------------ pipeline
+def headline(rows: Sequence[Mapping[str, Any]], columns: Sequence[str], by_claim: Mapping[str, str],
+             failed: Mapping[str, str], label: str, out) -> str:
+    """results/tables/headline.{csv,md,html,json}; returns the summary line (verdict: count)."""
+    import pandas as pd
+
+    df = pd.DataFrame(list(rows), columns=list(columns))
+    counts = df["verdict"].value_counts().to_dict()
+    summary = ", ".join(f"{v}: {n}" for v, n in counts.items())
+    failed_line = ("Failed simulations: " + "; ".join(f"{c}: {why}" for c, why in failed.items())) if failed else ""
+    md_label = f"**Run: {label}**\n\n" if label else ""
+    md_head = (f"# Headline: the paper's claims against this reproduction{f' ({label})' if label else ''}\n\n"
+               f"{md_label}Rows: {len(df)} ({summary}).\n\n" + (failed_line + "\n\n" if failed else ""))
+    html_head = (([T.paragraph(f"Run: {label}", bold=True)] if label else []) + [T.paragraph(f"Rows: {len(df)} ({summary}).")]
+                 + ([T.paragraph(failed_line)] if failed else []))
+    T.write(df, csv=out.csv, md=out.md, md_rows=list(rows), md_columns=list(columns), md_head=md_head,
+            html=out.html, title="Headline" + (f" ({label})" if label else ""), html_head=html_head,
+            float_format=lambda x: f"{x:+.3g}")
+    with open(out.json, "w") as f:
+        json.dump({"by_claim": dict(by_claim), "counts": counts, "failed": dict(failed), "run_label": label}, f, indent=1)
+    return summary
+
+
+def parameter_table(rows: Sequence[Mapping[str, Any]], out) -> None:
+    """results/tables/parameters.{csv,md,html}: the paper's Table next to our values."""
+    import pandas as pd
+
+    T.write(pd.DataFrame(list(rows)), csv=out.csv, md=out.md, md_rows=list(rows),
+            md_columns=["symbol", "meaning", "paper", "ours", "rel_diff", "option", "note"],
+            html=out.html, float_format=lambda x: f"{x:.4g}")
+
+
+def provenance(rows: Sequence[Mapping[str, Any]], head: Sequence[tuple[str, str]], out) -> int:
+    """results/tables/provenance.{csv,html}; returns the number of cases not computed."""
+    import pandas as pd
+
+    table = pd.DataFrame(list(rows))
+    summary = pd.DataFrame(list(head), columns=["", "value"])
+    n_bad = int((table["status"] != "ok").sum()) if len(table) else 0
+    T.write(table, csv=out.csv)
+    Path(out.html).write_text(T.html_page("Provenance", [
+        T.heading("Provenance and run status", 1, anchor="provenance"),
+        T.paragraph(f"{len(table) - n_bad} of {len(table)} cases computed; {n_bad} not computed.", anchor="run-status"),
+        T.html_table(summary, table_id="provenance-summary", border=1),
+        T.html_table(table, table_id="provenance-cases", border=1)]))
+    return n_bad
+
+
+# ------------------------------------------------------------------------------ fidelity
+def fidelity(study, columns: Sequence[str], out) -> None:
+    """The fidelity study (:class:`geldp.study.fidelity.FidelityStudy`): sensitivity.{csv,md,html,json},
+    scan_account.csv, differences.{md,html} and the scan figure."""
+    import pandas as pd
+
+    from ..plotting import studies as plots
+    from ..study.fidelity import ACCOUNT_COLUMNS, DIFF_COLUMNS
+
+    df = pd.DataFrame(study.rows, columns=list(columns))
+    acc_df = pd.DataFrame(study.accounts)
+    T.write(acc_df, csv=out.account)
+    plots.plot_scans(study.scan_rows, out.figure)
+    T.write(df, csv=out.csv)
+    with open(out.md, "w") as f:
+        f.write("# Sensitivity study: the headline numbers under each reading of the paper\n\n")
+        f.write(study.head + "\n\n" + study.legend + "\n\n")
+        f.write(T.markdown(study.rows, list(columns)))
+        f.write("\n## Readings\n\n" + "".join(f"* {line}\n" for line in study.readings))
+        f.write("\n## Failed or ill-posed runs (engine failure class and message)\n\n")
+        f.write("".join(f"* {line}\n" for line in study.failures) or "none\n")
+        f.write("\n## What it would take (one-parameter scans)\n\n")
+        f.write(T.markdown(study.accounts, ACCOUNT_COLUMNS))
+    Path(out.html).write_text(T.html_page("Sensitivity study", [
+        T.paragraph(study.head.replace("**", "")), T.paragraph(study.legend), T.html_table(df),
+        T.heading("What it would take (one-parameter scans)", 3), T.html_table(acc_df),
+        T.heading("Failed or ill-posed runs", 3), T.bullets(study.failures)]))
+    with open(out.json, "w") as f:
+        json.dump(study.summary, f, indent=1, default=str)
+    T.write(pd.DataFrame(study.differences, columns=DIFF_COLUMNS), md=out.diff_md, md_rows=study.differences,
+            md_columns=DIFF_COLUMNS, md_head="# Where we differ from the paper\n\n" + study.intro + "\n\n",
+            html=out.diff_html, title="Where we differ from the paper",
+            html_head=[T.heading("Where we differ from the paper"), T.paragraph(study.intro)],
+            float_format=lambda x: f"{x:+.3g}")
+
+
+# ----------------------------------------------------------------------------- benchmark
+def work_precision(wp, cfg: Mapping[str, Any], explicit: Mapping[str, Any], out) -> None:
+    """The work-precision study and the GCI (:class:`geldp.study.workprecision.WorkPrecision`)."""
+    from ..plotting import studies as plots
+
+    wp.rows.to_csv(out.rows, index=False)
+    wp.same_grid.to_csv(out.same_grid, index=False)
+    wp.summary.to_csv(out.summary, index=False)
+    cols = wp.summary_columns
+    head = (f"Fastest run of each solver with max_t |h - h_ref| <= {wp.target_error:g} (integrator = result.stats "
+            f"wall_time_s; total = the whole simulate() call). Explicit Euler: a short window at its largest stable "
+            f"step, extrapolated (labelled). Machine: {wp.when}.")
+    with open(out.summary_md, "w") as f:
+        f.write("# Work-precision summary\n\n" + head + "\n\n")
+        f.write(T.markdown(wp.summary[cols], cols))
+        f.write("\n## Grid by grid (same equations and grid)\n\n")
+        f.write(T.markdown(wp.same_grid, list(wp.same_grid.columns)))
+    Path(out.summary_html).write_text(T.html_page("Work-precision summary", [
+        T.paragraph(head), T.html_table(wp.summary[cols], _g(3)),
+        T.heading("Grid by grid (same equations and grid)", 3), T.html_table(wp.same_grid, _g(3))]))
+    wp.gci.to_csv(out.gci, index=False)
+    ghead = ("Roache grid convergence index (safety factor 1.25), three grids refined by 2 at rtol "
+             f"{wp.gci_rtol:g}; gci_fine is the relative error band of the finest value; asymptotic_ratio ~ 1 "
+             "in the asymptotic range. Model I has no interior maximum: t_rise (90 % of the rise) and s_rise replace "
+             f"t_max and s. Output times are the engine's (t_max refined by a parabola). Machine: {wp.when}.")
+    Path(out.gci_html).write_text(T.html_page("Grid convergence index", [T.paragraph(ghead), T.html_table(wp.gci, _g(4))]))
+    plots.plot_work_precision(wp.rows, dict(explicit), cfg, wp.when, out.png)
+
+
+def stress(df, counts: Mapping[str, int], head: str, when: str, cfg: Mapping[str, Any], out) -> None:
+    """The stability stress map: one row per run (CSV, HTML) and a map per block (PNG)."""
+    from ..plotting import studies as plots
+    from ..study.stress import COLUMNS
+
+    T.write(df, csv=out.csv)
+    T.write(df[COLUMNS], html=out.html, title="Stress map", html_head=[T.paragraph(head)], float_format=_g(3))
+    plots.plot_stress_map(df, cfg, counts, when, out.png)
+
+
+def scaling(frame, summary, cfg: Mapping[str, Any], when: str, out) -> None:
+    """How the cost grows: the rows (CSV), the summary with its slopes (CSV, Markdown, HTML), the figure."""
+    from ..plotting import studies as plots
+
+    frame.to_csv(out.rows, index=False)
+    T.write(summary, csv=out.summary, md=out.summary_md, html=out.summary_html)
+    plots.plot_scaling(frame, cfg, when, out.png)
+
+
+# --------------------------------------------------------------------------- calibration
+CALIBRATION_TABLES = (("readings", "readings_rows", "Calibration: chi² per discrete reading"),
+                      ("constants", "constants_rows", "Calibration: fitted constants (best reading)"),
+                      ("residuals", "residual_rows", "Calibration: every published number at the best fit"),
+                      ("heldout", "heldout_rows", "Calibration: held out (fit on Scenario 1 only)"),
+                      ("loo", "loo_rows", "Calibration: leave one out"),
+                      ("timing", "timing_rows", "Calibration: forward runs and wall time"))
+
+
+def _md_to_html(text: str):
+    """One of the verdict's Markdown paragraphs (bold, code) as an HTML paragraph, the text escaped."""
+    import html
+    import re
+
+    from markupsafe import Markup
+
+    text = re.sub(r"\*\*(.+?)\*\*", r"<b>\1</b>", html.escape(text, quote=False))
+    return Markup("<p>" + re.sub(r"`(.+?)`", r"<code>\1</code>", text) + "</p>")
+
+
+def calibration(res: Mapping[str, Any], overrides: Mapping[str, Any], threshold: float, out) -> None:
+    """The joint calibration (:func:`geldp.study.calibration.study.study`): calibration.{json,md},
+    the report's tables (CSV, HTML), the verdict (Markdown, RST, HTML), the profile figure and
+    the overrides of the best fit (config/calibrated.yaml's content)."""
+    import pandas as pd
+    import yaml
+
+    from ..plotting import studies as plots
+    from ..study.calibration import report as CR
+    from ..study.calibration import verdict as CV
+    from ..study.calibration.targets import VARIABLES
+
+    with open(out.json, "w") as f:
+        json.dump(res, f, indent=1, default=float)
+    with open(out.md, "w") as f:
+        f.write(CR.markdown(res))
+    load = res["load_average"]
+    head = (f"Fitted to the paper's numbers (claims registry, fit=True). Best reading: {res['best_reading']}. "
+            f"{res['forward_runs']} forward runs, {res['timing']['total']['wall_s']:.0f} s wall "
+            f"(load average {load['start'][0]:.2f} at the start, {load['end'][0]:.2f} at the end).")
+    for key, rows_of, title in CALIBRATION_TABLES:
+        T.write(pd.DataFrame(getattr(CR, rows_of)(res)), csv=out[f"{key}_csv"], html=out[key], title=title,
+                html_head=[T.heading(title), T.paragraph(head)], float_format=_g(4))
+    text = CV.verdict(res) + "\n\n" + CV.identifiability(res)
+    with open(out.verdict_md, "w") as f:
+        f.write("# Calibration: verdict\n\n" + text + "\n")
+    with open(out.verdict_rst, "w") as f:
+        f.write(text.replace("`", "``").replace("|", "\\|") + "\n")  # RST: |x| is a substitution
+    Path(out.verdict).write_text(T.html_page("Calibration: verdict", [
+        T.heading("Calibration: verdict"), T.paragraph(head), *[_md_to_html(p) for p in text.split("\n\n")]]))
+    best = res["fits"][res["best_reading"]][0]["values"]
+    bounds = {v.name: (v.lo, v.hi) for v in VARIABLES}
+    plots.plot_calibration_profiles(res["profiles"], bounds, best, f"Profiles of the cost, reading "
+                                    f"{res['best_reading']} (fitted to the paper's numbers)", out.profiles)
+    with open(out.overrides, "w") as f:
+        f.write(f"# best fit of `snakemake calibrate` (reading {res['best_reading']}): fitted to the paper's numbers\n")
+        yaml.safe_dump({"run_label": "calibrated: fitted to the paper's numbers",
+                        "overrides": {k: (float(v) if isinstance(v, float) else v) for k, v in overrides.items()},
+                        "analysis": {"release_threshold": float(threshold)}}, f, sort_keys=False)

@@ -1,0 +1,79 @@
+"""The worker pool of the figure and timed study jobs (geldp.pipeline.pool): work runs in another
+process in the caller's working directory; a stop request drops the calls not yet begun and
+stops a running engine run inside its time step; a worker that dies fails its call in one line
+and the next call gets a new pool."""
+
+import functools
+import os
+import threading
+import time
+
+import pytest
+
+from geldp.engine import control
+from geldp.pipeline import pool
+from geldp.study.runs import run
+
+# an engine run of about 10 s here (the finest grid, a tight tolerance)
+LONG_RUN = functools.partial(run, "s1_1M", {"n_gel": 4096, "rtol": 1e-10, "atol": 1e-14})
+
+
+@pytest.fixture
+def workers():
+    if "forkserver" not in __import__("multiprocessing").get_all_start_methods():
+        pytest.skip("no forkserver here")
+    control.clear_stop()
+    pool.configure(2)
+    yield
+    pool.configure(0)
+    pool.shutdown()
+    control.clear_stop()
+
+
+def test_work_runs_in_a_worker_in_the_callers_directory(workers, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    assert pool.call(os.getpid) != os.getpid()
+    assert pool.call(os.getcwd) == str(tmp_path)
+
+
+def test_a_stop_drops_queued_calls_and_stops_running_runs(workers):
+    # both workers up, with the engine imported and its kernels loaded
+    warm = [threading.Thread(target=pool.call, args=(functools.partial(run, "s1_1M", {"n_gel": 16}),))
+            for _ in range(2)]
+    for t in warm:
+        t.start()
+    for t in warm:
+        t.join(60)
+    outcomes, threads = {}, []
+
+    def one(i):
+        t0 = time.perf_counter()
+        try:
+            pool.call(LONG_RUN)
+            outcomes[i] = ("finished", time.perf_counter() - t0)
+        except control.RunInterrupted:
+            outcomes[i] = ("interrupted", time.perf_counter() - t0)
+
+    for i in range(4):  # two run, two wait for a worker
+        threads.append(threading.Thread(target=one, args=(i,)))
+        threads[-1].start()
+    time.sleep(1.0)
+    t_stop = time.perf_counter()
+    control.request_stop("test")
+    for t in threads:
+        t.join(60)
+    after = time.perf_counter() - t_stop
+    assert sorted(kind for kind, _ in outcomes.values()) == ["interrupted"] * 4, outcomes
+    # the running runs stop at their next step once the worker's stop watcher gets the
+    # interpreter lock: well under a second on a quiet machine, seconds under load
+    assert after < 15.0, f"the calls took {after:.1f} s to stop: {outcomes}"
+    # after the stop is cleared, the next call runs on a fresh pool
+    control.clear_stop()
+    assert pool.call(os.getpid) != os.getpid()
+
+
+def test_a_worker_that_dies_fails_its_call_in_one_line(workers):
+    with pytest.raises(RuntimeError) as err:
+        pool.call(os.abort)
+    assert "a worker process died" in str(err.value) and "\n" not in str(err.value)
+    assert pool.call(os.getpid) != os.getpid()
