@@ -280,16 +280,16 @@ def faults_run(factory):
 
 
 # --- an interrupted run, resumed (tests/test_resume.py, tests/test_determinism.py) ------
-def outputs_of_dag(d: Path) -> set[str]:
-    """Every output file the full DAG makes (from a forced dry run's job listing)."""
+def jobs_of_dag(d: Path) -> list[frozenset[str]]:
+    """The outputs of every job of the full DAG (from a forced dry run's job listing)."""
     out = smk(d, "-n", "-F", "--quiet", "progress").stdout
-    files = set()
+    jobs = []
     for block in out.split("\n\n"):
         for line in block.splitlines():
             line = line.strip()
             if line.startswith("output:"):
-                files.update(x.strip() for x in line[len("output:"):].split(","))
-    return files
+                jobs.append(frozenset(x.strip() for x in line[len("output:"):].split(",")))
+    return jobs
 
 
 def incomplete(d: Path) -> set[str]:
@@ -305,10 +305,13 @@ def incomplete(d: Path) -> set[str]:
     return out
 
 
-def snapshot(d: Path, outputs: set[str]) -> dict[str, int]:
-    """output -> mtime (ns) for the outputs present and complete."""
+def snapshot(d: Path, jobs: list[frozenset[str]]) -> dict[str, int]:
+    """output -> mtime (ns) for the outputs of the jobs whose outputs are all present and
+    complete. A job killed while Snakemake records its end can leave one output marked
+    incomplete and another not: the job runs again, and the unmarked output is not finished."""
     inc = incomplete(d)
-    return {o: (d / o).stat().st_mtime_ns for o in outputs if (d / o).exists() and o not in inc}
+    return {o: (d / o).stat().st_mtime_ns for job in jobs if all((d / o).exists() and o not in inc for o in job)
+            for o in job}
 
 
 def run_and_kill(d: Path, sig: int, ready, timeout=240) -> int:
@@ -366,7 +369,8 @@ class Resumed:
     """What :func:`resumed_run` saw; tests/test_resume.py judges it."""
 
     dir: Path
-    outputs: set[str]                       # every output of the DAG (gate included)
+    jobs: list[frozenset[str]]              # the outputs of every job of the DAG (gate included)
+    outputs: set[str] = field(default_factory=set)  # all of them
     rc_sigint: int = 0
     after_sigint: dict[str, int] = field(default_factory=dict)   # complete outputs -> mtime
     rc_sigkill: int = 0
@@ -387,15 +391,16 @@ def resumed_run(factory) -> Resumed:
     d = factory.mktemp("resume")
     copy_workflow(d, small_config())
     add_gate(d)
-    rec = Resumed(dir=d, outputs=outputs_of_dag(d))
+    jobs = jobs_of_dag(d)
+    rec = Resumed(dir=d, jobs=jobs, outputs=set().union(*jobs))
     rec.rc_sigint = run_and_kill(d, signal.SIGINT, lambda d: len(list((d / "results").glob("sims/*.h5"))) >= 3)
-    rec.after_sigint = snapshot(d, rec.outputs)
+    rec.after_sigint = snapshot(d, rec.jobs)
     # Snakemake logs "Finished jobid" after it has recorded the job as complete; a new PNG
     # alone is not enough (the job may still be writing its PDF, and is then planned again)
     log = d / f"run-{signal.SIGKILL}.log"
     rec.rc_sigkill = run_and_kill(d, signal.SIGKILL, lambda d: finished_jobs_logged(log, "plot_") >= 1)
     smk(d, "--unlock")  # SIGKILL leaves Snakemake's lock behind: the one manual step
-    rec.after_sigkill = snapshot(d, rec.outputs)
+    rec.after_sigkill = snapshot(d, rec.jobs)
     rec.planned_after_sigkill = dry_run_jobs(smk(d, "-n").stdout)
     (d / "release").touch()
     proc = smk(d)
