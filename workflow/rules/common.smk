@@ -126,8 +126,9 @@ def plan_for(cases):
 
 
 def plan_stamp(case):
-    """The plan stamp of a case (geldp.pipeline.integrity.plan_stamp; written by the start-up pass)."""
-    return f"results/plans/{case}.{_integrity.identity_hash(PLAN[case])}.json"
+    """The plan stamp of a case (geldp.pipeline.integrity.plan_stamp; written by the start-up pass
+    in this directory, so local() keeps it out of a default storage provider's reach)."""
+    return local(f"results/plans/{case}.{_integrity.identity_hash(PLAN[case])}.json")
 
 
 # Before planning (main process only; cluster jobs re-parse this file): corrupt, truncated or

@@ -273,7 +273,8 @@ def startup_pass(sims="results/sims", quarantine_dir="results/quarantine", locks
       own identity (a file copied in, or made by hand) a copy is kept in ``quarantine_dir``;
     * when no Snakemake holds this directory, temporary files of killed runs are removed.
 
-    Prints one line per file; returns case -> the path of its plan stamp."""
+    Prints one line per file set aside or not made by this workflow, and one line for the
+    results an earlier configuration made; returns case -> the path of its plan stamp."""
     import sys
 
     out = out or sys.stderr
@@ -288,13 +289,20 @@ def startup_pass(sims="results/sims", quarantine_dir="results/quarantine", locks
             print(f"integrity: {why}; moved to {dest}, it will be re-made", file=out)
             if checks is not None:
                 (Path(checks) / f"{src.stem}.json").unlink(missing_ok=True)
+        changed = []  # made by an earlier plan of this workflow for the same case: the config changed
         for path, why, known in outdated_results(sims, plan, stamps):
             plan_stamp(stamps, path.stem, plan[path.stem], renew=True)
+            if known and attributes(path).get("case") == path.stem:
+                changed.append(why)
+                continue
             kept = ""
             if not known:
                 dest = quarantine(path, quarantine_dir, keep=True)
                 kept = f"; no plan of this workflow made it: a copy is kept as {dest}"
             print(f"integrity: {why}{kept}; it will be re-made", file=out)
+        if changed:
+            print(f"plan: {len(changed)} result(s) made under other options of this workflow will be re-made "
+                  f"(first: {changed[0]})", file=out)
     except OSError as err:
         raise NotWritable(f"the results cannot be checked and set aside ({err.strerror or err}: "
                           f"{getattr(err, 'filename', '') or sims}); nothing was run") from None
