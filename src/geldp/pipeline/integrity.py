@@ -142,10 +142,10 @@ def quarantine_corrupt(folder, quarantine_dir) -> list[tuple[Path, Path, str]]:
     return moved
 
 
-def outdated_results(folder, plan: dict[str, dict[str, Any]], stamps) -> list[tuple[Path, str, bool]]:
+def outdated_results(folder, plan: dict[str, dict[str, Any]], stamps) -> list[tuple[Path, str, bool, bool]]:
     """The (intact) results in ``folder`` of planned cases that are not their plan's: (path,
     one line naming the difference, whether a plan stamp of this workflow has the file's own
-    identity, i.e. an earlier plan made it)."""
+    identity (an earlier plan made it), whether it holds the planned case)."""
     out = []
     for case, planned in plan.items():
         path = Path(folder) / f"{case}.h5"
@@ -157,7 +157,7 @@ def outdated_results(folder, plan: dict[str, dict[str, Any]], stamps) -> list[tu
             own = {"case": attrs.get("case"), "params": attrs.get("params")}
             known = isinstance(attrs.get("params"), dict) and (
                 Path(stamps) / f"{attrs.get('case')}.{identity_hash(own)}.json").exists()
-            out.append((path, why, known))
+            out.append((path, why, known, attrs.get("case") == case))
     return out
 
 
@@ -290,9 +290,9 @@ def startup_pass(sims="results/sims", quarantine_dir="results/quarantine", locks
             if checks is not None:
                 (Path(checks) / f"{src.stem}.json").unlink(missing_ok=True)
         changed = []  # made by an earlier plan of this workflow for the same case: the config changed
-        for path, why, known in outdated_results(sims, plan, stamps):
+        for path, why, known, same_case in outdated_results(sims, plan, stamps):
             plan_stamp(stamps, path.stem, plan[path.stem], renew=True)
-            if known and attributes(path).get("case") == path.stem:
+            if known and same_case:
                 changed.append(why)
                 continue
             kept = ""

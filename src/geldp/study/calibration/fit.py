@@ -106,17 +106,6 @@ STARTS: tuple[dict[str, float], ...] = (
 # optima as the engine default in every reading and was dropped for time)
 
 
-def multistart(forward: Forward, reading: str, targets: Targets, ids: Sequence[str] | None = None,
-               starts: Sequence[Mapping[str, float]] = STARTS, fixed: Mapping[str, float] | None = None,
-               max_nfev: int = 40, paper_values: Mapping[str, float] | None = None) -> list[FitResult]:
-    """Fits from every start, best first."""
-    out = []
-    for s in starts:
-        prob = Problem(forward, reading, targets, ids, fixed=fixed, paper_values=paper_values)
-        out.append(fit(prob, s, max_nfev=max_nfev))
-    return sorted(out, key=lambda f: f.cost)
-
-
 # -------------------------------------------------------------------------- uncertainty
 def uncertainty(forward: Forward, best: FitResult, targets: Targets, fd_step: float = 0.02) -> dict[str, Any]:
     """Standard errors and correlations from the Jacobian at the optimum.
