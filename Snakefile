@@ -1,8 +1,9 @@
 # Reproduction pipeline for "A hyperelastic theory for nonlinear hydrogel diffusiophoresis"
 # (Katke & Kaplan). See docs/pipeline.md.
 #
-#   snakemake                      everything (cores etc. from profiles/default)
-#   snakemake fig_ch2_figure1      one figure, only the simulations it needs
+#   snakemake                      every reading's tables side by side, the default reading's figures
+#   snakemake fig_ch2_figure1      one figure of the default reading, only the simulations it needs
+#   snakemake figures_calibrated   one reading's eight figures; `figures`: every reading's
 #   snakemake --report results/report.html
 #
 # Every rule calls one function of the package the same way (geldp.pipeline.job):
@@ -13,6 +14,8 @@ min_version("9.0")
 
 
 configfile: "config/config.yaml"
+# the calibrated reading (what `snakemake calibrate` writes, plus its grids; docs/readings.md)
+configfile: "config/calibrated.yaml"
 
 
 # the one configuration check: one clear line for a bad key or value, before anything is
@@ -35,11 +38,12 @@ include: "workflow/rules/stress.smk"
 
 
 onstart:
-    # SIGINT, SIGTERM, SIGHUP: the engine's runs in this process stop inside their current
-    # time step, then Snakemake's own handler shuts the workflow down (docs/reliability.md)
+    # SIGINT, SIGTERM, SIGHUP: the engine's runs, here and in the pool's workers, stop inside
+    # their current time step, then Snakemake's own handler shuts the workflow down
+    # (docs/reliability.md)
     _control.install_signal_handlers(chain=True)
-    # the worker processes of the figure and study jobs (geldp.pipeline.pool), started
-    # here, in the main thread, so that they never receive Ctrl-C (Snakemake handles it)
+    # the worker processes of the simulation, figure and study jobs (geldp.pipeline.pool),
+    # started here, in the main thread, so that they never receive Ctrl-C (Snakemake handles it)
     _pool.start()
 
 
@@ -49,9 +53,11 @@ rule all:
         ALL_SIMS,
         ALL_CHECKS,
         ALL_FIGURES,
-        rules.parameters.output,
-        rules.parameter_table.output,
-        rules.tables.output,
-        rules.headline.output,
-        rules.provenance.output,
+        every_reading(rules.parameters.output),
+        every_reading(rules.parameter_table.output),
+        every_reading(rules.tables.output),
+        every_reading(rules.headline.output),
+        every_reading(rules.provenance.output),
+        rules.readings_headline.output,
+        rules.dashboard.output,
         rules.captions.output,

@@ -1,5 +1,6 @@
-"""CI check after a full pipeline run: every figure exists and is non-empty, the
-headline table names every claim of ../shared/paper/NOTES.md with a verdict."""
+"""CI check after a full pipeline run: every figure of every reading exists and is non-empty,
+the side-by-side headline names every claim of ../shared/paper/NOTES.md with a verdict under
+every reading, the dashboard and the accuracy table exist."""
 
 from __future__ import annotations
 
@@ -9,6 +10,7 @@ from pathlib import Path
 
 import pandas as pd
 
+from geldp.pipeline.validation import WORKFLOW_FILES, merged_files
 from geldp.report import FIGURES  # the figure registry
 
 
@@ -19,11 +21,17 @@ def claim_ids(notes: Path) -> list[str]:
 
 def main() -> int:
     problems = []
-    for name in FIGURES:
-        for ext in ("png", "pdf"):
-            path = Path("results/figures") / f"{name}.{ext}"
-            if not path.exists() or path.stat().st_size < 1000:
-                problems.append(f"figure missing or empty: {path}")
+    readings = merged_files(WORKFLOW_FILES)["readings"]
+    for reading in readings:
+        for name in FIGURES:
+            for ext in ("png", "pdf"):
+                path = Path("results/readings") / reading / "figures" / f"{name}.{ext}"
+                if not path.exists() or path.stat().st_size < 1000:
+                    problems.append(f"figure missing or empty: {path}")
+    for path in (Path("results/figures/dashboard.png"), Path("results/tables/readings.md"),
+                 Path("results/tables/accuracy.csv")):
+        if not path.exists() or path.stat().st_size < 1000:
+            problems.append(f"missing or empty: {path}")
     headline = pd.read_csv("results/tables/headline.csv")
     notes = next((p for p in (Path("../shared/paper/NOTES.md"), Path("shared/paper/NOTES.md")) if p.exists()), None)
     expected = claim_ids(notes) if notes else []
@@ -32,10 +40,16 @@ def main() -> int:
     missing = sorted(set(expected) - set(headline["id"]))
     if missing:
         problems.append(f"headline table lacks claims: {', '.join(missing)}")
-    empty = headline[headline["verdict"].isna() | (headline["verdict"].astype(str).str.strip() == "")]
-    if len(empty):
-        problems.append(f"claims without a verdict: {', '.join(empty['id'])}")
-    for name in ("verdict.md", "constants.csv", "residuals.csv", "heldout.csv", "loo.csv", "profiles.png"):
+    for reading in readings:
+        column = f"{reading}_verdict"
+        if column not in headline:
+            problems.append(f"headline table lacks the column {column}")
+            continue
+        empty = headline[headline[column].isna() | (headline[column].astype(str).str.strip() == "")]
+        if len(empty):
+            problems.append(f"claims without a verdict under {reading}: {', '.join(empty['id'])}")
+    for name in ("verdict.md", "constants.csv", "residuals.csv", "heldout.csv", "loo.csv", "profiles.png",
+                 "calibrated_reading.yaml"):
         path = Path("results/calibration") / name
         if not path.exists() or path.stat().st_size < 100:
             problems.append(f"calibration output missing or empty: {path}")
@@ -44,8 +58,8 @@ def main() -> int:
     for p in problems:
         print("CHECK FAILED:", p)
     if not problems:
-        print(f"outputs complete: {len(FIGURES)} figures (png+pdf), {len(expected)} claims with verdicts, calibration, "
-              "report.html")
+        print(f"outputs complete: {len(FIGURES)} figures (png+pdf) for each of {len(readings)} readings, "
+              f"{len(expected)} claims with verdicts under each, dashboard, accuracy, calibration, report.html")
     return 1 if problems else 0
 
 

@@ -1,22 +1,34 @@
-# The whole pipeline under the best fit of `snakemake --cores 2 calibrate` (docs/calibration.md):
-# CALIBRATED, i.e. FITTED TO THE PAPER'S NUMBERS, not the physical reading. The default
-# configuration (config/config.yaml alone) stays the physical reading.
-# Use on top of config/config.yaml:
-#   snakemake --cores 2 --configfile config/calibrated.yaml          # whole report, into results/
-# It re-runs every simulation (their params change) and overwrites results/; run plain
-# `snakemake` again to get the default back. The values are those of
-# results/calibration/calibrated_overrides.yaml (best reading scale_copper_gel), rounded to
-# 6 digits, far inside their uncertainty (results/calibration/constants.csv).
-run_label: "calibrated: fitted to the paper's numbers"   # shown by the headline, the report, every figure
-overrides:
-  # the best discrete reading: Stokes-Einstein scaling of the gel's copper diffusivity only (NOTES 5)
-  scale_copper_diffusivity: true
-  scaled_copper_diffusivities: gel
-  mixing_prefactor: 3999.99           # fitted (box [0, 4000], at the bound; the Table's units give 4000)
-  perm_b: 2.03106e+8                  # fitted: c = 0.812425 times the appendix estimate b = 2.5e8 (k_f -> c k_f)
-  nu_dp: 3427.87                      # fitted (the Table prints 900)
-  # the fit ran with the J cap raised: Scenario 2 at 3R reaches local J ~ 150 at these constants
-  # (grid-converged: results/calibration/); the engine's default cap of 10 would stop it
-  max_volume_change: 1000.0
-analysis:
-  release_threshold: 0.0614225        # fitted: tau_total = phi_b_total down to 6.1 % of its initial value
+# The calibrated reading (docs/readings.md, docs/calibration.md): the constants of the best fit
+# of `snakemake --cores 2 calibrate`, FITTED TO THE PAPER'S NUMBERS, not the physical reading.
+# The Snakefile reads this file after config/config.yaml; its results are under
+# results/readings/calibrated/. `label`, `base`, `overrides` and `analysis` are what the
+# calibration writes (results/calibration/calibrated_reading.yaml, 6 digits, far inside their
+# uncertainty: results/calibration/constants.csv); tests/test_readings.py checks them against
+# it. `case_overrides` are the grids this reading needs to meet the accuracy target
+# (max|h - h_ref| / max h <= 1e-3 against a 4x finer grid, `snakemake accuracy`).
+reading_options:
+  calibrated:
+    label: "fitted to the paper's numbers"
+    description: >-
+      the joint calibration's best fit: Stokes-Einstein scaling of the gel's copper diffusivity
+      (reading scale_copper_gel), mixing prefactor, k_f scale c, nu_DP and the release threshold
+      fitted to the paper's published numbers
+    # the best discrete reading: Stokes-Einstein scaling of the gel's copper diffusivity only (NOTES 5)
+    base: scale_copper_gel
+    overrides:
+      mixing_prefactor: 3999.99           # fitted (box [0, 4000], at the bound; the Table's units give 4000)
+      perm_b: 2.03106e+8                  # fitted: c = 0.812425 times the appendix estimate b = 2.5e8 (k_f -> c k_f)
+      nu_dp: 3427.87                      # fitted (the Table prints 900)
+      # the fit ran with the J cap raised: Scenario 2 at 3R reaches local J ~ 150 at these
+      # constants; the engine's default cap of 10 would stop it
+      max_volume_change: 1000.0
+    analysis:
+      release_threshold: 0.0614225        # fitted: tau_total = phi_b_total down to 6.1 % of its initial value
+    # Scenario 2 from R_e = 2R swells to h ~ 3-9 H: the default grid (32/96) is up to 1.3e-2
+    # off there; 128/384 meets 1e-3 (results/tables/accuracy.csv)
+    case_overrides:
+      s2_R2.00: {n_gel: 128, n_supernatant: 384, supernatant_first_cell: 0.03125}
+      s2_R2.25: {n_gel: 128, n_supernatant: 384, supernatant_first_cell: 0.03125}
+      s2_R2.50: {n_gel: 128, n_supernatant: 384, supernatant_first_cell: 0.03125}
+      s2_R2.75: {n_gel: 128, n_supernatant: 384, supernatant_first_cell: 0.03125}
+      s2_R3.00: {n_gel: 128, n_supernatant: 384, supernatant_first_cell: 0.03125}

@@ -33,19 +33,34 @@ cluster:
     figure: {runtime: 10, mem_mb: 3000}
     table: {runtime: 15, mem_mb: 4000}
 
-# A label the headline table, the report and the figure titles show. Empty here: this is the
-# physical reading. config/calibrated.yaml labels its run as fitted to the paper's numbers.
-run_label: ""
+# The readings of the paper run side by side (docs/readings.md): each is a complete choice at
+# the paper's open points, with its results under results/readings/<name>/. The first is the
+# default reading: `fig_<label>` draws its figure. `figures_<name>` draws one reading's set.
+readings: [physical, calibrated, as_printed]
 
-# Options applied to every simulation (and to the parameter estimation).
-# Empty = the engine's defaults (its choices for the paper's ambiguous points, NOTES sec. 2).
-# The engine defaults are the reading the fidelity study supports best (docs/fidelity.md;
-# e.g. mixing_prefactor 0: S1c 1 M 0.444 vs the paper's 0.44, where the Table's units,
-# kB T/(v_c pbar) = 4000, give 0.048). The literal text: config/as_printed.yaml.
+# What each reading is (docs/readings.md): `base`, registry readings of the fidelity study
+# (src/geldp/study/fidelity.py READINGS, "+" composes) on top of the engine defaults; then its
+# `overrides` and `case_overrides`; its `analysis` keys replace those below. `overrides` and
+# `case_overrides` below apply to every reading, on top of its own. The calibrated reading is
+# defined in config/calibrated.yaml (what `snakemake calibrate` writes, plus its grids).
+reading_options:
+  physical:
+    label: "the engine's defaults"
+    description: >-
+      the engine's choices at the paper's ambiguous points (NOTES sec. 2), the reading the
+      fidelity study supports best; nothing fitted
+    base: default
+  as_printed:
+    label: "the literal text"
+    description: the literal text at every ambiguous point (NOTES 1-9)
+    base: as_printed
+
+# Options applied to every simulation of every reading (and to the parameter estimation), on
+# top of the reading's own. Empty: each reading as defined above.
 overrides: {}
 
-# Per-case options on top of `overrides`. Changing one case's entry re-runs only that
-# case (and the figures/tables that read it). Example:
+# Per-case options on top of `overrides` (every reading). Changing one case's entry re-runs
+# only that case (and the figures/tables that read it). Example:
 #   case_overrides:
 #     s1_1M: {n_gel: 64}
 case_overrides: {}
@@ -99,6 +114,8 @@ headline:
     s2c_force_floor: 0.01      # S2c: f_DP counts as > 0 where f_DP > -floor * max|f_DP|
     s3b_equal_tol: 0.005       # S3b: spread of 1-5 M end heights (units of H)
     s3b_differ_min: 0.005      # S3b: |h_end(0 M) - mean h_end(1-5 M)| must exceed this
+    s3b_steady_rate: 0.01      # S3b: 0 M steady: |dh/dt| over the last 10 % of the window <= this x its peak
+    s3b_bound_tol: 1.0e-6      # S3b: 0 M bound copper constant: max |phi_b_total - phi_b_total(0)| / phi_b_total(0)
 
 plot:
   dpi: 150               # PNG resolution (every figure is written as PNG and PDF)
@@ -182,6 +199,10 @@ benchmark:
   repeats: 2                    # best of, for runs under 2 s
   explicit: {window: 1.0e-3, dt_start: 1.0e-4, dt_min: 1.0e-9, accept: 1.0e-4}
   gci: {n_gel: [64, 128, 256], rtol: 1.0e-9}
+  # the accuracy of every reading's grid (`snakemake --cores 2 accuracy`): each case against a
+  # grid `factor` times finer at the same tolerances; a reading's grid must give
+  # max_t |h - h_ref| / max_t h_ref <= max_relative_error (config/calibrated.yaml's grids)
+  accuracy: {factor: 4, max_relative_error: 1.0e-3}
   # how the cost grows (`snakemake --cores 2 scaling`, not part of `benchmark`): integrator
   # and total wall time of one case against the grid N (at rtol, tight enough that the finest
   # grids pass the grid-scale monitor: at the default 1e-5 it flags N = 1024) and against the

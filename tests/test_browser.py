@@ -139,7 +139,7 @@ def test_report_in_chromium(report):
         b.wait_event("Page.loadEventFired")
         b.until("typeof results === 'object' && document.querySelector('nav') !== null")
         entries = b.js("Object.keys(results)")
-        figures = [e for e in entries if e.startswith("results/figures/") and e.endswith(".png")]
+        figures = [e for e in entries if e.startswith("results/readings/physical/figures/") and e.endswith(".png")]
         assert len(figures) == len(wfutil.SMALL_FIGURES), entries
         # the app's own index: category -> subcategory -> files
         categories = b.js("categories")

@@ -62,7 +62,7 @@ def test_a_new_claim_appears_everywhere(made_up_claim):
     (diff,) = [d for d in F.differences(rows, [summary], []) if d["id"] == "X1"]
     assert diff["most likely cause"] == "it was invented by the test"
     # the report: the caption of the figure the claim names, with its verdict
-    text = report.caption("ch2_figure1", H.verdict_summary(rows))
+    text = report.caption("ch2_figure1", {"physical": H.verdict_summary(rows)})
     assert "**X1**" in text and "made up for this test" in text and "differs" in text
     # the configuration check accepts it as a scan target; the calibration fits it
     assert "X1 2M" in C.scan_targets()
@@ -91,17 +91,41 @@ def test_paper_values_are_defined_once():
     assert C.entry("S1c ratio").paper == pytest.approx(C.entry("S1c 5M").paper / C.entry("S1c 1M").paper)
 
 
-@pytest.mark.parametrize("zero_end, verdict", [(0.89, H.PASSED), (0.95, H.DIFFERS)])
-def test_s3b_zero_molar_must_end_flow_compressed(zero_end, verdict):
-    """S3b's 0 M half is a sign: the gel ends below h0 (flow-compressed); above h0 it differs,
-    however far it is from the 1-5 M height."""
+def _s3(zero_h, zero_bound=None, acid_end=0.92):
     results = {}
-    for molar, end in ((0, zero_end), (1, 0.92), (2, 0.92), (5, 0.92)):
+    for molar in (0, 1, 2, 5):
         case = f"s3_{molar}M"
-        h = np.linspace(0.9, end, 41)
-        results[case] = _result(case, h, np.zeros(41), {"scenario": 3, "acid_fraction": C.MOLAR * molar})
-    ev = H.evidence(results, {}, CFG["figures"], CFG["headline"], CFG["analysis"])
+        h = zero_h if molar == 0 else 0.9 + (acid_end - 0.9) * (1 - np.exp(-np.linspace(0, 8, 41)))
+        bound = zero_bound if molar == 0 and zero_bound is not None else np.full(41, 0.018)
+        results[case] = _result(case, h, bound, {"scenario": 3, "acid_fraction": C.MOLAR * molar})
+    return H.evidence(results, {}, CFG["figures"], CFG["headline"], CFG["analysis"])
+
+
+def _settling(end, n=41):
+    """0.9 -> end, settled well before t_end."""
+    return 0.9 + (end - 0.9) * (1 - np.exp(-np.linspace(0, 12, n)))
+
+
+@pytest.mark.parametrize("zero_end", [0.89, 0.95])
+def test_s3b_zero_molar_steady_apart_passes_whatever_its_sign(zero_end):
+    """S3b 0 M: a steady equilibrium with the bound copper constant, apart from the 1-5 M
+    height, passes; the sign of h_end - h0 is reported, not judged (the text gives none)."""
+    ev = _s3(_settling(zero_end))
     assert H.row_of(C.entry("S3b"), ev)["verdict"] == H.PASSED  # 1-5 M: the same end height
     zero = H.row_of(C.entry("S3b 0 M"), ev)
-    assert zero["verdict"] == verdict, zero
+    assert zero["verdict"] == H.PASSED, zero
+    assert ("compresses" if zero_end < 0.9 else "swells") in zero["ours"]
     assert C.entry_for_row(zero).key == "S3b 0 M"
+
+
+@pytest.mark.parametrize("why", ["still moving", "bound copper changes", "same height as 1-5 M"])
+def test_s3b_zero_molar_fails_when_not_a_steady_equilibrium_of_its_own(why):
+    h, bound = _settling(0.95), None
+    if why == "still moving":
+        h = np.linspace(0.9, 0.95, 41)
+    elif why == "bound copper changes":
+        bound = np.linspace(0.018, 0.017, 41)
+    else:
+        h = _settling(0.92)
+    zero = H.row_of(C.entry("S3b 0 M"), _s3(h, bound))
+    assert zero["verdict"] == H.FAILED, (why, zero)

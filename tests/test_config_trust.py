@@ -6,12 +6,11 @@ import copy
 
 import pytest
 import wfutil
-import yaml
 
 from geldp.pipeline.validation import ConfigError, check_config
 
 SCHEMA = wfutil.ROOT / "workflow" / "schemas" / "config.schema.yaml"
-BASE = yaml.safe_load((wfutil.ROOT / "config" / "config.yaml").read_text())
+BASE = wfutil.base_config()
 
 
 def _refusal(mutate) -> str:
@@ -31,19 +30,38 @@ MARKUP_LABELS = [
     "trailing newline\n",
     "right-to-left \u202e override",
     "x" * 121,
+    "{% endraw %}{{ 7 * 7 }}",                                # Jinja2 in a report caption
 ]
 
 
 @pytest.mark.parametrize("label", MARKUP_LABELS, ids=range(len(MARKUP_LABELS)))
-def test_run_label_is_one_line_of_plain_text(label):
-    text = _refusal(lambda c: c.update(run_label=label))
-    assert text.startswith("config run_label:") and "one line" in text
+def test_a_reading_label_is_one_line_of_plain_text(label):
+    text = _refusal(lambda c: c["reading_options"]["physical"].update(label=label))
+    assert text.startswith("config reading_options.physical.label:") and "one line" in text
+
+
+@pytest.mark.parametrize("name", ["../evil", "Physical", "a-b", "x" * 33, ""])
+def test_a_reading_name_becomes_a_folder_only_when_safe(name):
+    def define(c):
+        c["reading_options"][name] = {"label": "x"}
+        c["readings"] = [name]
+
+    text = _refusal(define)
+    assert text.startswith("config reading") and "lower-case letters" in text, text
+
+
+def test_a_reading_must_be_defined():
+    text = _refusal(lambda c: c.update(readings=["physical", "mine"]))
+    assert text.startswith("config readings: 'mine' is not defined in reading_options"), text
+
+
+def test_a_reading_option_is_resolved_by_the_engine():
+    text = _refusal(lambda c: c["reading_options"]["calibrated"]["case_overrides"].update({"s1_1M": {"n_gel": 2}}))
+    assert text.startswith("config reading_options.calibrated.case_overrides.s1_1M") and "n_gel" in text, text
 
 
 def test_the_shipped_labels_pass():
-    cfg = copy.deepcopy(BASE)
-    cfg["run_label"] = "calibrated: fitted to the paper's numbers"  # config/calibrated.yaml's
-    check_config(cfg, SCHEMA)
+    check_config(copy.deepcopy(BASE), SCHEMA)
 
 
 @pytest.mark.parametrize("name", ["../../../../evil", "a/b", ".hidden", "-x", "", "x" * 65])

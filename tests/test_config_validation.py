@@ -226,7 +226,7 @@ def test_snakemake_stops_before_any_job(tmp_path):
 
 def test_command_line_option_strings_are_parsed_by_the_engine():
     """`snakemake --config 'case_overrides={...}'` passes nested values as text."""
-    cfg = yaml.safe_load((wfutil.ROOT / "config" / "config.yaml").read_text())
+    cfg = wfutil.base_config()
     cfg["case_overrides"] = {"s1_1M": {"n_gel": "40", "rtol": "1e-6"}}
     check_config(cfg, SCHEMA)
     cfg["case_overrides"] = {"s1_1M": {"n_gel": "forty"}}

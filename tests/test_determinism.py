@@ -17,14 +17,14 @@ def test_two_runs_from_scratch_identical_tables(clean_run, resumed_run):
     first, second = clean_run, resumed_run.dir
     compared = 0
     for name in wfutil.TABLES:
-        a, b = first / "results" / name, second / "results" / name
+        a, b = first / wfutil.RESULTS / name, second / wfutil.RESULTS / name
         assert b.exists(), name
         assert wfutil.table_differences(a, b) == [], name
         assert a.read_bytes() == b.read_bytes(), f"{name} is not byte-identical"
         compared += len(wfutil.read_table(a))
     assert compared > 500  # rows compared (time series and profiles included)
     # no timing column is left in the results tables: they are in timings.csv
-    header = (first / "results" / "tables" / "metrics.csv").read_text().splitlines()[0].split(",")
+    header = (first / "results/readings/physical" / "tables" / "metrics.csv").read_text().splitlines()[0].split(",")
     assert not [c for c in header if wfutil.TIMING_COLUMNS.search(c)], header
-    timing = (first / "results" / "tables" / "timings.csv").read_text().splitlines()[0].split(",")
+    timing = (first / "results/readings/physical" / "tables" / "timings.csv").read_text().splitlines()[0].split(",")
     assert "integrator_wall_s" in timing

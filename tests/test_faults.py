@@ -28,14 +28,14 @@ def test_each_fault_fails_its_job_naming_case_time_cause(faults_run):
         lines = [ln for ln in text.splitlines() if f"check_simulation {case}: simulation failed" in ln]
         assert lines, f"no failure message for {case}:\n{text[-3000:]}"
         assert re.search(r"at t = [0-9.e+-]+", lines[0]) and cause in lines[0], lines[0]
-        assert not (d / "results" / "checks" / f"{case}.json").exists()
+        assert not (d / "results/readings/physical" / "checks" / f"{case}.json").exists()
     assert "check_simulation" in re.findall(r"Error in rule (\w+)", text)
     assert len(re.findall(r"Error in rule check_simulation", text)) == len(wfutil.FAULTS)
 
 
 def test_no_partial_result_left(faults_run):
     d, _ = faults_run
-    sims = d / "results" / "sims"
+    sims = d / "results/readings/physical" / "sims"
     assert not list(sims.glob(".*part")) and not list(sims.glob("*.tmp"))
     for case in wfutil.FAULTS:
         assert classify(sims / f"{case}.h5") == "marker"  # a marker, never a result
@@ -47,7 +47,7 @@ def test_no_partial_result_left(faults_run):
 
 def test_rest_of_pipeline_finished_and_marks_not_computed(faults_run):
     d, _ = faults_run
-    res = d / "results"
+    res = d / "results/readings/physical"
     for fig in wfutil.SMALL_FIGURES:
         for ext in ("png", "pdf"):
             assert (res / "figures" / f"{fig}.{ext}").stat().st_size > 5000
@@ -65,7 +65,7 @@ def test_rest_of_pipeline_finished_and_marks_not_computed(faults_run):
     assert any("1M" in r["quantity"] or "1 M" in r["quantity"] for r in nc), nc
     assert any("5 M" in r["quantity"] or "5M" in r["quantity"] for r in nc), nc
     assert any(r["verdict"] not in ("not computed", "") for r in rows)
-    html = (res / "report.html").read_text()
+    html = (d / "results" / "report.html").read_text()
     assert len(html) > 10000
     checks = [json.loads(p.read_text()) for p in (res / "checks").glob("*.json")]
     assert {c["case"] for c in checks} == set(wfutil.FAULTS_CASES) - set(wfutil.FAULTS)
@@ -82,14 +82,14 @@ def test_rerun_re_simulates_nothing_and_fails_the_same(faults_run, tmp_path):
 
 def test_check_case_policies(faults_run, tmp_path):
     d, _ = faults_run
-    marker = d / "results" / "sims" / "s2_R3.00.h5"
+    marker = d / "results/readings/physical" / "sims" / "s2_R3.00.h5"
     rec = check_case("s2_R3.00", marker, "marker", tmp_path / "c.json", tmp_path / "c.log")
     assert rec["status"] == "not computed" and "parabolicity" in rec["reason"]
     with pytest.raises(RuntimeError, match=r"s2_R3.00: simulation failed .*at t = "):
         check_case("s2_R3.00", marker, "fail", tmp_path / "d.json", tmp_path / "d.log")
     assert not (tmp_path / "d.json").exists()
     bad = tmp_path / "bad.h5"
-    data = (d / "results" / "sims" / "s1_5M.h5").read_bytes()
+    data = (d / "results/readings/physical" / "sims" / "s1_5M.h5").read_bytes()
     bad.write_bytes(data[: len(data) // 2])
     with pytest.raises(CorruptResultError):
         check_case("s1_5M", bad, "marker", tmp_path / "e.json", tmp_path / "e.log")

@@ -39,10 +39,14 @@ def test_config_readings_and_scans_exist():
             assert target in C.scan_targets()
 
 
-def test_as_printed_config_is_the_as_printed_reading():
-    cfg = yaml.safe_load((ROOT / "config" / "as_printed.yaml").read_text())
-    assert cfg["overrides"] == F.AS_PRINTED
-    assert F.matching_reading(cfg["overrides"]) == "as_printed"
+def test_the_pipeline_as_printed_reading_is_the_registry_one():
+    from wfutil import base_config
+
+    from geldp.pipeline.readings import from_config
+
+    reading = from_config(base_config())["as_printed"]
+    assert reading.options("s1_1M", {"overrides": {}}) == F.AS_PRINTED
+    assert F.matching_reading(reading.options(None, {"overrides": {}})) == "as_printed"
     assert F.matching_reading({}) == "default"
     assert F.matching_reading({"mixing_prefactor": "auto"}) == "mixing_table_units"
 
@@ -137,6 +141,6 @@ def test_sensitivity_target_dry_run(tmp_path):
     assert stats["fidelity_reading"] == len(cfg["readings"])
     assert stats["fidelity_scan"] == len(cfg["scans"])
     assert stats["fidelity_table"] == 1 and stats["headline"] == 1
-    # the as-printed configuration plans the whole pipeline too
-    stats = dry_run_jobs(smk(tmp_path, "-n", "--configfile", str(tmp_path / "config" / "as_printed.yaml")).stdout)
-    assert stats["simulate"] == 21
+    # the as-printed reading is one of the pipeline's: the whole pipeline under it alone
+    stats = dry_run_jobs(smk(tmp_path, "-n", "--config", "readings=[as_printed]").stdout)
+    assert stats["simulate"] == 21 and stats["headline"] == 1

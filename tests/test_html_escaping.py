@@ -33,12 +33,12 @@ def test_headline_page_escapes_the_label_and_failure_reasons(tmp_path):
     estimates.write_text(json.dumps(Parameters().estimates()))
     out = {k: str(tmp_path / f"headline.{k}") for k in ("csv", "md", "json", "html")}
     params = named(analysis=CONFIG["analysis"], headline=CONFIG["headline"], figures=CONFIG["figures"],
-                   run_label=HOSTILE, plan=None)
+                   reading="physical", label=HOSTILE, plan=None)
     jobs.headline(Job(named(sims=[sim], estimates=str(estimates)), named(**out), params, named(),
                       [str(tmp_path / "h.log")], 1, CONFIG))
     page = Path(out["html"]).read_text()
     assert "<img" not in page and "<script" not in page
-    assert page.count("&lt;img src=x onerror=alert(1)&gt;") >= 3  # the title, the run line, the failure line
+    assert page.count("&lt;img src=x onerror=alert(1)&gt;") >= 3  # the reading line, the failure line
 
 
 def test_page_blocks_and_title_are_text_unless_built_as_markup():

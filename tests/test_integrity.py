@@ -17,7 +17,7 @@ pytestmark = pytest.mark.skipif(not wfutil.HAVE_GELDP, reason="geldp CLI not ins
 def test_loaders_refuse_truncated_files(clean_run, tmp_path):
     clean = clean_run
     for case in ("s1_5M", "model1_alpha20"):
-        good = clean / "results" / "sims" / f"{case}.h5"
+        good = clean / "results/readings/physical" / "sims" / f"{case}.h5"
         assert classify(good) == "result"
         data = good.read_bytes()
         for n, cut in enumerate((len(data) // 2, len(data) - 64, 1000)):
@@ -49,15 +49,15 @@ def test_results_that_cannot_be_trusted_are_remade(clean_run, tmp_path):
     d = clean_run
     clean = tmp_path / "before"
     for name in wfutil.TABLES:
-        (clean / "results" / name).parent.mkdir(parents=True, exist_ok=True)
-        shutil.copy2(d / "results" / name, clean / "results" / name)
-    sims = d / "results" / "sims"
-    quarantine = d / "results" / "quarantine"
+        (clean / wfutil.RESULTS / name).parent.mkdir(parents=True, exist_ok=True)
+        shutil.copy2(d / wfutil.RESULTS / name, clean / wfutil.RESULTS / name)
+    sims = d / "results/readings/physical" / "sims"
+    quarantine = d / "results" / "quarantine" / "physical"
     data = (sims / "s1_5M.h5").read_bytes()
     (sims / "s1_5M.h5").write_bytes(data[: len(data) // 3])  # truncated
     (sims / "s3_5M.h5").write_bytes(b"\x89HDF\r\n\x1a\n" + b"\0" * 100)  # garbage with an HDF5 magic
     (sims / ".s3_0M.h5.abc123.part").write_bytes(b"partial")  # a killed run's temporary file
-    check_part = d / "results" / "checks" / ".s1_5M.json.def456.part"  # kill -9 while a check was written
+    check_part = d / "results/readings/physical" / "checks" / ".s1_5M.json.def456.part"  # kill -9 while a check was written
     check_part.write_bytes(b"{")
     stamp = (sims / "s1_1M.h5").stat().st_mtime_ns
     with h5py.File(sims / "s1_1M.h5", "a") as f:  # a finite, plausible, wrong value (was trusted: S1b 0.128 -> 0.79)
@@ -76,7 +76,7 @@ def test_results_that_cannot_be_trusted_are_remade(clean_run, tmp_path):
     assert "s1_5M.h5" in err and "s3_5M.h5" in err and err.count("stale temporary") == 2
     assert not check_part.exists()
     assert "s1_1M.h5: content does not match its digest" in err
-    assert "results/sims/s2_R1.00.h5 holds case 's2_R2.00', planned 's2_R1.00'; it will be re-made" in err
+    assert "results/readings/physical/sims/s2_R1.00.h5 holds case 's2_R2.00', planned 's2_R1.00'; it will be re-made" in err
     by_hand_line = next(x for x in lines if "s3_0M.h5 was made" in x)
     assert "acid_fraction = 0.012 (planned 0.0)" in by_hand_line and "a copy is kept" in by_hand_line
     assert len(list(quarantine.iterdir())) == 4  # three corrupt files moved, a copy of the one made by hand
@@ -89,7 +89,7 @@ def test_results_that_cannot_be_trusted_are_remade(clean_run, tmp_path):
     wfutil.smk(d)  # (it names the two valid files again: they are still there, to be re-made)
     assert len(list(quarantine.iterdir())) == 4  # the copy is kept once
     for name in wfutil.TABLES:
-        assert wfutil.table_differences(d / "results" / name, clean / "results" / name) == [], name
+        assert wfutil.table_differences(d / wfutil.RESULTS / name, clean / wfutil.RESULTS / name) == [], name
     assert attributes(sims / "s3_0M.h5")["params"] == planned and attributes(sims / "s2_R1.00.h5")["case"] == "s2_R1.00"
     assert "Nothing to be done" in wfutil.smk(d, "-n").stdout
 
@@ -97,7 +97,7 @@ def test_results_that_cannot_be_trusted_are_remade(clean_run, tmp_path):
 def test_startup_pass_keeps_markers_and_results(faults_run, tmp_path):
     faults, _ = faults_run
     sims = tmp_path / "sims"
-    shutil.copytree(faults / "results" / "sims", sims)
+    shutil.copytree(faults / "results/readings/physical" / "sims", sims)
     assert startup_pass(sims, tmp_path / "q", tmp_path / "locks", checks=tmp_path / "checks") == {}
     assert not (tmp_path / "q").exists()
-    assert sorted(p.name for p in sims.glob("*.h5")) == sorted(p.name for p in (faults / "results" / "sims").glob("*.h5"))
+    assert sorted(p.name for p in sims.glob("*.h5")) == sorted(p.name for p in (faults / "results/readings/physical" / "sims").glob("*.h5"))

@@ -18,16 +18,16 @@ import yaml
 from geldp.engine.io import attributes
 from geldp.pipeline import integrity, jobs
 
-TARGETS = ("results/tables/headline.csv", "results/tables/metrics.csv", "results/tables/provenance.csv")
+TARGETS = ("results/readings/physical/tables/headline.csv", "results/readings/physical/tables/metrics.csv", "results/readings/physical/tables/provenance.csv")
 
 
 def _metrics(d) -> dict[str, dict]:
-    with open(d / "results" / "tables" / "metrics.csv", newline="") as f:
+    with open(d / "results/readings/physical" / "tables" / "metrics.csv", newline="") as f:
         return {row["case"]: row for row in csv.DictReader(f)}
 
 
 def _headline(d, claim: str, number: str) -> str:
-    with open(d / "results" / "tables" / "headline.csv", newline="") as f:
+    with open(d / "results/readings/physical" / "tables" / "headline.csv", newline="") as f:
         return next(r["ours"] for r in csv.DictReader(f) if r["id"] == claim and number in r["quantity"])
 
 
@@ -53,21 +53,22 @@ def test_results_of_another_configuration_are_remade_without_snakemake_metadata(
         x for x in out.splitlines() if "rtol = 1e-05 (planned 1e-06)" in x], out
     assert [x for x in out.splitlines() if x.startswith("plan: ")][0].startswith("plan: 1 result(s)")
     assert not [x for x in out.splitlines() if x.startswith("integrity:")], out
-    assert attributes(d / "results" / "sims" / "s1_1M.h5")["params"]["rtol"] == 1e-6
-    assert attributes(d / "results" / "sims" / "s1_5M.h5")["params"]["rtol"] == 1e-5  # the others are kept
-    assert [r["case"] for r in csv.DictReader(open(d / "results" / "tables" / "provenance.csv"))] == \
-        [r["case"] for r in csv.DictReader(open(clean_run / "results" / "tables" / "provenance.csv"))]
+    assert attributes(d / "results/readings/physical" / "sims" / "s1_1M.h5")["params"]["rtol"] == 1e-6
+    assert attributes(d / "results/readings/physical" / "sims" / "s1_5M.h5")["params"]["rtol"] == 1e-5  # the others are kept
+    assert [r["case"] for r in csv.DictReader(open(d / "results/readings/physical" / "tables" / "provenance.csv"))] == \
+        [r["case"] for r in csv.DictReader(open(clean_run / "results/readings/physical" / "tables" / "provenance.csv"))]
 
 
 def test_changing_only_the_label_redraws_the_figures(clean_run):
-    planned = wfutil.dry_run_jobs(wfutil.smk(clean_run, "-n", "--config", "run_label=a new label").stdout)
+    planned = wfutil.dry_run_jobs(wfutil.smk(clean_run, "-n", "--config",
+                                             'reading_options={"physical": {"label": "a new label"}}').stdout)
     assert sum(n for rule, n in planned.items() if rule.startswith("plot_")) == 8, planned
     assert not any(rule.startswith(("simulate", "check")) for rule in planned), planned
 
 
 def test_readers_refuse_a_file_swapped_after_the_start(tmp_path, clean_run):
-    src = clean_run / "results" / "sims"
-    sims = tmp_path / "results" / "sims"
+    src = clean_run / "results/readings/physical" / "sims"
+    sims = tmp_path / "results/readings/physical" / "sims"
     sims.mkdir(parents=True)
     shutil.copy(src / "s1_5M.h5", sims / "s1_1M.h5")
     plan = {"s1_1M": {"case": "s1_1M", "params": attributes(src / "s1_1M.h5")["params"]}}

@@ -282,11 +282,11 @@ def test_full_disk_one_line_exit_4_nothing_left(tiny_fs):
 
 def test_full_disk_in_the_pipeline_fails_cleanly(tiny_fs, tmp_path):
     d = wfutil.copy_workflow(tmp_path / "wf", wfutil.small_config())
-    (d / "results").mkdir()
-    (d / "results" / "sims").symlink_to(tiny_fs, target_is_directory=True)
+    (d / "results/readings/physical").mkdir(parents=True)
+    (d / "results/readings/physical" / "sims").symlink_to(tiny_fs, target_is_directory=True)
     # the simulations as targets: the disk is theirs (what fits would go on to the figures,
     # which are written elsewhere and draw nothing this test looks at)
-    sims = [f"results/sims/{case}.h5" for case in wfutil.SMALL_CASES]
+    sims = [f"results/readings/physical/sims/{case}.h5" for case in wfutil.SMALL_CASES]
     proc = wfutil.smk(d, "--keep-going", *sims, check=False, timeout=300)
     assert proc.returncode == 1, proc.stderr[-2000:]  # a failed workflow, not a crashed Snakemake
     assert "No space left on device" in proc.stderr + proc.stdout
@@ -391,7 +391,7 @@ def test_deleted_result_is_remade_with_its_figures(clean_run):
     """9. `rm results/sims/X.h5` then `snakemake` re-makes X and everything that shows it
     (was: 'Nothing to be done', for the default target and for a figure target)."""
     d = clean_run
-    sim = d / "results" / "sims" / "s1_5M.h5"
+    sim = d / "results/readings/physical" / "sims" / "s1_5M.h5"
     backup = sim.read_bytes()
     stamp = sim.stat().st_mtime_ns
     sim.unlink()
@@ -419,7 +419,7 @@ def test_sigterm_stops_the_pipeline_within_seconds(tmp_path):
     log_path.write_text("")  # read below before the run may have opened it
     # only the two runs as targets: the rest of the pipeline would run first (minutes)
     # and adds nothing to what is tested here
-    targets = [f"results/sims/{c}.h5" for c in ("s1_1M", "s3_5M")]
+    targets = [f"results/readings/physical/sims/{c}.h5" for c in ("s1_1M", "s3_5M")]
     proc = wfutil.start(wfutil.smk_cmd(d, *targets), log_path)
     start = time.time()
     while not all(f"case={c}" in log_path.read_text() for c in ("s1_1M", "s3_5M")):
@@ -441,4 +441,4 @@ def test_sigterm_stops_the_pipeline_within_seconds(tmp_path):
     assert text.count("RunInterrupted") >= 2 and "interrupted (SIGTERM)" in text
     assert not list((d / "results").rglob(".*part"))
     for case in ("s1_1M", "s3_5M"):
-        assert not (d / "results" / "sims" / f"{case}.h5").exists()
+        assert not (d / "results/readings/physical" / "sims" / f"{case}.h5").exists()

@@ -40,7 +40,7 @@ def test_interrupt_and_resume(resumed_run, clean_run):
 
     # nothing lost: the same numbers as the uninterrupted run
     for name in wfutil.TABLES:
-        assert wfutil.table_differences(d / "results" / name, clean_run / "results" / name) == [], name
+        assert wfutil.table_differences(d / wfutil.RESULTS / name, clean_run / wfutil.RESULTS / name) == [], name
     (d / "resume-summary.txt").write_text(
         f"interrupted 2 runs; outputs {len(r.outputs)}; present after SIGINT {len(r.after_sigint)}, after "
         f"SIGKILL {len(before)}; re-run jobs {len(done)}\n")

@@ -141,7 +141,7 @@ def test_cancelled_job_fails_the_run_and_is_remade(tmp_path, clean_run, slurm_cl
     cancelled = None
     deadline = time.time() + 300
     while cancelled is None and time.time() < deadline and proc.poll() is None:
-        if list((work / "results" / "sims").glob("*.h5")):  # a group has finished a member
+        if list((work / "results/readings/physical" / "sims").glob("*.h5")):  # a group has finished a member
             running = subprocess.run(["squeue", "-h", "-t", "RUNNING", "-o", "%i|%k"], capture_output=True,
                                      text=True).stdout.split()
             sims = [line.split("|")[0] for line in running if "sims" in line]
@@ -168,7 +168,7 @@ def test_job_past_its_time_limit_fails_and_is_remade(tmp_path, slurm_cluster):
     for fig in ("ch2_figure1", "app_figure2"):
         cfg["figures"][fig]["cases"] = ["s1_1M"]  # the s1 family: this one case
     work = wfutil.copy_workflow(tmp_path / "w", cfg)
-    target = "results/sims/s1_1M.h5"
+    target = "results/readings/physical/sims/s1_1M.h5"
     limit = ["--retries", "0", "--config", "cluster={simulation_jobs: family, resources: {simulate: "
              "{runtime: 1, mem_mb: 1000}}}"]
     t0 = time.perf_counter()

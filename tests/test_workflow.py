@@ -34,9 +34,17 @@ def test_full_dry_run_default_config(tmp_path):
     wfutil.copy_workflow(tmp_path)
     out = smk(tmp_path, "-n").stdout
     stats = dry_run_jobs(out)
-    assert stats["simulate"] == 21
-    assert stats["headline"] == 1 and stats["parameters"] == 1
-    assert sum(1 for r in stats if r.startswith("plot_")) == 8
+    # three readings side by side (config readings), each with its 21 cases and 8 figures
+    assert stats["simulate"] == 3 * 21
+    assert stats["headline"] == 3 and stats["parameters"] == 3
+    # the default reading's 8 figures; `figures` draws every reading's
+    assert sum(n for r, n in stats.items() if r.startswith("plot_")) == 8
+    assert stats["readings_headline"] == 1 and stats["dashboard"] == 1 and stats["captions"] == 1
+    every = dry_run_jobs(smk(tmp_path, "-n", "figures").stdout)
+    assert sum(n for r, n in every.items() if r.startswith("plot_")) == 3 * 8
+    # one reading's set
+    one = dry_run_jobs(smk(tmp_path, "-n", "figures_calibrated").stdout)
+    assert one["simulate"] == 21 and sum(n for r, n in one.items() if r.startswith("plot_")) == 8
     # a single figure target lists only that figure's simulations
     fig = dry_run_jobs(smk(tmp_path, "-n", "fig_ch2_figure1").stdout)
     assert fig == {"simulate": 3, "plot_ch2_figure1": 1, "fig_ch2_figure1": 1}
@@ -45,7 +53,7 @@ def test_full_dry_run_default_config(tmp_path):
 
 
 def test_outputs_exist_and_are_sane(workdir):
-    res = workdir / "results"
+    res = workdir / "results/readings/physical"
     for name in ("model1", "ap_Phi_model1", "ch2_figure1", "app_figure2", "ch2_figure5", "ap_phi_varying_R",
                  "diffusive_force_vs_diffusiophoretic_force", "ch2_figure3"):
         for ext in ("png", "pdf"):
@@ -78,7 +86,7 @@ def test_outputs_exist_and_are_sane(workdir):
 
 
 def test_ill_posed_case_is_a_visible_gap(workdir):
-    res = workdir / "results"
+    res = workdir / "results/readings/physical"
     from geldp.engine.io import attributes
 
     a = attributes(res / "sims" / f"{FAILING_CASE}.h5")
@@ -131,9 +139,9 @@ def test_bad_input_fails_the_rule(workdir, tmp_path):
     cfg = wfutil.small_config(s3_1M={"n_gel": 1})  # outside its range: engine exit 2
     path = tmp_path / "bad.yaml"
     path.write_text(yaml.safe_dump(cfg))
-    proc = smk(workdir, "results/sims/s3_1M.h5", "--configfile", str(path), check=False)
+    proc = smk(workdir, "results/readings/physical/sims/s3_1M.h5", "--configfile", str(path), check=False)
     assert proc.returncode != 0
-    assert not (workdir / "results" / "sims" / "s3_1M.h5").exists()
+    assert not (workdir / "results/readings/physical" / "sims" / "s3_1M.h5").exists()
     # caught by the config check before any job (docs/reliability.md), in one line
     assert "config case_overrides.s3_1M.n_gel: 1 is out of range" in proc.stderr
 
@@ -158,7 +166,7 @@ def test_a_figure_drawn_in_a_worker_is_the_one_drawn_in_a_thread(workdir, tmp_pa
     name = "ch2_figure3"  # log axes, legends, mathtext in labels, ticks and legend entries
     spec = cfg["figures"][name]
     cases = list(dict.fromkeys([*spec["cases"], *([spec["profile_case"]] if spec.get("profile_case") else [])]))
-    kwargs = dict(name=name, sims=[str(workdir / "results" / "sims" / f"{c}.h5") for c in cases], spec=spec,
+    kwargs = dict(name=name, sims=[str(workdir / "results/readings/physical" / "sims" / f"{c}.h5") for c in cases], spec=spec,
                   analysis=cfg["analysis"], dpi=cfg["plot"]["dpi"], png_meta={}, pdf_meta={})
     pixels = {}
     for where, n in (("thread", 0), ("worker", 2)):

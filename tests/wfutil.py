@@ -39,15 +39,22 @@ SMALL_FIGURES = {
     "ch2_figure3": ["s3_0M", "s3_5M"],
 }
 SMALL_CASES = sorted({c for cases in SMALL_FIGURES.values() for c in cases})
+# the small configuration runs one reading (tests/test_readings.py runs several); its results
+READING = "physical"
+RESULTS = f"results/readings/{READING}"
 
 
 def base_config() -> dict:
-    return yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
+    """The configuration the Snakefile reads: config/config.yaml, then config/calibrated.yaml."""
+    from geldp.pipeline.validation import WORKFLOW_FILES, merged_files
+
+    return merged_files([ROOT / f for f in WORKFLOW_FILES])
 
 
 def small_config(**case_overrides) -> dict:
     cfg = base_config()
     cfg["track_engine_sources"] = False  # engine files may be edited while the tests run
+    cfg["readings"] = [READING]
     cfg["overrides"] = {"n_gel": 16, "n_supernatant": 32, "n_output": 61}
     cfg["case_overrides"] = {FAILING_CASE: dict(FAILING_OPTIONS), **case_overrides}
     for fig, cases in SMALL_FIGURES.items():
@@ -393,7 +400,7 @@ def resumed_run(factory) -> Resumed:
     add_gate(d)
     jobs = jobs_of_dag(d)
     rec = Resumed(dir=d, jobs=jobs, outputs=set().union(*jobs))
-    rec.rc_sigint = run_and_kill(d, signal.SIGINT, lambda d: len(list((d / "results").glob("sims/*.h5"))) >= 3)
+    rec.rc_sigint = run_and_kill(d, signal.SIGINT, lambda d: len(list((d / "results").glob("readings/physical/sims/*.h5"))) >= 3)
     rec.after_sigint = snapshot(d, rec.jobs)
     # Snakemake logs "Finished jobid" after it has recorded the job as complete; a new PNG
     # alone is not enough (the job may still be writing its PDF, and is then planned again)

@@ -7,9 +7,9 @@ draws each).
 
 :func:`caption` writes a figure's caption in reStructuredText: the description, then
 every claim of the registry (:mod:`geldp.study.claims`) the figure shows, with its verdict
-from the headline table (``results/tables/headline.json``). The pipeline's ``captions``
-job writes them after the headline, so the captions never read ``results/`` while the
-workflow is parsed.
+under each reading (``results/readings/<reading>/tables/headline.json``). The pipeline's
+``captions`` job writes them after the headlines, so the captions never read ``results/``
+while the workflow is parsed.
 """
 
 from __future__ import annotations
@@ -74,18 +74,37 @@ def _rst(text: str) -> str:
     return text
 
 
-def caption(label: str, verdicts: Mapping[str, str]) -> str:
-    """The RST caption of a figure (or ``"parameters"``): description, claims, verdicts.
+def _jinja_literal(text: str) -> str:
+    """RST text inside a ``{% raw %}`` block of the caption template (Snakemake renders every
+    caption with Jinja2): nothing in it can end the block."""
+    return "{% raw %}" + text.replace("{%", "{ %").replace("%}", "% }") + "{% endraw %}"
 
-    ``verdicts``: claim id -> the headline's verdict text (``headline.json`` ``by_claim``).
-    """
-    description = PARAMETERS_DESCRIPTION if label == "parameters" else FIGURES[label].description
+
+def _claims_section(label: str, verdicts: Mapping[str, str]) -> list[str]:
     shown = [c for c in CLAIMS.values() if c.figure == label]
-    lines = [description, ""]
+    lines = []
     if shown:
-        lines += ["Claims shown here and their verdicts (results/tables/headline.csv):", ""]
+        lines += ["Claims shown here and their verdicts (results/readings/<reading>/tables/headline.csv):", ""]
         for c in shown:
             lines += [f"- **{c.id}** -- {_rst(c.text)}.", f"  Verdict: {_rst(verdicts.get(c.id, 'not computed'))}", ""]
+    return lines
+
+
+def caption(label: str, verdicts: Mapping[str, Mapping[str, str]]) -> str:
+    """The RST caption of a figure (or ``"parameters"``): description, claims, verdicts.
+
+    ``verdicts``: reading -> claim id -> the headline's verdict text (``headline.json``
+    ``by_claim``). The caption is a Jinja2 template (Snakemake renders captions with the job's
+    wildcards): it shows the verdicts of the reading the figure or table belongs to.
+    """
+    description = PARAMETERS_DESCRIPTION if label == "parameters" else FIGURES[label].description
+    lines = [_jinja_literal(description), ""]
+    for k, (reading, by_claim) in enumerate(verdicts.items()):
+        lines.append(("{% if" if k == 0 else "{% elif") + f" snakemake.wildcards.reading == {reading!r} %}}")
+        lines += [f"Reading **{reading}**.", ""]
+        lines += [_jinja_literal(line) if line else "" for line in _claims_section(label, by_claim)]
+    if verdicts:
+        lines.append("{% endif %}")
     if label != "parameters":
         lines.append("A simulation that failed (ill-posed model, engine exit status 3) is listed in red on the "
                      "figure with the engine's reason.")

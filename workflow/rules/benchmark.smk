@@ -183,3 +183,54 @@ rule scaling:
     input:
         rules.benchmark_scaling.output,
     localrule: True
+
+
+# The accuracy of every reading's grid (`snakemake accuracy`): each case under each reading
+# against a grid benchmark.accuracy.factor times finer (geldp.study.accuracy). One job per
+# reading and case; config/calibrated.yaml's grids are chosen to meet it.
+ACCURACY = "results/readings/{reading}/accuracy/{case}.json"
+
+
+rule accuracy_case:
+    """One case of one reading against the finer grid."""
+    input:
+        ENGINE_SOURCES,
+        lib=LIB["study"],
+    output:
+        ACCURACY,
+    log:
+        in_reading("logs/accuracy/{case}.log"),
+    threads: 0 if _pool.enabled() else 1
+    params:
+        sets=lambda wc: simulation_options(wc.reading, wc.case),
+        cfg=BENCH["accuracy"],
+    run:
+        study_jobs.accuracy_case(Job(input, output, params, wildcards, log, threads, config))
+
+
+rule accuracy_table:
+    """Every reading's cases against the finer grid; the worst relative error per reading."""
+    input:
+        rows=expand(ACCURACY, reading=list(READINGS), case=ALL_CASES),
+        lib=LIB["study"],
+    output:
+        csv="results/tables/accuracy.csv",
+        md="results/tables/accuracy.md",
+        html=report(
+            "results/tables/accuracy.html",
+            caption="../report/accuracy.rst",
+            category="5 Performance",
+        ),
+    log:
+        "results/logs/accuracy.log",
+    params:
+        cfg=BENCH["accuracy"],
+    run:
+        study_jobs.accuracy_table(Job(input, output, params, wildcards, log, threads, config))
+
+
+rule accuracy:
+    """Target: the accuracy of every reading's grid."""
+    input:
+        rules.accuracy_table.output,
+    localrule: True

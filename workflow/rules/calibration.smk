@@ -65,7 +65,7 @@ rule calibrate:
         ),
         verdict_md="results/calibration/verdict.md",
         verdict_rst="results/calibration/verdict.rst",
-        overrides="results/calibration/calibrated_overrides.yaml",
+        reading="results/calibration/calibrated_reading.yaml",
     log:
         "results/logs/calibration.log",
     group:

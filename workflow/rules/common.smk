@@ -7,7 +7,7 @@ from pathlib import Path
 from geldp.engine import control as _control
 from geldp.engine.cases import CASES
 from geldp.pipeline import integrity as _integrity
-from geldp.pipeline import jobs, pool as _pool, runner as _runner, study_jobs
+from geldp.pipeline import jobs, pool as _pool, readings as _readings, runner as _runner, study_jobs
 from geldp.pipeline.job import Job
 from geldp.report import FIGURES
 
@@ -16,7 +16,7 @@ PKG = ROOT / "src" / "geldp"
 ENV = "../../envs/geldp.yaml"
 # what each kind of job asks a cluster for (config cluster.resources; docs/cluster.md)
 RESOURCES = config["cluster"]["resources"]
-# the figure and study jobs' worker processes: in the main process of a local run with
+# the simulation, figure and study jobs' worker processes: in the main process of a local run with
 # --cores >= 2 (geldp.pipeline.pool); a cluster job runs in a process of its own, and its
 # runs stop when the job's parent process is gone (SLURM ended the job)
 _pool.configure(workflow.cores if workflow.is_main_process else 0)
@@ -69,37 +69,65 @@ def figure_cases(fig):
 ALL_CASES = [c for c in CASES if any(c in figure_cases(f) for f in FIGURES)]
 
 
-def option_sets(case=None):
-    """Sorted KEY=VALUE overrides for a case: global `overrides`, then `case_overrides`."""
-    merged = dict(config["overrides"])
-    if case is not None:
-        merged.update(config["case_overrides"].get(case) or {})
-    return [f"{k}={'true' if v is True else 'false' if v is False else v}" for k, v in sorted(merged.items())]
+# the readings run side by side (config readings, reading_options; geldp.pipeline.readings):
+# each one's results under results/readings/<name>/; the first is the default reading
+READINGS = _readings.from_config(config)
+DEFAULT_READING = next(iter(READINGS))
+READING_DIR = "results/readings/{reading}"
 
 
-def sim(case):
-    return f"results/sims/{case}.h5"
+def option_sets(reading, case=None):
+    """Sorted KEY=VALUE options of a case (None: the parameter estimation) under a reading."""
+    return _readings.assignments(READINGS[reading].options(case, config))
 
 
-def sims_for(fig):
-    return [sim(c) for c in figure_cases(fig)]
+def reading_analysis(reading):
+    """config analysis with the reading's own keys (the calibrated release threshold)."""
+    return READINGS[reading].analysis_config(config)
 
 
-def figure_files(fig):
-    return [f"results/figures/{fig}.png", f"results/figures/{fig}.pdf"]
+def in_reading(path, reading="{reading}"):
+    """``path`` (relative to a reading's folder) of one reading, or with its wildcard."""
+    return f"{READING_DIR.format(reading=reading)}/{path}"
 
 
-def simulation_log(case):
-    return f"results/logs/simulate/{case}.log"
+def sim(case, reading="{reading}"):
+    return in_reading(f"sims/{case}.h5", reading)
 
 
-ALL_FIGURES = [f for fig in FIGURES for f in figure_files(fig)]
+def sims_for(fig, reading="{reading}"):
+    return [sim(c, reading) for c in figure_cases(fig)]
+
+
+def figure_files(fig, reading="{reading}"):
+    return [in_reading(f"figures/{fig}.png", reading), in_reading(f"figures/{fig}.pdf", reading)]
+
+
+def simulation_log(case, reading="{reading}"):
+    return in_reading(f"logs/simulate/{case}.log", reading)
+
+
+def check_file(case, reading="{reading}"):
+    return in_reading(f"checks/{case}.json", reading)
+
+
+def every_reading(paths):
+    """``paths`` (with the {reading} wildcard) for every reading."""
+    return [p.format(reading=r) if "{reading}" in p else p for r in READINGS for p in paths]
+
+
+def reading_sims(reading):
+    return [sim(c, reading) for c in ALL_CASES]
+
+
 # the simulations are targets too: a deleted result is re-made (and then, by modification
 # time, everything that reads it); Snakemake does not re-make a missing file that only
 # intermediate jobs need while their outputs exist
-ALL_SIMS = [sim(c) for c in ALL_CASES]
-CHECK = "results/checks/{case}.json"
-ALL_CHECKS = [CHECK.format(case=c) for c in ALL_CASES]
+ALL_SIMS = [sim(c, r) for r in READINGS for c in ALL_CASES]
+ALL_CHECKS = [check_file(c, r) for r in READINGS for c in ALL_CASES]
+# the paper's figures: the default reading's (in `all`), every reading's (target `figures`)
+ALL_FIGURES = [f for fig in FIGURES for f in figure_files(fig, DEFAULT_READING)]
+EVERY_READINGS_FIGURES = [f for r in READINGS for fig in FIGURES for f in figure_files(fig, r)]
 
 # the cases the figures show together; one job per case, or per family (cluster runs:
 # config cluster.simulation_jobs, docs/cluster.md)
@@ -112,32 +140,43 @@ SIMULATION_PRIORITY = _runner.simulation_priorities(_FAMILIES)
 CONSUMER_NEEDS = _runner.consumer_needs(config["figures"], {fig: figure_cases(fig) for fig in FIGURES}, ALL_CASES)
 
 
-def simulation_options(case):
-    return _runner.simulation_sets(case, CONSUMER_NEEDS, option_sets(case))
+def simulation_options(reading, case):
+    return _runner.simulation_sets(case, CONSUMER_NEEDS, option_sets(reading, case))
 
 
-# what the result of each case must be: its case name and every resolved option. Every reader
-# (check, tables, figures, headline, provenance) compares a file with it (docs/reliability.md)
-PLAN = {case: _integrity.planned_identity(case, simulation_options(case)) for case in ALL_CASES}
+# what the result of each case under each reading must be: its case name and every resolved
+# option. Every reader (check, tables, figures, headline, provenance) compares a file with it
+# (docs/reliability.md)
+PLAN = {
+    r: {case: _integrity.planned_identity(case, simulation_options(r, case)) for case in ALL_CASES} for r in READINGS
+}
 
 
-def plan_for(cases):
-    return {case: PLAN[case] for case in cases}
+def plan_for(reading, cases):
+    return {case: PLAN[reading][case] for case in cases}
 
 
-def plan_stamp(case):
+def plan_stamp(case, reading):
     """The plan stamp of a case (geldp.pipeline.integrity.plan_stamp; written by the start-up pass
     in this directory, so local() keeps it out of a default storage provider's reach)."""
-    return local(f"results/plans/{case}.{_integrity.identity_hash(PLAN[case])}.json")
+    return local(in_reading(f"plans/{case}.{_integrity.identity_hash(PLAN[reading][case])}.json", reading))
 
 
 # Before planning (main process only; cluster jobs re-parse this file): corrupt, truncated or
-# altered result files go to results/quarantine/ and are re-made, never plotted; every planned
-# case gets its plan stamp (an input of its simulation), and a result that is not its plan's
-# (another case, other options) has it renewed, so it is re-made with all that reads it.
+# altered result files go to results/quarantine/<reading>/ and are re-made, never plotted;
+# every planned case gets its plan stamp (an input of its simulation), and a result that is
+# not its plan's (another case, other options) has it renewed, so it is re-made with all
+# that reads it.
 if workflow.is_main_process:
     try:
         _integrity.check_writable("results")  # one line now, not a job's traceback later
-        _integrity.startup_pass("results/sims", "results/quarantine", plan=PLAN)
+        for _reading in READINGS:
+            _integrity.startup_pass(
+                in_reading("sims", _reading),
+                f"results/quarantine/{_reading}",
+                checks=in_reading("checks", _reading),
+                stamps=in_reading("plans", _reading),
+                plan=PLAN[_reading],
+            )
     except _integrity.NotWritable as _err:
         _sys.exit(f"geldp: ERROR: {_err}")

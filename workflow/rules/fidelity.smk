@@ -20,11 +20,11 @@ SENS_FIGURES = {
 
 
 wildcard_constraints:
-    reading="|".join(re.escape(r) for r in SENS_READINGS),
+    fidelity_reading="|".join(re.escape(r) for r in SENS_READINGS),
     scan="|".join(re.escape(s) for s in SENS_SCANS) or "no-scan",
 
 
-READING = "results/sensitivity/readings/{reading}.json"
+READING = "results/sensitivity/readings/{fidelity_reading}.json"
 SCAN = "results/sensitivity/scans/{scan}.csv"
 
 
@@ -36,7 +36,7 @@ rule fidelity_reading:
     output:
         READING,
     log:
-        "results/logs/sensitivity/{reading}.log",
+        "results/logs/sensitivity/{fidelity_reading}.log",
     threads: 0 if _pool.enabled() else 1
     params:
         cases=SENS_CASES,
@@ -69,9 +69,9 @@ rule fidelity_scan:
 rule fidelity_table:
     """The study's table (one row per reading), the scan accounts, 'Where we differ from the paper'."""
     input:
-        readings=expand(READING, reading=SENS_READINGS),
+        readings=expand(READING, fidelity_reading=SENS_READINGS),
         scans=expand(SCAN, scan=list(SENS_SCANS)),
-        headline=rules.headline.output.csv,
+        headline=rules.headline.output.csv.format(reading=DEFAULT_READING),
         lib=LIB["study"],
     output:
         csv="results/tables/sensitivity.csv",
@@ -97,7 +97,8 @@ rule fidelity_table:
     log:
         "results/logs/sensitivity/table.log",
     params:
-        overrides=config["overrides"],
+        # the default reading's options: the study marks the registry reading it corresponds to
+        overrides=READINGS[DEFAULT_READING].options(None, config),
         scans=SENS_SCANS,
         tolerance=config["headline"]["tolerance"],
         conservation_tol=SENS["conservation_tol"],

@@ -1,13 +1,14 @@
 # The report's captions: each figure's description (geldp.report.FIGURES), the claims it
-# shows (geldp.study.claims) and their verdicts (results/tables/headline.json), written
-# after the headline so that nothing reads results/ while the workflow is parsed.
+# shows (geldp.study.claims) and their verdicts under each reading (every reading's
+# headline.json; the caption shows the section of the reading its figure belongs to),
+# written after the headlines so that nothing reads results/ while the workflow is parsed.
 from geldp import report as _report
 
 
 rule captions:
-    """RST captions of the figures and the parameter table, from the registries and the headline."""
+    """RST captions of the figures and the parameter tables, from the registries and the headlines."""
     input:
-        headline=rules.headline.output.json,
+        headlines=every_reading([rules.headline.output.json]),
         lib=LIB["captions"],
     output:
         expand("results/report/captions/{label}.rst", label=_report.CAPTIONS),
@@ -17,5 +18,7 @@ rule captions:
         "tables"
     resources:
         **RESOURCES["table"],
+    params:
+        readings=list(READINGS),
     run:
         jobs.captions(Job(input, output, params, wildcards, log, threads, config))

@@ -1,10 +1,12 @@
 # The parameter estimation, one simulation job per case (or per family of cases: cluster
-# runs) and its read-back check. They run in this process (run:, with the default profile's
-# force-use-threads), so the engine is imported once per workflow run.
+# runs) and its read-back check, for every reading (results/readings/{reading}/). They run in
+# this process (run:, with the default profile's force-use-threads), so the engine is
+# imported once per workflow run.
 
 
 wildcard_constraints:
     case="|".join(re.escape(c) for c in CASES),
+    reading="|".join(READINGS),
 
 
 rule parameters:
@@ -12,15 +14,17 @@ rule parameters:
     input:
         ENGINE_SOURCES,
     output:
-        "results/parameters.json",
+        in_reading("parameters.json"),
     log:
-        "results/logs/parameters.log",
+        in_reading("logs/parameters.log"),
+    # first: the headlines need it, and it takes milliseconds
+    priority: 100
     group:
         "sims"
     resources:
         **RESOURCES["table"],
     params:
-        sets=option_sets(),
+        sets=lambda wc: option_sets(wc.reading),
     run:
         jobs.estimates(Job(input, output, params, wildcards, log, threads, config))
 
@@ -31,7 +35,7 @@ if not FAMILIES:
         """One case. Failed/ill-posed run -> a failure marker; bad input -> the job fails."""
         input:
             ENGINE_SOURCES,
-            plan=lambda wc: plan_stamp(wc.case),
+            plan=lambda wc: plan_stamp(wc.case, wc.reading),
         output:
             sim("{case}"),
         log:
@@ -39,11 +43,13 @@ if not FAMILIES:
         priority: lambda wc: SIMULATION_PRIORITY.get(wc.case, 0)
         group:
             "sims"
+        # run in a worker process where the run has them (geldp.pipeline.pool)
+        threads: 0 if _pool.enabled() else 1
         resources:
             **RESOURCES["simulate"],
         params:
             cases=lambda wc: [wc.case],
-            sets=lambda wc: {wc.case: simulation_options(wc.case)},
+            sets=lambda wc: {wc.case: simulation_options(wc.reading, wc.case)},
         run:
             jobs.simulate(Job(input, output, params, wildcards, log, threads, config))
 
@@ -53,9 +59,9 @@ if not FAMILIES:
         input:
             sims=rules.simulate.output,
         output:
-            CHECK,
+            check_file("{case}"),
         log:
-            "results/logs/check/{case}.log",
+            in_reading("logs/check/{case}.log"),
         group:
             "sims"
         resources:
@@ -63,7 +69,7 @@ if not FAMILIES:
         params:
             cases=lambda wc: [wc.case],
             policy=config["failed_runs"],
-            plan=lambda wc: plan_for([wc.case]),
+            plan=lambda wc: plan_for(wc.reading, [wc.case]),
         run:
             jobs.check(Job(input, output, params, wildcards, log, threads, config))
 
@@ -71,12 +77,13 @@ if not FAMILIES:
 for _family, _members in FAMILIES.items():
 
     rule:
-        """The cases of one family in one job (a cluster job imports the engine once)."""
+        """The cases of one family under one reading in one job (a cluster job imports the
+        engine once)."""
         name:
             f"simulate_{_family}"
         input:
             ENGINE_SOURCES,
-            plans=[plan_stamp(c) for c in _members],
+            plans=lambda wc, members=_members: [plan_stamp(c, wc.reading) for c in members],
         output:
             [sim(c) for c in _members],
         log:
@@ -88,20 +95,20 @@ for _family, _members in FAMILIES.items():
             mem_mb=RESOURCES["simulate"]["mem_mb"],
         params:
             cases=_members,
-            sets={c: simulation_options(c) for c in _members},
+            sets=lambda wc, members=_members: {c: simulation_options(wc.reading, c) for c in members},
         run:
             jobs.simulate(Job(input, output, params, wildcards, log, threads, config))
 
     rule:
-        """The read-back checks of one family of cases (see check_simulation)."""
+        """The read-back checks of one family of cases under one reading (see check_simulation)."""
         name:
             f"check_{_family}"
         input:
             sims=getattr(rules, f"simulate_{_family}").output,
         output:
-            [CHECK.format(case=c) for c in _members],
+            [check_file(c) for c in _members],
         log:
-            [f"results/logs/check/{c}.log" for c in _members],
+            [in_reading(f"logs/check/{c}.log") for c in _members],
         group:
             "sims"
         resources:
@@ -109,6 +116,6 @@ for _family, _members in FAMILIES.items():
         params:
             cases=_members,
             policy=config["failed_runs"],
-            plan=plan_for(_members),
+            plan=lambda wc, members=_members: plan_for(wc.reading, members),
         run:
             jobs.check(Job(input, output, params, wildcards, log, threads, config))

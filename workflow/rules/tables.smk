@@ -1,5 +1,8 @@
-# The tables: the paper's Table next to ours, tidy tables of every case, the headline (every
-# claim of the registry geldp.study.claims, judged), the provenance of every result.
+# The tables of each reading (results/readings/{reading}/tables/): the paper's Table next to
+# ours, tidy tables of every case, the headline (every claim of the registry
+# geldp.study.claims, judged), the provenance of every result. Then the readings side by
+# side (results/tables/): the headline with a column group per reading, which claims each
+# reading reproduces, and the claims dashboard.
 
 
 rule parameter_table:
@@ -8,21 +11,22 @@ rule parameter_table:
         estimates=rules.parameters.output[0],
         lib=LIB["headline"],
     output:
-        csv="results/tables/parameters.csv",
-        md="results/tables/parameters.md",
+        csv=in_reading("tables/parameters.csv"),
+        md=in_reading("tables/parameters.md"),
         html=report(
-            "results/tables/parameters.html",
+            in_reading("tables/parameters.html"),
             caption=os.path.abspath("results/report/captions/parameters.rst"),
-            category="0 Headline",
+            category="Reading {reading}",
+            subcategory="0 Tables",
         ),
     log:
-        "results/logs/parameter_table.log",
+        in_reading("logs/parameter_table.log"),
     group:
         "tables"
     resources:
         **RESOURCES["table"],
     params:
-        sets=option_sets(),
+        sets=lambda wc: option_sets(wc.reading),
     run:
         jobs.parameter_table(Job(input, output, params, wildcards, log, threads, config))
 
@@ -30,31 +34,93 @@ rule parameter_table:
 rule tables:
     """Tidy tables of every case: scalar metrics, time series, profiles; solver timings apart."""
     input:
-        sims=ALL_SIMS,
+        sims=lambda wc: reading_sims(wc.reading),
         lib=LIB["tables"],
     output:
-        metrics="results/tables/metrics.csv",
-        timeseries="results/tables/timeseries.csv",
-        profiles="results/tables/profiles.csv",
-        timings="results/tables/timings.csv",
+        metrics=in_reading("tables/metrics.csv"),
+        timeseries=in_reading("tables/timeseries.csv"),
+        profiles=in_reading("tables/profiles.csv"),
+        timings=in_reading("tables/timings.csv"),
     log:
-        "results/logs/tables.log",
+        in_reading("logs/tables.log"),
     group:
         "tables"
+    threads: 0 if _pool.enabled() else 1
     resources:
         **RESOURCES["table"],
     params:
-        analysis=config["analysis"],
-        plan=PLAN,
+        analysis=lambda wc: reading_analysis(wc.reading),
+        plan=lambda wc: PLAN[wc.reading],
     run:
         jobs.tables(Job(input, output, params, wildcards, log, threads, config))
 
 
 rule headline:
-    """Every claim of NOTES.md (P1 ... E1): paper, ours, difference, verdict."""
+    """Every claim of NOTES.md (P1 ... E1) under one reading: paper, ours, difference, verdict."""
     input:
-        sims=ALL_SIMS,
+        sims=lambda wc: reading_sims(wc.reading),
         estimates=rules.parameters.output[0],
+        lib=LIB["headline"],
+    output:
+        csv=in_reading("tables/headline.csv"),
+        md=in_reading("tables/headline.md"),
+        json=in_reading("tables/headline.json"),
+        html=report(
+            in_reading("tables/headline.html"),
+            caption="../report/headline_reading.rst",
+            category="Reading {reading}",
+            subcategory="0 Tables",
+        ),
+    log:
+        in_reading("logs/headline.log"),
+    # before the figures: the dashboard, which needs every headline, is then not the run's tail
+    priority: 60
+    group:
+        "tables"
+    threads: 0 if _pool.enabled() else 1
+    resources:
+        **RESOURCES["table"],
+    params:
+        analysis=lambda wc: reading_analysis(wc.reading),
+        headline=config["headline"],
+        figures=config["figures"],
+        reading=lambda wc: wc.reading,
+        label=lambda wc: READINGS[wc.reading].label,
+        plan=lambda wc: PLAN[wc.reading],
+    run:
+        jobs.headline(Job(input, output, params, wildcards, log, threads, config))
+
+
+rule provenance:
+    """Per case: status (ok / not computed and why), code version, options hash; with the
+    workflow's code version, config hash and package versions."""
+    input:
+        sims=lambda wc: reading_sims(wc.reading),
+    output:
+        csv=in_reading("tables/provenance.csv"),
+        html=report(
+            in_reading("tables/provenance.html"),
+            caption="../report/provenance.rst",
+            category="Reading {reading}",
+            subcategory="0 Tables",
+        ),
+    log:
+        in_reading("logs/provenance.log"),
+    group:
+        "tables"
+    resources:
+        **RESOURCES["table"],
+    params:
+        plan=lambda wc: PLAN[wc.reading],
+    run:
+        jobs.provenance(Job(input, output, params, wildcards, log, threads, config))
+
+
+rule readings_headline:
+    """The readings side by side: the headline with a column group per reading (the paper's
+    value once), which claims each reading reproduces (and on which grid it ran)."""
+    input:
+        headlines=every_reading([rules.headline.output.json]),
         lib=LIB["headline"],
     output:
         csv="results/tables/headline.csv",
@@ -65,41 +131,49 @@ rule headline:
             caption="../report/headline.rst",
             category="0 Headline",
         ),
-    log:
-        "results/logs/headline.log",
-    group:
-        "tables"
-    resources:
-        **RESOURCES["table"],
-    params:
-        analysis=config["analysis"],
-        headline=config["headline"],
-        figures=config["figures"],
-        run_label=config["run_label"],
-        plan=PLAN,
-    run:
-        jobs.headline(Job(input, output, params, wildcards, log, threads, config))
-
-
-rule provenance:
-    """Per case: status (ok / not computed and why), code version, options hash; with the
-    workflow's code version, config hash and package versions (report category 0)."""
-    input:
-        sims=ALL_SIMS,
-    output:
-        csv="results/tables/provenance.csv",
-        html=report(
-            "results/tables/provenance.html",
-            caption="../report/provenance.rst",
+        claims_csv="results/tables/readings.csv",
+        claims_md="results/tables/readings.md",
+        claims_html=report(
+            "results/tables/readings.html",
+            caption="../report/readings.rst",
             category="0 Headline",
         ),
     log:
-        "results/logs/provenance.log",
+        "results/logs/readings_headline.log",
+    priority: 60
     group:
         "tables"
     resources:
         **RESOURCES["table"],
     params:
-        plan=PLAN,
+        readings={r: {"label": x.label, "description": x.description} for r, x in READINGS.items()},
+        grids={r: _readings.grid_summary(PLAN[r]) for r in READINGS},
     run:
-        jobs.provenance(Job(input, output, params, wildcards, log, threads, config))
+        jobs.readings_headline(Job(input, output, params, wildcards, log, threads, config))
+
+
+rule dashboard:
+    """The claims dashboard: every numeric claim as ours/paper per reading (log axis, tolerance
+    band) and every check as pass/fail per reading."""
+    input:
+        headlines=every_reading([rules.headline.output.json]),
+        lib=LIB["figures"],
+    output:
+        png=report(
+            "results/figures/dashboard.png",
+            caption="../report/dashboard.rst",
+            category="0 Headline",
+        ),
+        pdf="results/figures/dashboard.pdf",
+    log:
+        "results/logs/dashboard.log",
+    priority: 60
+    group:
+        "figures"
+    threads: 0 if _pool.enabled() else 1
+    resources:
+        **RESOURCES["figure"],
+    params:
+        dpi=config["plot"]["dpi"],
+    run:
+        jobs.dashboard(Job(input, output, params, wildcards, log, threads, config))

@@ -40,10 +40,56 @@ definitions:
     # (the lookahead: Python's $ also matches before a final newline)
     type: string
     maxLength: 120
-    pattern: "^(?![\\s\\S]*[\\x00-\\x1f])[^\\x00-\\x1f\\x7f<>`*\\\\$\\u200b-\\u200f\\u2028-\\u202e\\u2066-\\u2069]*$"
+    pattern: "^(?![\\s\\S]*[\\x00-\\x1f])[^\\x00-\\x1f\\x7f<>`*\\\\${}%\\u200b-\\u200f\\u2028-\\u202e\\u2066-\\u2069]*$"
     x-allowed: >-
       one line of at most 120 characters, without control or invisible formatting characters
-      and without < > ` * \ $
+      and without < > ` * \ $ { } %
+  pipeline_reading_name:
+    # a name that becomes a folder (results/readings/<name>/), a wildcard value and a rule name
+    type: string
+    maxLength: 32
+    pattern: "^[a-z][a-z0-9_]*$"
+    x-allowed: 1-32 characters, lower-case letters, digits and _, starting with a letter
+  pipeline_reading:
+    type: object
+    additionalProperties: false
+    properties:
+      label:
+        description: the reading's name as the headline, the report and its figures show it
+        $ref: "#/definitions/label"
+      description:
+        description: one sentence on what the reading is (the readings table)
+        $ref: "#/definitions/text"
+      base:
+        description: fidelity registry readings (src/geldp/study/fidelity.py READINGS) joined by "+"
+        $ref: "#/definitions/reading_combination"
+        default: default
+      overrides:
+        description: engine options of this reading, on top of base
+        $ref: "#/definitions/option_values"
+        default: {}
+      case_overrides:
+        description: per-case engine options of this reading (e.g. a finer grid where it needs one)
+        type: object
+        propertyNames: {$ref: "#/definitions/case_name"}
+        additionalProperties: {$ref: "#/definitions/option_values"}
+        default: {}
+      analysis:
+        description: analysis keys of this reading, replacing config analysis
+        type: object
+        additionalProperties: false
+        properties:
+          release_threshold: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
+        default: {}
+    required: [label]
+  text:
+    # a sentence that lands in HTML and reStructuredText: the label's characters, longer
+    type: string
+    maxLength: 400
+    pattern: "^(?![\\s\\S]*[\\x00-\\x1f])[^\\x00-\\x1f\\x7f<>`*\\\\${}%\\u200b-\\u200f\\u2028-\\u202e\\u2066-\\u2069]*$"
+    x-allowed: >-
+      one line of at most 400 characters, without control or invisible formatting characters
+      and without < > ` * \ $ { } %
   safe_name:
     # a name that becomes part of a file name (results/<study>/<name>...)
     type: string
@@ -79,14 +125,25 @@ properties:
     description: re-run simulations when an engine source file (src/geldp/*.py) is newer than their results
     type: boolean
     default: true
-  run_label:
+  readings:
     description: >-
-      a label that the headline table, the report and the figure titles show (empty: none).
-      config/calibrated.yaml sets it: that run is fitted to the paper's numbers, not the
-      physical reading. It is shown as text wherever it lands, and restricted to one line
-      of plain text
-    $ref: "#/definitions/label"
-    default: ""
+      the readings of the paper run side by side, each with its results under
+      results/readings/<name>/ (docs/readings.md); names of reading_options. The first is the
+      default reading: fig_<label> draws its figure
+    type: array
+    minItems: 1
+    uniqueItems: true
+    items: {$ref: "#/definitions/pipeline_reading_name"}
+    default: [physical, calibrated, as_printed]
+  reading_options:
+    description: >-
+      what each reading is: base (fidelity registry readings joined by "+", on top of the engine
+      defaults), then its overrides and case_overrides; its analysis keys replace config
+      analysis. config/calibrated.yaml defines calibrated
+    type: object
+    propertyNames: {$ref: "#/definitions/pipeline_reading_name"}
+    additionalProperties: {$ref: "#/definitions/pipeline_reading"}
+    default: {}
   failed_runs:
     description: >-
       what a simulation that fails (engine exit 3: ill-posed, step-size collapse, unphysical
@@ -204,6 +261,8 @@ properties:
           s2c_force_floor: {description: "S2c: f_DP counts as > 0 where f_DP > -floor * max|f_DP|", type: number, minimum: 0}
           s3b_equal_tol: {description: "S3b: spread of the 1-5 M end heights (units of H)", type: number, minimum: 0}
           s3b_differ_min: {description: "S3b: |h_end(0 M) - mean h_end(1-5 M)| must exceed this", type: number, minimum: 0}
+          s3b_steady_rate: {description: "S3b: the 0 M gel is steady when |dh/dt| over the last 10 % of its window is at most this times its peak |dh/dt|", type: number, minimum: 0, default: 0.01}
+          s3b_bound_tol: {description: "S3b: the 0 M bound copper is constant when max |phi_b_total - phi_b_total(0)| / phi_b_total(0) is at most this", type: number, minimum: 0, default: 1.0e-6}
         required: [m2_linear_tol, s2a_min_r2, s2b_max_spread, s2c_force_floor, s3b_equal_tol, s3b_differ_min]
     required: [tolerance, checks]
   plot:
@@ -322,6 +381,14 @@ properties:
           dt_min: {description: "smallest step before the run counts as collapsed", type: number, exclusiveMinimum: 0}
           accept: {description: "error accepted against the reference", type: number, exclusiveMinimum: 0}
         required: [window, dt_start, dt_min, accept]
+      accuracy:
+        description: the accuracy of every reading's grid (`snakemake accuracy`)
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          factor: {description: "how many times finer the reference grid is", type: integer, minimum: 2, maximum: 8, default: 4}
+          max_relative_error: {description: "the target: max_t |h - h_ref| / max_t h_ref", type: number, exclusiveMinimum: 0, default: 1.0e-3}
       gci:
         description: "the grid convergence index"
         type: object

@@ -87,7 +87,10 @@ def simulate(job: Job) -> None:
 
     provenance = P.record(job.config)  # read here, not a param: a new commit re-runs nothing
     for case, out, log in zip(job.params.cases, job.output, job.log, strict=True):
-        runner.run_case(case, out, list(job.params.sets[case]), log, provenance=provenance)
+        # in a worker process where the run has them (geldp.pipeline.pool): the integrators then
+        # share no interpreter lock with each other or with Snakemake's scheduler
+        pool.call(runner.run_case, case=case, out=out, sets=list(job.params.sets[case]), log=log,
+                  provenance=provenance, summary=False)
 
 
 def check(job: Job) -> None:
@@ -130,44 +133,104 @@ SERIES_COLUMNS = ["case", "t", "h", "phi_b_total", "f_dp", "f_el"]
 PROFILE_COLUMNS = ["case", "t_requested", "t", "Z", "F_DP", "strain_rate", "elastic_force", "J", "Phi0", "Phi_b"]
 
 
+def _plain_plan(plan):
+    return None if plan is None else dict(plan)
+
+
 def tables(job: Job) -> None:
     """Tidy tables of every simulated case (failed cases appear with their reason), and the
-    solver timings (measurements of the machine) apart from them."""
+    solver timings (measurements of the machine) apart from them; written in a worker process
+    where the run has them (:mod:`geldp.pipeline.pool`)."""
+    summary = pool.call(write_tables, sims=list(job.input.sims), plan=_plain_plan(job.params.plan),
+                        analysis=dict(job.params.analysis), out=dict(job.output.items()))
+    with job_log(job) as log:
+        print(summary, file=log)
+
+
+def write_tables(sims, plan, analysis, out) -> str:
     import pandas as pd
 
     from . import tables as T
 
-    cfg = job.params.analysis
-    with job_log(job) as log:
-        results = load_results(job.input.sims, job.params.plan)
-        metrics, series, profiles, timings = [], [], [], []
-        for case, r in results.items():
-            metrics.append(A.case_metrics(r, cfg))
-            timings.append(A.solver_timing(r))
-            if A.is_ok(r):
-                series += A.tidy_series(r)
-                profiles += A.tidy_profiles(r, cfg["profile_times"])
-            else:
-                print(f"{case}: failed: {r.get('reason')}", file=log)
-        T.write(pd.DataFrame(metrics), csv=job.output.metrics)
-        T.write(pd.DataFrame(timings), csv=job.output.timings)
-        T.write(pd.DataFrame(series, columns=SERIES_COLUMNS), csv=job.output.timeseries)
-        T.write(pd.DataFrame(profiles, columns=PROFILE_COLUMNS), csv=job.output.profiles)
-        print(f"{len(metrics)} cases, {len(series)} series rows, {len(profiles)} profile rows", file=log)
+    results = load_results(sims, plan)
+    metrics, series, profiles, timings, lines = [], [], [], [], []
+    for case, r in results.items():
+        metrics.append(A.case_metrics(r, analysis))
+        timings.append(A.solver_timing(r))
+        if A.is_ok(r):
+            series += A.tidy_series(r)
+            profiles += A.tidy_profiles(r, analysis["profile_times"])
+        else:
+            lines.append(f"{case}: failed: {r.get('reason')}")
+    T.write(pd.DataFrame(metrics), csv=out["metrics"])
+    T.write(pd.DataFrame(timings), csv=out["timings"])
+    T.write(pd.DataFrame(series, columns=SERIES_COLUMNS), csv=out["timeseries"])
+    T.write(pd.DataFrame(profiles, columns=PROFILE_COLUMNS), csv=out["profiles"])
+    lines.append(f"{len(metrics)} cases, {len(series)} series rows, {len(profiles)} profile rows")
+    return "\n".join(lines)
 
 
 def headline(job: Job) -> None:
-    """results/tables/headline.{csv,md,html,json}: every claim, paper vs ours, verdict."""
+    """One reading's headline.{csv,md,html,json}: every claim, paper vs ours, verdict
+    (in a worker process where the run has them)."""
+    p = job.params
+    summary = pool.call(write_headline, sims=list(job.input.sims), estimates=job.input.estimates, plan=_plain_plan(p.plan),
+                        figures=dict(p.figures), headline_cfg=dict(p.headline), analysis=dict(p.analysis),
+                        reading=p.reading, label=p.label, out=dict(job.output.items()))
+    with job_log(job) as log:
+        print(summary, file=log)
+
+
+def write_headline(sims, estimates, plan, figures, headline_cfg, analysis, reading, label, out) -> str:
+    from types import SimpleNamespace
+
+    from . import render
+
+    results = load_results(sims, plan)
+    estimated = json.loads(Path(estimates).read_text())
+    rows = H.evaluate(H.evidence(results, estimated, figures, headline_cfg, analysis))
+    failed = {c: r.get("reason") for c, r in results.items() if not A.is_ok(r)}
+    return render.headline(rows, H.COLUMNS, H.verdict_summary(rows), failed, reading, label, SimpleNamespace(**out))
+
+
+def _headlines(paths) -> dict[str, dict[str, Any]]:
+    """reading -> its headline.json (results/readings/<reading>/tables/headline.json)."""
+    out = {}
+    for path in paths:
+        data = json.loads(Path(path).read_text())
+        out[data["reading"]] = data
+    return out
+
+
+def readings_headline(job: Job) -> None:
+    """results/tables/headline.* and readings.*: every reading's headline side by side, and
+    which claims each reading reproduces, with the grid each ran on."""
     from . import render
 
     with job_log(job) as log:
-        results = load_results(job.input.sims, job.params.plan)
-        estimated = json.loads(Path(job.input.estimates).read_text())
-        ev = H.evidence(results, estimated, job.params.figures, job.params.headline, job.params.analysis)
-        rows = H.evaluate(ev)
-        failed = {c: r.get("reason") for c, r in results.items() if not A.is_ok(r)}
-        summary = render.headline(rows, H.COLUMNS, H.verdict_summary(rows), failed, job.params.run_label, job.output)
+        heads = _headlines(job.input.headlines)
+        rows = {r: heads[r]["rows"] for r in job.params.readings}
+        lines = [H.reading_line(r, spec["label"], job.params.grids[r], rows[r]) for r, spec in job.params.readings.items()]
+        render.readings_headline(H.side_by_side(rows), H.claims_by_reading(rows), lines, job.output)
+        print("\n".join(lines), file=log)
+
+
+def dashboard(job: Job) -> None:
+    """results/figures/dashboard.{png,pdf}: every claim under every reading at a glance."""
+    with job_log(job) as log:
+        summary = pool.call(draw_dashboard, headlines=list(job.input.headlines), png=job.output.png,
+                            pdf=job.output.pdf, dpi=job.params.dpi,
+                            png_meta=P.figure_metadata(job.config, "png", figure="dashboard"),
+                            pdf_meta=P.figure_metadata(job.config, "pdf", figure="dashboard"))
         print(summary, file=log)
+
+
+def draw_dashboard(headlines, png, pdf, dpi, png_meta, pdf_meta) -> str:
+    from ..plotting import dashboard as D
+
+    heads = _headlines(headlines)
+    D.draw(heads, png, pdf, dpi, png_meta, pdf_meta)
+    return f"dashboard: {len(heads)} readings"
 
 
 def provenance(job: Job) -> None:
@@ -201,10 +264,12 @@ def provenance(job: Job) -> None:
 
 def captions(job: Job) -> None:
     """The report's figure captions (RST): each figure's description from the figure registry,
-    the claims it shows from the claims registry, their verdicts from headline.json."""
+    the claims it shows from the claims registry, their verdicts under each reading from its
+    headline.json (the report shows the section of the figure's own reading)."""
     from .. import report
 
-    verdicts = json.loads(Path(job.input.headline).read_text())["by_claim"]
+    heads = _headlines(job.input.headlines)
+    verdicts = {r: heads[r]["by_claim"] for r in job.params.readings}
     for path in job.output:
         Path(path).write_text(report.caption(Path(path).stem, verdicts))
 
@@ -217,7 +282,7 @@ def figure(job: Job) -> None:
     summary = pool.call(draw_figure, name=name, sims=list(job.input.sims), spec=dict(job.params.spec),
                         analysis=dict(job.params.analysis), dpi=job.params.dpi, png=job.output.png,
                         pdf=job.output.pdf, png_meta=P.figure_metadata(job.config, "png", figure=name),
-                        pdf_meta=P.figure_metadata(job.config, "pdf", figure=name), label=job.params.run_label,
+                        pdf_meta=P.figure_metadata(job.config, "pdf", figure=name), label=job.params.label,
                         plan=dict(job.params.plan))
     with job_log(job) as log:
         print(summary, file=log)

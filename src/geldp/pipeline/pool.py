@@ -1,4 +1,5 @@
-"""Worker processes for the jobs that hold the interpreter lock: figures and timed study runs.
+"""Worker processes for the jobs that hold the interpreter lock: simulations, figures, tables
+and timed study runs.
 
 The Snakemake process runs this workflow's jobs as threads (:mod:`geldp.pipeline.job`), and
 threads share one interpreter lock: matplotlib holds it while it draws, the engine's
@@ -31,8 +32,10 @@ from concurrent.futures.process import BrokenProcessPool
 
 from ..engine import control
 
-# the figure jobs' modules (the study jobs import the engine in their worker, once)
-PRELOAD = ["geldp.pipeline.worker_env", "geldp.plotting.paper", "geldp.pipeline.jobs", "matplotlib.backends.backend_pdf"]
+# the modules of the jobs the workers run (simulations, figures, tables), imported once in the
+# forkserver while Snakemake plans the run: every worker is forked with them
+PRELOAD = ["geldp.pipeline.worker_env", "geldp.plotting.paper", "geldp.pipeline.jobs", "matplotlib.backends.backend_pdf",
+           "geldp.pipeline.runner", "geldp.engine.simulation", "geldp.engine.io"]
 _DROPPED = "geldp.pipeline.pool: dropped on a stop request"
 _STATE: dict = {"workers": 0, "executor": None, "stop": None}
 _LOCK = threading.Lock()
@@ -119,6 +122,10 @@ def call(func, /, **kwargs):
                     if future.cancel():
                         out = _DROPPED
                         break
+    except control.RunInterrupted:
+        if control.stop_requested():  # stopped in the worker through the pool's event: say why
+            raise control.RunInterrupted(control.stop_reason()) from None
+        raise
     except BrokenProcessPool as err:
         with _LOCK:
             if _STATE["executor"] is executor:

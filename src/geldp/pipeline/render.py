@@ -19,26 +19,67 @@ def _g(digits: int):
 
 
 # ------------------------------------------------------------------------------ pipeline
+def _json_safe(value: Any) -> Any:
+    """NaN and infinities as null (strict JSON)."""
+    import math
+
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    if isinstance(value, Mapping):
+        return {k: _json_safe(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_json_safe(v) for v in value]
+    return value
+
+
 def headline(rows: Sequence[Mapping[str, Any]], columns: Sequence[str], by_claim: Mapping[str, str],
-             failed: Mapping[str, str], label: str, out) -> str:
-    """results/tables/headline.{csv,md,html,json}; returns the summary line (verdict: count)."""
+             failed: Mapping[str, str], reading: str, label: str, out) -> str:
+    """One reading's results/readings/<reading>/tables/headline.{csv,md,html,json}; returns the
+    summary line (verdict: count)."""
     import pandas as pd
 
     df = pd.DataFrame(list(rows), columns=list(columns))
     counts = df["verdict"].value_counts().to_dict()
     summary = ", ".join(f"{v}: {n}" for v, n in counts.items())
     failed_line = ("Failed simulations: " + "; ".join(f"{c}: {why}" for c, why in failed.items())) if failed else ""
-    md_label = f"**Run: {label}**\n\n" if label else ""
-    md_head = (f"# Headline: the paper's claims against this reproduction{f' ({label})' if label else ''}\n\n"
-               f"{md_label}Rows: {len(df)} ({summary}).\n\n" + (failed_line + "\n\n" if failed else ""))
-    html_head = (([T.paragraph(f"Run: {label}", bold=True)] if label else []) + [T.paragraph(f"Rows: {len(df)} ({summary}).")]
+    md_head = (f"# Headline: the paper's claims against this reproduction, reading {reading}\n\n"
+               f"**Reading {reading}: {label}**\n\nRows: {len(df)} ({summary}).\n\n"
+               + (failed_line + "\n\n" if failed else ""))
+    html_head = ([T.paragraph(f"Reading {reading}: {label}", bold=True), T.paragraph(f"Rows: {len(df)} ({summary}).")]
                  + ([T.paragraph(failed_line)] if failed else []))
     T.write(df, csv=out.csv, md=out.md, md_rows=list(rows), md_columns=list(columns), md_head=md_head,
-            html=out.html, title="Headline" + (f" ({label})" if label else ""), html_head=html_head,
+            html=out.html, title=f"Headline, reading {reading}", html_head=html_head,
             float_format=lambda x: f"{x:+.3g}")
     with open(out.json, "w") as f:
-        json.dump({"by_claim": dict(by_claim), "counts": counts, "failed": dict(failed), "run_label": label}, f, indent=1)
+        json.dump(_json_safe({"reading": reading, "label": label, "by_claim": dict(by_claim), "counts": counts,
+                              "failed": dict(failed), "rows": [dict(r) for r in rows]}), f, indent=1)
     return summary
+
+
+def readings_headline(table, claims, summaries, out) -> None:
+    """results/tables/headline.* (a column group per reading, the paper's value once) and
+    results/tables/readings.* (which claims each reading reproduces); ``table``, ``claims``:
+    frames with two-level columns (group, column); ``summaries``: one line per reading."""
+    flat = table.copy()
+    flat.columns = [b if not a else f"{a}_{b}" for a, b in table.columns]
+    flat.to_csv(out.csv, index=False)
+    claims_flat = claims.copy()
+    claims_flat.columns = [b if not a else a for a, b in claims.columns]
+    claims_flat.to_csv(out.claims_csv, index=False)
+    lines = "".join(f"* {line}\n" for line in summaries)
+    Path(out.md).write_text("# Headline: the paper's claims under each reading\n\n" + lines + "\n"
+                            + T.markdown(flat, list(flat.columns)))
+    Path(out.claims_md).write_text("# Which claims each reading reproduces\n\n" + lines + "\n"
+                                   + T.markdown(claims_flat, list(claims_flat.columns)))
+    blocks = [T.bullets(summaries)]
+    Path(out.html).write_text(T.html_page("Headline: every reading", [
+        T.heading("The paper's claims under each reading"), *blocks,
+        T.html_table(table, float_format=lambda x: f"{x:+.3g}", table_id="headline-readings", border=1)]))
+    Path(out.claims_html).write_text(T.html_page("Which claims each reading reproduces", [
+        T.heading("Which claims each reading reproduces"), *blocks,
+        T.html_table(claims, table_id="readings-claims", border=1)]))
+    with open(out.json, "w") as f:
+        json.dump(_json_safe({"summaries": list(summaries), "table": flat.to_dict("records")}), f, indent=1)
 
 
 def parameter_table(rows: Sequence[Mapping[str, Any]], out) -> None:
@@ -64,6 +105,25 @@ def provenance(rows: Sequence[Mapping[str, Any]], head: Sequence[tuple[str, str]
         T.html_table(summary, table_id="provenance-summary", border=1),
         T.html_table(table, table_id="provenance-cases", border=1)]))
     return n_bad
+
+
+def accuracy(rows, worst, cfg: Mapping[str, Any], out) -> None:
+    """results/tables/accuracy.{csv,md,html} (:mod:`geldp.study.accuracy`)."""
+    import pandas as pd
+
+    from ..study.accuracy import COLUMNS
+
+    frame = pd.DataFrame(list(rows), columns=COLUMNS)
+    best = pd.DataFrame(list(worst))
+    head = (f"Every case of every reading on its own grid against a grid {cfg['factor']}x finer at the same tolerances: "
+            f"max_t |h - h_ref| / max_t h_ref; target <= {cfg['max_relative_error']:g}.")
+    frame.to_csv(out.csv, index=False)
+    Path(out.md).write_text("# Accuracy of each reading's grid\n\n" + head + "\n\n" + T.markdown(best, list(best.columns))
+                            + "\n" + T.markdown(frame, COLUMNS))
+    Path(out.html).write_text(T.html_page("Accuracy of each reading's grid", [
+        T.heading("Accuracy of each reading's grid"), T.paragraph(head),
+        T.html_table(best, float_format=_g(3), table_id="accuracy-worst", border=1),
+        T.html_table(frame, float_format=_g(3), table_id="accuracy-cases", border=1)]))
 
 
 # ------------------------------------------------------------------------------ fidelity
@@ -175,7 +235,6 @@ def calibration(res: Mapping[str, Any], overrides: Mapping[str, Any], threshold:
     the report's tables (CSV, HTML), the verdict (Markdown, RST, HTML), the profile figure and
     the overrides of the best fit (config/calibrated.yaml's content)."""
     import pandas as pd
-    import yaml
 
     from ..plotting import studies as plots
     from ..study.calibration import report as CR
@@ -204,8 +263,23 @@ def calibration(res: Mapping[str, Any], overrides: Mapping[str, Any], threshold:
     bounds = {v.name: (v.lo, v.hi) for v in VARIABLES}
     plots.plot_calibration_profiles(res["profiles"], bounds, best, f"Profiles of the cost, reading "
                                     f"{res['best_reading']} (fitted to the paper's numbers)", out.profiles)
-    with open(out.overrides, "w") as f:
-        f.write(f"# best fit of `snakemake calibrate` (reading {res['best_reading']}): fitted to the paper's numbers\n")
-        yaml.safe_dump({"run_label": "calibrated: fitted to the paper's numbers",
-                        "overrides": {k: (float(v) if isinstance(v, float) else v) for k, v in overrides.items()},
-                        "analysis": {"release_threshold": float(threshold)}}, f, sort_keys=False)
+    Path(out.reading).write_text(calibrated_reading(res["best_reading"], overrides, threshold))
+
+
+def six_digits(x: float) -> float:
+    """``x`` rounded to 6 significant digits (the calibrated reading's constants: far inside
+    their uncertainty, results/calibration/constants.csv)."""
+    return float(f"{float(x):.6g}")
+
+
+def calibrated_reading(best_reading: str, overrides: Mapping[str, Any], threshold: float) -> str:
+    """The calibrated reading as config/calibrated.yaml holds it (its grids apart): label, the
+    best discrete reading as ``base``, the fitted constants (6 digits) and release threshold."""
+    import yaml
+
+    reading = {"label": "fitted to the paper's numbers", "base": best_reading,
+               "overrides": {k: (six_digits(v) if isinstance(v, float) else v) for k, v in overrides.items()},
+               "analysis": {"release_threshold": six_digits(threshold)}}
+    return (f"# best fit of `snakemake calibrate` (reading {best_reading}): fitted to the paper's numbers;\n"
+            "# config/calibrated.yaml holds it, with the grids the reading needs (tests/test_readings.py)\n"
+            + yaml.safe_dump({"reading_options": {"calibrated": reading}}, sort_keys=False))

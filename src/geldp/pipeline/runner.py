@@ -1,9 +1,9 @@
 """The pipeline's simulation jobs: run one case in the calling process and record its outcome.
 
-Used by the ``simulate`` job (:func:`geldp.pipeline.jobs.simulate`): with the default profile
-(``force-use-threads``) Snakemake executes it in its own process, so py-pde, numba and scipy
-are imported once per workflow run instead of once per job (~0.9 s each against ~0.1 s of
-solving); on a cluster each job (or group) is a process of its own.
+Used by the ``simulate`` job (:func:`geldp.pipeline.jobs.simulate`): in a worker process of
+:mod:`geldp.pipeline.pool` where the run has them (their forkserver has imported py-pde, numba
+and scipy once, ~0.9 s against ~0.1 s of solving), else in the job's thread; on a cluster
+each job (or group) is a process of its own.
 
 Outcomes, as with ``geldp simulate``:
 
@@ -183,21 +183,23 @@ def simulation_priorities(families: Mapping[str, Sequence[str]]) -> dict[str, in
 
 # --- running --------------------------------------------------------------------------------
 def run_case(case: str, out: str, sets: list[str], log: str | None = None, *, write: bool = True,
-             provenance: dict | None = None) -> dict:
+             provenance: dict | None = None, summary: bool = True) -> dict | None:
     """Simulate ``case`` with ``KEY=VALUE`` overrides ``sets`` into ``out``.
 
     Returns a summary dict: ``status`` (``ok`` or ``failed``), ``category``, ``cause``,
     ``t_fail``, ``reason``, ``stats`` (the engine's solver statistics), ``h`` and ``t``
     (successful runs), ``timing``. ``write=False`` writes nothing (the stress map keeps
     only the summary). ``provenance`` (code version, config hash, package versions of the
-    workflow run) is stored as the result's attribute. ``own_process``: this is a job process
+    workflow run) is stored as the result's attribute; ``summary=False`` returns None instead
+    (a worker process: nothing to send back). ``own_process``: this is a job process
     of its own (a cluster job), whose runs stop when its parent process is gone
     (:func:`_stop_when_orphaned`). An exception (bad input, an
     interruption, a full disk) is logged, then re-raised: the job fails and nothing is
     left under ``out``.
     """
     try:
-        return _run_case(case, out, sets, log, write=write, provenance=provenance)
+        result = _run_case(case, out, sets, log, write=write, provenance=provenance)
+        return result if summary else None
     except BaseException as err:
         if log:
             Path(log).parent.mkdir(parents=True, exist_ok=True)

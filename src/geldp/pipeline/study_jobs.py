@@ -58,7 +58,7 @@ def _fidelity_reading(job: Job) -> None:
     from ..study import fidelity as F
     from ..study.runs import estimates
 
-    name = job.wildcards.reading
+    name = job.wildcards.fidelity_reading
     with job_log(job, c_level=True) as log:
         start = time.perf_counter()
         reading = F.get_reading(name)
@@ -186,6 +186,38 @@ def _benchmark_scaling(job: Job) -> None:
         render.scaling(frame, SC.summary(frame), cfg, f"{stamp['machine']}; {stamp['date']}", job.output)
 
 
+# ----------------------------------------------------------------------------- accuracy
+def accuracy_case(job: Job) -> None:
+    """One case of one reading against the grid ``params.factor`` times finer (JSON), in a
+    worker process where this run has them."""
+    from ..engine.io import write_bytes_atomic
+    from ..engine.parameters import parse_assignments
+    from ..study import accuracy as AC
+
+    p = job.params
+    row = pool.call(AC.case_error, reading=job.wildcards.reading, case=job.wildcards.case,
+                    options=parse_assignments(list(p.sets)), factor=int(p.cfg["factor"]),
+                    max_relative_error=float(p.cfg["max_relative_error"]))
+    with job_log(job) as log:
+        print(f"{row['reading']} {row['case']}: grid {row['grid']} against {row['ref_grid']}: "
+              f"{row.get('rel_error', 'nan')} ({row['status']})", file=log)
+    write_bytes_atomic(job.output[0], json.dumps(row, indent=1, default=str).encode())
+
+
+def accuracy_table(job: Job) -> None:
+    """results/tables/accuracy.{csv,md,html}: every reading's cases against the finer grid, and
+    the worst relative error per reading."""
+    from ..study import accuracy as AC
+    from . import render
+
+    rows = [_read_json(p) for p in job.input.rows]
+    worst = AC.worst_by_reading(rows)
+    render.accuracy(rows, worst, dict(job.params.cfg), job.output)
+    with job_log(job) as log:
+        for w in worst:
+            print(w, file=log)
+
+
 # ------------------------------------------------------------------------------- stress
 def stress_run(job: Job) -> None:
     """One run of the stress map -> its class and evidence (JSON), in this process (a run is
@@ -219,7 +251,7 @@ to the terminal."""
     from ..study.calibration import report as CR
     from ..study.calibration import study as CS
     from ..study.calibration.forward import MAX_VOLUME_CHANGE
-    from ..study.calibration.targets import SIM_VARS, THR, engine_overrides, reading_options
+    from ..study.calibration.targets import SIM_VARS, THR, engine_overrides
     from . import render
 
     cfg = dict(job.params.cfg)
@@ -241,8 +273,7 @@ to the terminal."""
         res["forward_runs"] = CR.forward_runs(res)
         best = res["fits"][res["best_reading"]][0]["values"]
         # the fit ran with the J cap raised (MAX_VOLUME_CHANGE): Scenario 2 at 3R passes J = 10 there
-        overrides = {**reading_options(res["best_reading"]), **engine_overrides({k: best[k] for k in SIM_VARS}),
-                     "max_volume_change": MAX_VOLUME_CHANGE}
+        overrides = {**engine_overrides({k: best[k] for k in SIM_VARS}), "max_volume_change": MAX_VOLUME_CHANGE}
         render.calibration(res, overrides, best[THR], job.output)
         say(f"done: best reading {res['best_reading']}, chi2 {2 * res['fits'][res['best_reading']][0]['cost']:.3f}; "
             f"{res['forward_runs']} forward runs; {time.perf_counter() - t0:.1f} s")

@@ -55,7 +55,20 @@ def _coerced(config: Mapping[str, Any]) -> dict[str, Any]:
         plain["overrides"] = _coerce_options(plain["overrides"])
     if isinstance(plain.get("case_overrides"), Mapping):
         plain["case_overrides"] = {c: _coerce_options(v) for c, v in plain["case_overrides"].items()}
+    if isinstance(plain.get("reading_options"), Mapping):
+        plain["reading_options"] = {name: _coerced_reading(spec) for name, spec in plain["reading_options"].items()}
     return plain
+
+
+def _coerced_reading(spec: Any) -> Any:
+    if not isinstance(spec, Mapping):
+        return spec
+    out = dict(spec)
+    if "overrides" in out:
+        out["overrides"] = _coerce_options(out["overrides"])
+    if isinstance(out.get("case_overrides"), Mapping):
+        out["case_overrides"] = {c: _coerce_options(v) for c, v in out["case_overrides"].items()}
+    return out
 
 
 def check_schema(config: Mapping[str, Any], schema_path: str | Path = SCHEMA) -> None:
@@ -64,22 +77,41 @@ def check_schema(config: Mapping[str, Any], schema_path: str | Path = SCHEMA) ->
 
 
 def check_engine_options(config: Mapping[str, Any], cases=None) -> None:
-    """Resolve every option set the pipeline passes, with the engine's own checks."""
+    """Resolve every option set the pipeline passes, with the engine's own checks: the
+    configuration's overrides, then every case under every reading it runs."""
+    from .readings import from_config
+
     glob = dict(config.get("overrides") or {})
     try:
         Parameters(glob)
     except ParameterError as err:
         raise ConfigError(f"config overrides: {err}") from None
     per_case = config.get("case_overrides") or {}
-    names = list(dict.fromkeys([*(cases or []), *per_case]))
-    for case in names:
-        merged = dict(glob)
-        merged.update(per_case.get(case) or {})
-        try:
-            case_parameters(case, merged)
-        except ParameterError as err:
-            where = f"case_overrides.{case}" if case in per_case else f"overrides (case {case})"
-            raise ConfigError(f"config {where}: {err}") from None
+    for reading in from_config(config).values():
+        names = list(dict.fromkeys([*(cases or []), *per_case, *reading.case_overrides]))
+        for case in names:
+            try:
+                case_parameters(case, reading.options(case, config))
+            except ParameterError as err:
+                if case in per_case:
+                    where, under = f"case_overrides.{case}", f" (reading {reading.name})"
+                elif case in reading.case_overrides:
+                    where, under = f"reading_options.{reading.name}.case_overrides.{case}", ""
+                elif reading.overrides or reading.base != "default":
+                    where, under = f"reading_options.{reading.name}", f" (case {case})"
+                else:
+                    where, under = "overrides", f" (case {case})"
+                raise ConfigError(f"config {where}: {err}{under}") from None
+
+
+def check_readings(config: Mapping[str, Any]) -> None:
+    """Every reading config ``readings`` names is defined in ``reading_options``."""
+    defined = config.get("reading_options") or {}
+    for name in config.get("readings") or []:
+        if name not in defined:
+            known = ", ".join(defined) or "none"
+            raise ConfigError(f"config readings: {name!r} is not defined in reading_options (defined: {known}; "
+                              f"config/calibrated.yaml defines calibrated)")
 
 
 def used_cases(config: Mapping[str, Any]) -> list[str]:
@@ -118,6 +150,13 @@ def check_pipeline_options(config: Mapping[str, Any]) -> None:
     per_case = config.get("case_overrides")
     sets = [("overrides", config.get("overrides"))]
     sets += [(f"case_overrides.{c}", v) for c, v in per_case.items()] if isinstance(per_case, Mapping) else []
+    readings = config.get("reading_options")
+    for name, spec in (readings.items() if isinstance(readings, Mapping) else []):
+        if isinstance(spec, Mapping):
+            sets.append((f"reading_options.{name}.overrides", spec.get("overrides")))
+            cases = spec.get("case_overrides")
+            sets += ([(f"reading_options.{name}.case_overrides.{c}", v) for c, v in cases.items()]
+                     if isinstance(cases, Mapping) else [])
     for where, values in sets:
         for key, hint in PIPELINE_OPTIONS.items():
             if isinstance(values, Mapping) and key in values:
@@ -310,24 +349,50 @@ def check_config(config: Mapping[str, Any], schema_path: str | Path = SCHEMA) ->
     check_finite(_plain(config))
     check_pipeline_options(config)
     check_schema(config, schema_path)
-    check_engine_options(config, used_cases(config))
+    import copy
+
+    filled = apply_defaults(copy.deepcopy(_coerced(config)), schema_path)
+    check_readings(filled)
+    check_engine_options(filled, used_cases(filled))
     check_studies(config)
+
+
+def merged_files(paths) -> dict[str, Any]:
+    """Config files read strictly and merged as Snakemake merges them (a later file's mappings
+    update the earlier ones' key by key; any other value replaces)."""
+    def update(into: dict, new: Mapping) -> dict:
+        for key, value in new.items():
+            if isinstance(value, Mapping) and isinstance(into.get(key), Mapping):
+                into[key] = update(dict(into[key]), value)
+            else:
+                into[key] = value
+        return into
+
+    config: dict[str, Any] = {}
+    for path in paths:
+        config = update(config, check_yaml_file(path))
+    return config
+
+
+# the files the Snakefile reads, in its order
+WORKFLOW_FILES = ["config/config.yaml", "config/calibrated.yaml"]
 
 
 def main(argv: list[str] | None = None) -> int:
     import argparse
 
     p = argparse.ArgumentParser(prog="python -m geldp.pipeline.validation", description=__doc__.split("\n\n")[0])
-    p.add_argument("config", nargs="?", default="config/config.yaml")
+    p.add_argument("config", nargs="*", default=WORKFLOW_FILES,
+                   help="config files, merged in this order (default: the Snakefile's)")
     p.add_argument("--schema-file", default=str(SCHEMA))
     args = p.parse_args(argv)
     try:
-        config = check_yaml_file(args.config)
+        config = merged_files(args.config)
         check_config(config, args.schema_file)
     except ConfigError as err:
         print(err, file=sys.stderr)
         return 2
-    print(f"{args.config}: ok")
+    print(f"{', '.join(args.config)}: ok")
     return 0
 
 

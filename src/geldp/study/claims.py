@@ -178,8 +178,9 @@ _CLAIM_LIST = [
     Claim("S3a", "Scenario 3 (acid flow, dp = 0.1): s up to 19.30/tau (5 M), ~44x Scenario 1", "ch2_figure3",
           "the rate is limited by the acid supply at Z = 0 (NOTES 4): no scanned parameter reaches 19.3; "
           "a fixed-fraction inlet is already the fastest reading (the text's flux inlet gives 0.002-0.02)"),
-    Claim("S3b", "Scenario 3: 1-5 M relax to the same equilibrium height; 0 M reaches a flow-compressed equilibrium",
-          "ch2_figure3", "with the mixing stress the 1-5 M and 0 M end heights lie within 0.005 H of each other"),
+    Claim("S3b", "Scenario 3: 1-5 M relax to the same equilibrium height; 0 M (flow only) reaches a steady "
+          "equilibrium of its own, with the bound copper constant", "ch2_figure3",
+          "the 0 M gel is still moving at t_end, or ends within headline.checks.s3b_differ_min of the 1-5 M height"),
     Claim("S3c", "Scenario 3: U ~ 0.1 (unitless), Peclet ~ 1e-3 in the gel", "ch2_figure3",
           "U = k_f,min dp with dp = 0.1 is set by the permeability a, b (NOTES 1)"),
     Claim("A1", "F_DP(Z) and d eps/dt(Z) at t = 0.1, 0.15, 0.25: higher acid molarity gives a larger diffusiophoretic force and strain rate",
@@ -433,20 +434,45 @@ def _check_s3b(ev):
             f"spread of the 1-5 M end heights <= {chk['s3b_equal_tol']:g} H", note)
 
 
+def _steady_rate(t, h) -> tuple[float, float]:
+    """(|dh/dt| over the last 10 % of the window, a least-squares slope; the largest |dh/dt|
+    of the run, from differences of the stored heights)."""
+    t, h = np.asarray(t, float), np.asarray(h, float)
+    last = t >= t[0] + 0.9 * (t[-1] - t[0])
+    if last.sum() < 2:
+        last = slice(-2, None)
+    end = abs(float(np.polyfit(t[last], h[last], 1)[0]))
+    peak = float(np.max(np.abs(np.diff(h) / np.diff(t)))) if len(t) > 1 else 0.0
+    return end, peak
+
+
 def _check_s3b_zero(ev):
-    """0 M reaches a *flow-compressed* equilibrium: it ends below its initial height h0, and
-    apart from the 1-5 M height. Not compressed -> 'differs' (the paper's statement is a sign)."""
+    """0 M (solvent flow only) reaches a steady equilibrium, with the bound copper constant, at
+    a height apart from the 1-5 M one (the paper: "reaches equilibrium where the flow induced
+    stress is balanced by the gel elasticity and contractile stress by the constant bound agent
+    profile"). The sign of h_end - h0 is reported for information: the text gives none."""
     chk = ev.headline["checks"]
     ends, zero, note = _s3b_heights(ev)
     if ends is None:
-        return None, "0 M end height", note
-    change = float(zero["h_end"] - zero["h0"])
+        return None, "0 M steady equilibrium", note
+    case = zero["case"]
+    r = ev.results[case]
+    rate, peak = _steady_rate(r["t"], r["h"])
+    bound = np.asarray(r["series"].get("bound_copper", [np.nan]), float)
+    drift = float(np.max(np.abs(bound - bound[0])) / bound[0]) if bound[0] > 0 else float("nan")
     apart = float(abs(zero["h_end"] - ends.mean()))
-    passed = change < 0 and apart >= chk["s3b_differ_min"]
-    return (passed, "0 M end height: flow-compressed (h_end < h0)",
-            f"h_end(0 M) {zero['h_end']:.4f}, h0 {zero['h0']:.4f}: h_end - h0 = {change:+.3g} "
-            f"({'compressed' if change < 0 else 'not compressed'}); {apart:.3g} from the 1-5 M mean",
-            f"h_end(0 M) - h0 < 0 and |h_end(0 M) - mean h_end(1-5 M)| >= {chk['s3b_differ_min']:g} H", note)
+    change = float(zero["h_end"] - zero["h0"])
+    steady = rate <= chk["s3b_steady_rate"] * peak
+    constant = A.finite(drift) and drift <= chk["s3b_bound_tol"]
+    passed = steady and constant and apart >= chk["s3b_differ_min"]
+    sign = "swells" if change > 0 else "compresses" if change < 0 else "unchanged"
+    return (passed, "0 M steady equilibrium, apart from 1-5 M",
+            f"|dh/dt| at t_end {rate:.2g} ({rate / peak if peak else float('nan'):.2g} of its peak {peak:.2g}); "
+            f"bound copper drift {drift:.2g}; h_end(0 M) {zero['h_end']:.4f}, {apart:.3g} from the 1-5 M mean; "
+            f"for information: h_end - h0 = {change:+.3g} ({sign}; the text gives no sign)",
+            f"|dh/dt| over the last 10 % of the window <= {chk['s3b_steady_rate']:g} x its peak, bound copper "
+            f"constant within {chk['s3b_bound_tol']:g}, |h_end(0 M) - mean h_end(1-5 M)| >= {chk['s3b_differ_min']:g} H",
+            note)
 
 
 def _check_a1(ev):
@@ -512,7 +538,7 @@ ROWS: list[Number | Check] = [
     Number("S3a ratio", "S3a", "s(S3, 5 M)/s(S1, 1 M)", 19.30 / 0.44, "approximate", _ratio("s3_5M", "s1_1M"),
            ("s3_5M", "s1_1M"), note="paper: 'about 44 times'"),
     Check("S3b", "S3b", _check_s3b, quantity="1-5 M end heights"),
-    Check("S3b 0 M", "S3b", _check_s3b_zero, failed_verdict="differs", quantity="0 M end height"),
+    Check("S3b 0 M", "S3b", _check_s3b_zero, quantity="0 M steady equilibrium"),
     Number("S3c U", "S3c", "U (median over t, {case})", 0.1, "order_log10", _flow_speed, ("s3_1M",),
            note=_flow_note, choose=_flow_case),
     Number("S3c Pe", "S3c", "Pe = U/xi_Cu ({case})", 1e-3, "order_log10", _peclet, ("s3_1M",),

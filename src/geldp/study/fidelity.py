@@ -109,6 +109,14 @@ def get_reading(name: str) -> Reading:
         raise KeyError(f"unknown reading {name!r}; known: {', '.join(READINGS)}") from None
 
 
+def composed_overrides(name: str) -> dict[str, Any]:
+    """The engine options of registry readings joined by ``+`` (merged left to right)."""
+    out: dict[str, Any] = {}
+    for part in name.split("+"):
+        out.update(get_reading(part).overrides)
+    return out
+
+
 def matching_reading(overrides: Mapping[str, Any]) -> str | None:
     """The registry reading whose overrides equal ``overrides`` (as resolved options)."""
     from ..engine.parameters import Parameters

@@ -48,9 +48,12 @@ def numeric_row(cid: str, quantity: str, paper: float, ours: float | None, tol: 
         dev = abs(math.log10(float(ours) / float(paper))) if float(ours) > 0 else float("inf")
         ok = dev <= tol
         row["tolerance"] = f"|log10(ours/paper)| <= {tol:g} (is {dev:.2f})"
+        row["band"] = [10.0 ** -tol, 10.0 ** tol]
     else:
         ok = abs(row["rel_diff"]) <= tol
         row["tolerance"] = f"relative {tol:g}"
+        row["band"] = [1.0 - tol, 1.0 + tol]
+    row["ratio"] = float(ours) / float(paper) if paper else float("nan")  # the dashboard's axis
     row["verdict"] = REPRODUCED if ok else DIFFERS
     return row
 
@@ -74,6 +77,7 @@ def row_of(entry: Number | Check, ev: Evidence) -> dict[str, Any] | None:
         tol = float(ev.headline["tolerance"][entry.tolerance])
         kind = "log10" if entry.tolerance == "order_log10" else "relative"
         row = numeric_row(entry.claim, entry.label(ev), entry.paper, ours, tol, kind, note=note)
+        row["kind"] = "number"
     else:
         out = entry.evaluate(ev)
         if out is None:
@@ -88,6 +92,7 @@ def row_of(entry: Number | Check, ev: Evidence) -> dict[str, Any] | None:
                 row["verdict"] = REPORTED
             elif passed is False:
                 row["verdict"] = entry.failed_verdict
+    row.setdefault("kind", "check")
     row["key"] = entry.key
     return row
 
@@ -145,3 +150,68 @@ def parameter_rows(values: Mapping[str, Any]) -> list[dict[str, Any]]:
         rows.append({"symbol": symbol, "meaning": meaning, "paper": paper, "ours": ours,
                      "rel_diff": rel, "option": key, "note": note})
     return rows
+
+
+# ------------------------------------------------------------------ readings side by side
+def side_by_side(rows_by_reading: Mapping[str, list[Mapping[str, Any]]]):
+    """The headline rows of every reading in one frame: ``id``, ``quantity``, ``paper`` once,
+    then a column group (``ours``, ``verdict``) per reading; columns are (group, column)
+    pairs, the group empty for the shared columns. Rows in the registry's order."""
+    import pandas as pd
+
+    keyed = {r: {row["key"]: row for row in rows} for r, rows in rows_by_reading.items()}
+    order: list[str] = []
+    for rows in rows_by_reading.values():
+        order += [row["key"] for row in rows if row["key"] not in order]
+    records = []
+    for key in order:
+        first = next(k[key] for k in keyed.values() if key in k)
+        rec = {("", "id"): first["id"], ("", "quantity"): first["quantity"], ("", "paper"): first["paper"]}
+        for reading, by_key in keyed.items():
+            row = by_key.get(key)
+            rec[(reading, "ours")] = "" if row is None else row["ours"]
+            rec[(reading, "verdict")] = NOT_COMPUTED if row is None else row["verdict"]
+        records.append(rec)
+    frame = pd.DataFrame.from_records(records)
+    frame.columns = pd.MultiIndex.from_tuples(frame.columns)
+    return frame
+
+
+def claim_outcome(verdicts: list[str]) -> str:
+    """One claim under one reading, from the verdicts of its rows: ``yes`` (every judged row
+    reproduced or passed), ``partly (k of n)``, ``no``, ``not computed`` or ``reported``."""
+    judged = [v for v in verdicts if v != REPORTED]
+    if not judged:
+        return REPORTED if verdicts else NOT_COMPUTED
+    good = sum(v in GOOD for v in judged)
+    if good == len(judged):
+        return "yes"
+    if all(v == NOT_COMPUTED for v in judged):
+        return NOT_COMPUTED
+    return f"partly ({good} of {len(judged)})" if good else "no"
+
+
+def claims_by_reading(rows_by_reading: Mapping[str, list[Mapping[str, Any]]]):
+    """Which claims each reading reproduces: one row per claim of the registry (``id``,
+    ``claim``), one column per reading (:func:`claim_outcome`)."""
+    import pandas as pd
+
+    records = []
+    for cid, claim in CLAIMS.items():
+        rec = {("", "id"): cid, ("", "claim"): claim.text}
+        for reading, rows in rows_by_reading.items():
+            rec[(reading, "reproduced")] = claim_outcome([r["verdict"] for r in rows if r["id"] == cid])
+        records.append(rec)
+    frame = pd.DataFrame.from_records(records)
+    frame.columns = pd.MultiIndex.from_tuples(frame.columns)
+    return frame
+
+
+def reading_line(reading: str, label: str, grid: str, rows: list[Mapping[str, Any]]) -> str:
+    """The summary line of one reading: its label, grid and verdict counts."""
+    counts: dict[str, int] = {}
+    for r in rows:
+        counts[r["verdict"]] = counts.get(r["verdict"], 0) + 1
+    order = [REPRODUCED, PASSED, DIFFERS, FAILED, REPORTED, NOT_COMPUTED]
+    shown = ", ".join(f"{counts[v]} {v}" for v in order if counts.get(v))
+    return f"{reading} ({label}; grid gel/supernatant cells {grid}): {shown} (of {len(rows)} rows)"

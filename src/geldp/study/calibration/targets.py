@@ -34,12 +34,12 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from .. import claims as C
-from ..fidelity import READINGS as FIDELITY_READINGS
+from ..fidelity import composed_overrides
 
 # the tolerances and checks of config headline (the schema's defaults; make_targets takes the config's)
 DEFAULT_TOLERANCE = {"parameter": 0.01, "relative": 0.10, "approximate": 0.30, "order_log10": 0.5}
 DEFAULT_CHECKS = {"s2a_min_r2": 0.95, "s2b_max_spread": 0.05, "m2_linear_tol": 0.02, "s2c_force_floor": 0.01,
-                  "s3b_equal_tol": 0.005, "s3b_differ_min": 0.005}
+                  "s3b_equal_tol": 0.005, "s3b_differ_min": 0.005, "s3b_steady_rate": 0.01, "s3b_bound_tol": 1.0e-6}
 # the claims whose numbers the release threshold acts on (tau_total is defined by it)
 THRESHOLD_CLAIMS = ("S1a",)
 # the analysis section the numbers are evaluated under (the threshold is set per evaluation)
@@ -180,12 +180,7 @@ def reading_options(name: str | Mapping[str, Any]) -> dict[str, Any]:
     options themselves."""
     if isinstance(name, Mapping):
         return dict(name)
-    out: dict[str, Any] = {}
-    for part in name.split("+"):
-        if part not in FIDELITY_READINGS:
-            raise KeyError(f"unknown reading {part!r} in {name!r}; known: {', '.join(FIDELITY_READINGS)}")
-        out.update(FIDELITY_READINGS[part].overrides)
-    return out
+    return composed_overrides(name)
 
 
 def is_flux(name: str) -> bool:
