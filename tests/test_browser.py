@@ -124,11 +124,13 @@ def report(faults_run):
     return d / "results" / "report.html"
 
 
-def open_category(b, category):
+def open_category(b, category, subcategory=None):
     if not b.js(f"({CLICK})({json.dumps(category)})"):
         assert b.js(f"({CLICK})('Results')")
         assert b.until(f"({CLICK})({json.dumps(category)})")
     b.until(f"[...document.querySelectorAll('nav')].some(n => n.innerText.includes({json.dumps(category)}))")
+    if subcategory is not None:  # a category with subcategories (a reading's) lists them first
+        b.until(f"({CLICK})({json.dumps(subcategory)})")
 
 
 def test_report_in_chromium(report):
@@ -143,12 +145,13 @@ def test_report_in_chromium(report):
         assert len(figures) == len(wfutil.SMALL_FIGURES), entries
         # the app's own index: category -> subcategory -> files
         categories = b.js("categories")
-        by_file = {f: cat for cat, subs in categories.items() for files in subs.values() for f in files}
+        by_file = {f: (cat, sub) for cat, subs in categories.items() for sub, files in subs.items() for f in files}
         assert "0 Headline" in categories and set(figures) <= set(by_file), categories
+        assert "Reading physical" in categories, categories  # one category per reading
 
         loaded = {}
         for fig in figures:
-            open_category(b, by_file[fig])
+            open_category(b, *by_file[fig])
             assert b.until(f"({EYE})({json.dumps(fig)})"), fig
             loaded[fig] = b.until(f"({IMAGE})({json.dumps(os.path.basename(fig))})")
         assert len(loaded) == len(figures)
@@ -160,9 +163,11 @@ def test_report_in_chromium(report):
         ids = {r.split("\t")[0] for r in rows[1:]}
         assert {"P1", "M1", "S1a", "S2a", "S3a", "A1", "E1"} <= ids, ids
         assert any("not computed" in r for r in rows)  # the failed cases' claims
-        assert "verdict" in rows[0]
+        assert any("verdict" in r for r in rows[:2]) and "physical" in rows[0]  # a column group per reading
 
-        assert b.until(f"({EYE})('results/tables/provenance.html')")
+        provenance = "results/readings/physical/tables/provenance.html"
+        open_category(b, *by_file[provenance])
+        assert b.until(f"({EYE})({json.dumps(provenance)})")
         b.until("[...document.querySelectorAll('iframe')].some(f => f.src.includes('filename=provenance.html'))")
         text = b.frame_js("document.body.innerText")
         assert "config hash" in text and "workflow code version" in text
