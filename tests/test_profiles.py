@@ -50,11 +50,12 @@ def test_dry_run_plans_full_dag(name, tmp_path):
     assert f"profiles/{name}" in out
     stats = wfutil.dry_run_jobs(out)
     local = wfutil.dry_run_jobs(wfutil.smk(tmp_path, "-n").stdout)
-    assert local["simulate"] == 21 and local["check_simulation"] == 21
-    # the cluster plans one simulation job per family of cases (Model I, Scenarios 1-3)
+    readings = len(wfutil.base_config()["readings"])
+    assert local["simulate"] == 21 * readings and local["check_simulation"] == 21 * readings
+    # the cluster plans one simulation job per family of cases (Model I, Scenarios 1-3) and reading
     families = {"model1": 5, "s1": 3, "s2": 9, "s3": 4}
     assert {r: n for r, n in stats.items() if r.startswith(("simulate", "check"))} == {
-        **{f"simulate_{f}": 1 for f in families}, **{f"check_{f}": 1 for f in families}}
+        **{f"simulate_{f}": readings for f in families}, **{f"check_{f}": readings for f in families}}
     assert {r: n for r, n in stats.items() if not r.startswith(("simulate", "check"))} == {
         r: n for r, n in local.items() if r not in ("simulate", "check_simulation")}
     # the config's per-kind resources reach the jobs; a family asks for its cases' runtime

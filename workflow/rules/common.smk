@@ -111,9 +111,18 @@ def check_file(case, reading="{reading}"):
     return in_reading(f"checks/{case}.json", reading)
 
 
-def every_reading(paths):
-    """``paths`` (with the {reading} wildcard) for every reading."""
-    return [p.format(reading=r) if "{reading}" in p else p for r in READINGS for p in paths]
+def every_reading(templates):
+    """``templates`` (plain paths with the {reading} wildcard; not a rule's outputs, which carry
+    storage flags on a cluster) for every reading."""
+    return [t.format(reading=r) for r in READINGS for t in templates]
+
+
+# each reading's tables (their rules' outputs; `all` asks for every reading's)
+ESTIMATES = in_reading("parameters.json")
+PARAMETER_TABLE = {ext: in_reading(f"tables/parameters.{ext}") for ext in ("csv", "md", "html")}
+TIDY_TABLES = {name: in_reading(f"tables/{name}.csv") for name in ("metrics", "timeseries", "profiles", "timings")}
+HEADLINE = {ext: in_reading(f"tables/headline.{ext}") for ext in ("csv", "md", "json", "html")}
+PROVENANCE = {ext: in_reading(f"tables/provenance.{ext}") for ext in ("csv", "html")}
 
 
 def reading_sims(reading):

@@ -71,7 +71,7 @@ rule fidelity_table:
     input:
         readings=expand(READING, fidelity_reading=SENS_READINGS),
         scans=expand(SCAN, scan=list(SENS_SCANS)),
-        headline=rules.headline.output.csv.format(reading=DEFAULT_READING),
+        headline=HEADLINE["csv"].format(reading=DEFAULT_READING),
         lib=LIB["study"],
     output:
         csv="results/tables/sensitivity.csv",

@@ -8,7 +8,7 @@ from geldp import report as _report
 rule captions:
     """RST captions of the figures and the parameter tables, from the registries and the headlines."""
     input:
-        headlines=every_reading([rules.headline.output.json]),
+        headlines=every_reading([HEADLINE["json"]]),
         lib=LIB["captions"],
     output:
         expand("results/report/captions/{label}.rst", label=_report.CAPTIONS),

@@ -14,7 +14,7 @@ rule parameters:
     input:
         ENGINE_SOURCES,
     output:
-        in_reading("parameters.json"),
+        ESTIMATES,
     log:
         in_reading("logs/parameters.log"),
     # first: the headlines need it, and it takes milliseconds

@@ -11,10 +11,10 @@ rule parameter_table:
         estimates=rules.parameters.output[0],
         lib=LIB["headline"],
     output:
-        csv=in_reading("tables/parameters.csv"),
-        md=in_reading("tables/parameters.md"),
+        csv=PARAMETER_TABLE["csv"],
+        md=PARAMETER_TABLE["md"],
         html=report(
-            in_reading("tables/parameters.html"),
+            PARAMETER_TABLE["html"],
             caption=os.path.abspath("results/report/captions/parameters.rst"),
             category="Reading {reading}",
             subcategory="0 Tables",
@@ -37,10 +37,7 @@ rule tables:
         sims=lambda wc: reading_sims(wc.reading),
         lib=LIB["tables"],
     output:
-        metrics=in_reading("tables/metrics.csv"),
-        timeseries=in_reading("tables/timeseries.csv"),
-        profiles=in_reading("tables/profiles.csv"),
-        timings=in_reading("tables/timings.csv"),
+        **TIDY_TABLES,
     log:
         in_reading("logs/tables.log"),
     group:
@@ -62,11 +59,11 @@ rule headline:
         estimates=rules.parameters.output[0],
         lib=LIB["headline"],
     output:
-        csv=in_reading("tables/headline.csv"),
-        md=in_reading("tables/headline.md"),
-        json=in_reading("tables/headline.json"),
+        csv=HEADLINE["csv"],
+        md=HEADLINE["md"],
+        json=HEADLINE["json"],
         html=report(
-            in_reading("tables/headline.html"),
+            HEADLINE["html"],
             caption="../report/headline_reading.rst",
             category="Reading {reading}",
             subcategory="0 Tables",
@@ -97,9 +94,9 @@ rule provenance:
     input:
         sims=lambda wc: reading_sims(wc.reading),
     output:
-        csv=in_reading("tables/provenance.csv"),
+        csv=PROVENANCE["csv"],
         html=report(
-            in_reading("tables/provenance.html"),
+            PROVENANCE["html"],
             caption="../report/provenance.rst",
             category="Reading {reading}",
             subcategory="0 Tables",
@@ -120,7 +117,7 @@ rule readings_headline:
     """The readings side by side: the headline with a column group per reading (the paper's
     value once), which claims each reading reproduces (and on which grid it ran)."""
     input:
-        headlines=every_reading([rules.headline.output.json]),
+        headlines=every_reading([HEADLINE["json"]]),
         lib=LIB["headline"],
     output:
         csv="results/tables/headline.csv",
@@ -156,7 +153,7 @@ rule dashboard:
     """The claims dashboard: every numeric claim as ours/paper per reading (log axis, tolerance
     band) and every check as pass/fail per reading."""
     input:
-        headlines=every_reading([rules.headline.output.json]),
+        headlines=every_reading([HEADLINE["json"]]),
         lib=LIB["figures"],
     output:
         png=report(
