@@ -20,7 +20,7 @@ def test_interrupt_and_resume(resumed_run, clean_run):
     r, d = resumed_run, resumed_run.dir
     assert len(r.outputs) > 40 and "results/gate.done" in r.outputs
 
-    # 1. Ctrl-C once a few simulations exist: some outputs complete, not all
+    # 1. Ctrl-C once a few simulations are done: some outputs complete, not all
     assert r.rc_sigint != 0
     assert 0 < len(r.after_sigint) < len(r.outputs)
 

@@ -390,7 +390,7 @@ class Resumed:
 
 def resumed_run(factory) -> Resumed:
     """The small configuration (wfutil.clean_run's) with a gate target, interrupted twice and
-    resumed to the end: SIGINT to the process group (as Ctrl-C) once 3 simulations exist;
+    resumed to the end: SIGINT to the process group (as Ctrl-C) once 3 simulations are done;
     the resumed run SIGKILLed (as a crash or an out-of-memory kill) once it has finished a
     figure job; ``--unlock``; then, the gate opened, the run to the end. Work is always
     pending at a signal: neither interrupted run can finish before the gate opens.
@@ -400,7 +400,11 @@ def resumed_run(factory) -> Resumed:
     add_gate(d)
     jobs = jobs_of_dag(d)
     rec = Resumed(dir=d, jobs=jobs, outputs=set().union(*jobs))
-    rec.rc_sigint = run_and_kill(d, signal.SIGINT, lambda d: len(list((d / "results").glob("readings/physical/sims/*.h5"))) >= 3)
+    # once 3 simulations are recorded done: their checks exist (a check job starts only after
+    # Snakemake recorded its simulation's job complete; a result file alone is not enough, the
+    # job that wrote it in a worker process may not be recorded yet)
+    rec.rc_sigint = run_and_kill(d, signal.SIGINT,
+                                 lambda d: len(list((d / RESULTS / "checks").glob("*.json"))) >= 3)
     rec.after_sigint = snapshot(d, rec.jobs)
     # Snakemake logs "Finished jobid" after it has recorded the job as complete; a new PNG
     # alone is not enough (the job may still be writing its PDF, and is then planned again)
