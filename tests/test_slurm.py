@@ -119,17 +119,18 @@ def test_slurm_run_matches_local_run(tmp_path, clean_run, slurm_cluster):
     wall = time.perf_counter() - t0
     out = proc.stdout + proc.stderr
     assert proc.returncode == 0, out[-6000:]
-    # a handful of SLURM jobs, all seen by squeue as completed
+    # a handful of SLURM jobs, all seen by squeue as completed: the sims, figures and tables groups
+    # packed into a few jobs each, the side-by-side headline and the captions one job each
     jobs = _submitted(out)
-    assert 3 <= len(jobs) <= 6, jobs
+    assert 3 <= len(jobs) <= 8, jobs
     assert _squeue(_run_id(out)) == {j: "COMPLETED" for j in jobs}
     ran = wfutil.finished_jobs(out)
     assert {"simulate_s1", "check_s1", "parameters", "headline", "plot_ch2_figure1"} <= set(ran), ran
     assert "simulate" not in ran  # one job per family of cases, not per case
-    local, slurm = _products(clean_run / "results"), _products(remote / "results")
+    local, slurm = _products(clean_run / wfutil.RESULTS), _products(remote / wfutil.RESULTS)
     assert sorted(local) == sorted(slurm)
     assert [name for name in local if local[name] != slurm[name]] == []
-    _no_partial_results(remote / "results")
+    _no_partial_results(remote / wfutil.RESULTS)
     print(f"SLURM run of the small configuration: {wall:.0f} s, {len(jobs)} SLURM jobs")
 
 
@@ -153,11 +154,11 @@ def test_cancelled_job_fails_the_run_and_is_remade(tmp_path, clean_run, slurm_cl
     assert cancelled is not None, "no running simulation job to cancel:\n" + out[-4000:]
     assert proc.returncode != 0, out[-4000:]
     assert "Error in group sims" in out and "CANCELLED" in out, out[-4000:]
-    _no_partial_results(work / "results")
+    _no_partial_results(work / wfutil.RESULTS)
     again = _slurm(work, "all")
     assert again.returncode == 0, (again.stdout + again.stderr)[-6000:]
-    _no_partial_results(work / "results")
-    local, slurm = _products(clean_run / "results"), _products(work / "results")
+    _no_partial_results(work / wfutil.RESULTS)
+    local, slurm = _products(clean_run / wfutil.RESULTS), _products(work / wfutil.RESULTS)
     assert [name for name in local if local.get(name) != slurm.get(name)] == []
 
 
@@ -179,12 +180,12 @@ def test_job_past_its_time_limit_fails_and_is_remade(tmp_path, slurm_cluster):
     failed_after = time.perf_counter() - t0
     assert failed_after < 300
     assert not (work / target).exists()
-    _no_partial_results(work / "results")
+    _no_partial_results(work / wfutil.RESULTS)
     del cfg["case_overrides"]["s1_1M"]
     (work / "config" / "config.yaml").write_text(yaml.safe_dump(cfg))
     again = _slurm(work, target)
     assert again.returncode == 0, (again.stdout + again.stderr)[-6000:]
-    _no_partial_results(work / "results")
+    _no_partial_results(work / wfutil.RESULTS)
     assert (work / target).exists()
     print(f"time-limit fault: reported after {failed_after:.0f} s; re-made in {time.perf_counter() - t0 - failed_after:.0f} s")
 

@@ -14,8 +14,9 @@ rule captions:
         expand("results/report/captions/{label}.rst", label=_report.CAPTIONS),
     log:
         "results/logs/captions.log",
-    group:
-        "tables"
+    # no group: in the `tables` group it would run beside another member that needs the same
+    # headline, and a SLURM group job runs its members' parallel layer in one srun step, whose
+    # CPUs are then more than the job asked for (docs/cluster.md)
     resources:
         **RESOURCES["table"],
     params:

@@ -42,7 +42,6 @@ rule tables:
         in_reading("logs/tables.log"),
     group:
         "tables"
-    threads: 0 if _pool.enabled() else 1
     resources:
         **RESOURCES["table"],
     params:
@@ -74,7 +73,6 @@ rule headline:
     priority: 60
     group:
         "tables"
-    threads: 0 if _pool.enabled() else 1
     resources:
         **RESOURCES["table"],
     params:
@@ -137,9 +135,8 @@ rule readings_headline:
         ),
     log:
         "results/logs/readings_headline.log",
+    # no group (see the captions rule)
     priority: 60
-    group:
-        "tables"
     resources:
         **RESOURCES["table"],
     params:
