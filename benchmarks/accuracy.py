@@ -18,16 +18,12 @@ import numpy as np
 from geldp.engine.cases import CASES, case_parameters
 from geldp.engine.simulation import simulate
 from geldp.engine.solver import SimulationError
+from geldp.study.accuracy import refined
 
 
 def refine(params, factor=4, tol_factor=100.0):
-    return {
-        "n_gel": params.n_gel * factor,
-        "n_supernatant": params.n_supernatant * factor,
-        "supernatant_first_cell": params.supernatant_first_cell / factor,
-        "rtol": params.rtol / tol_factor,
-        "atol": params.atol / tol_factor,
-    }
+    """The grid ``factor`` times finer (geldp.study.accuracy.refined) at ``tol_factor`` tighter tolerances."""
+    return {**refined(params, factor), "rtol": params.rtol / tol_factor, "atol": params.atol / tol_factor}
 
 
 def main(argv=None):

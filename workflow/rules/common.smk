@@ -113,8 +113,8 @@ def check_file(case, reading="{reading}"):
 
 def every_reading(templates):
     """``templates`` (plain paths with the {reading} wildcard; not a rule's outputs, which carry
-    storage flags on a cluster) for every reading."""
-    return [t.format(reading=r) for r in READINGS for t in templates]
+    storage flags on a cluster and which expand() refuses) for every reading."""
+    return expand(list(templates), reading=list(READINGS))
 
 
 # each reading's tables (their rules' outputs; `all` asks for every reading's)
