@@ -400,11 +400,10 @@ def resumed_run(factory) -> Resumed:
     add_gate(d)
     jobs = jobs_of_dag(d)
     rec = Resumed(dir=d, jobs=jobs, outputs=set().union(*jobs))
-    # once 3 simulations are recorded done: their checks exist (a check job starts only after
-    # Snakemake recorded its simulation's job complete; a result file alone is not enough, the
-    # job that wrote it in a worker process may not be recorded yet)
+    # once Snakemake has logged 3 simulation jobs finished (recorded complete; a result file
+    # alone is not enough: the job that wrote it in a worker process may not be recorded yet)
     rec.rc_sigint = run_and_kill(d, signal.SIGINT,
-                                 lambda d: len(list((d / RESULTS / "checks").glob("*.json"))) >= 3)
+                                 lambda d: finished_jobs_logged(d / f"run-{signal.SIGINT}.log", "simulate") >= 3)
     rec.after_sigint = snapshot(d, rec.jobs)
     # Snakemake logs "Finished jobid" after it has recorded the job as complete; a new PNG
     # alone is not enough (the job may still be writing its PDF, and is then planned again)
