@@ -173,6 +173,7 @@ sensitivity:
 calibration:
   readings: [default, scale_copper, inlet_flux, inlet_flux+scale_copper, scale_copper_gel]
   grid: coarse           # 16/48 cells (Scenario 2: 32/96), short windows (docs/calibration.md)
+  starts: 4              # the multi-start: every fixed-fraction reading from each of 4 starts
   n_profile: 3           # profile points spread over each constant's box (+2 near the optimum)
   m_max_relaxed: 64000   # the mixing prefactor's bound in the relaxed-bound fit
 

@@ -184,3 +184,50 @@ def test_calibration_recovers_known_constants_from_synthetic_numbers():
     assert 2 * f.cost < 1e-3
     assert fw.n_runs < 400
     assert not f.failed_cases
+
+
+# --- the study as a graph of parts (one Snakemake job each) --------------------------------
+FULL = {"readings": list(C.DEFAULT_READINGS), "grid": "coarse", "starts": 4, "n_profile": 3, "m_max_relaxed": 64000}
+
+
+@pytest.mark.parametrize("cfg", [FULL, {**FULL, "readings": ["default"], "starts": 1},
+                                 {**FULL, "readings": ["inlet_flux", "scale_copper"], "starts": 2}])
+def test_the_parts_form_a_graph_each_after_what_it_needs(cfg):
+    from geldp.study.calibration import study as S
+
+    names = S.names(cfg)
+    assert len(names) == len(set(names))
+    seen = set()
+    for name in names:
+        assert set(S.needs(name, cfg)) <= seen, name  # a part comes after every part it reads
+        assert all(S.stage(n) <= S.stage(name) for n in S.needs(name, cfg)), name
+        seen.add(name)
+    assert names[-1] == "audit" and set(S.needs("audit", cfg)) == {n for n in names if S.kind(n) in S.COARSE}
+    fixed = [rd for rd in cfg["readings"] if not C.is_flux(rd)]
+    assert sum(n.startswith("fit/") for n in names) == len(fixed) * cfg["starts"]
+    assert [n for n in names if n.startswith("reading/")] == [f"reading/{rd}" for rd in cfg["readings"]]
+    # the parts at the best reading read every reading's optimum (the best is known only then)
+    assert set(S.needs("profile/nu_dp", cfg)) == {f"reading/{rd}" for rd in cfg["readings"]}
+    assert S.needs(f"reading/{fixed[0]}", cfg) == [f"fit/{fixed[0]}/{k}" for k in range(cfg["starts"])]
+
+
+def test_runs_handed_to_another_part_are_the_same_runs():
+    """A part's runs, written as JSON and read back by another part, serve its requests for the
+    same full option set: no run repeated, the same numbers."""
+    import json
+
+    window = {"t_end": 0.05, "n_output": 6}
+    sim = {"mixing_prefactor": 0.0, "perm_scale": 1.0, "nu_dp": 900.0}
+    first = FW.Forward(grid="tiny", window=window)
+    ran = first.predict(["s1_1M", "s3_1M"], C.reading_options("default"), sim)
+    second = FW.Forward(grid="tiny", window=window)
+    second.load(json.loads(json.dumps(first.export())))
+    got = second.predict(["s1_1M", "s3_1M"], C.reading_options("default"), sim)
+    assert second.n_runs == 0 and second.n_hits == 2
+    for case in ran:
+        assert np.array_equal(got[case]["h"], ran[case]["h"]) and got[case]["s"] == ran[case]["s"]
+        assert np.array_equal(got[case]["series"]["bound_copper"], ran[case]["series"]["bound_copper"])
+    other = FW.Forward(grid="tiny", window=window)
+    other.load(first.export())
+    other.predict(["s1_1M"], C.reading_options("default"), {**sim, "nu_dp": 901.0})  # another option set: a run
+    assert other.n_runs == 1

@@ -2,17 +2,58 @@
 # prefactor, a permeability factor c on k_f, nu_DP and the release threshold that defines
 # tau_total, fitted by least squares to the claims registry's published numbers (fit=True)
 # under each discrete reading of config calibration.readings; standard errors, profiles,
-# held-out predictions, leave one out, the verdict. One job on 2 threads: the engine runs
-# in this process and on a pool of 2 forked workers with a shared cache of runs (the
-# calibration's own, geldp.study.calibration.forward).
+# held-out predictions, leave one out, the verdict. The study is a graph of parts
+# (geldp.study.calibration.study: the multi-start fits, each reading's optimum, the
+# profiles, the leave-one-out and group fits, ...), one job each, serial inside; a part
+# reads the parts it needs, and `calibrate` assembles them into the report. On a cluster
+# the parts of one stage share a group (profiles/slurm: group-components).
 #
 #   snakemake --cores 2 calibrate      results/calibration/* (category "Calibration")
+from geldp.study.calibration import study as _calibration
+
+CALIBRATION = {
+    **config["calibration"],
+    "tolerance": config["headline"]["tolerance"],
+    "checks": config["headline"]["checks"],
+}
+CALIBRATION_PARTS = _calibration.names(CALIBRATION)
+CALIBRATION_PART = "results/calibration/parts/{calibration_part}.json"
+
+
+wildcard_constraints:
+    calibration_part="|".join(re.escape(p) for p in CALIBRATION_PARTS),
+
+
+rule calibration_part:
+    """One part of the joint calibration, from the parts it needs."""
+    input:
+        ENGINE_SOURCES,
+        lib=LIB["study"],
+        parts=lambda wc: expand(
+            CALIBRATION_PART,
+            calibration_part=_calibration.needs(wc.calibration_part, CALIBRATION),
+        ),
+    output:
+        CALIBRATION_PART,
+    log:
+        "results/logs/calibration/{calibration_part}.log",
+    group:
+        lambda wc: f"calibration{_calibration.stage(wc.calibration_part)}"
+    threads: 0 if _pool.enabled() else 1
+    params:
+        needs=lambda wc: _calibration.needs(wc.calibration_part, CALIBRATION),
+        cfg=config["calibration"],
+        tolerance=config["headline"]["tolerance"],
+        checks=config["headline"]["checks"],
+    run:
+        study_jobs.calibration_part(Job(input, output, params, wildcards, log, threads, config))
 
 
 rule calibrate:
-    """Joint calibration (every reading, multi-start, errors, profiles, held-out, leave-one-out, verdict)."""
+    """The joint calibration's report, assembled from its parts (every reading, multi-start, errors,
+    profiles, held-out, leave-one-out, verdict)."""
     input:
-        ENGINE_SOURCES,
+        parts=expand(CALIBRATION_PART, calibration_part=CALIBRATION_PARTS),
         lib=LIB["study"],
     output:
         json="results/calibration/calibration.json",
@@ -68,12 +109,8 @@ rule calibrate:
         reading="results/calibration/calibrated_reading.yaml",
     log:
         "results/logs/calibration.log",
-    group:
-        "calibration"
-    threads: 2
-    resources:
-        **RESOURCES["table"],
     params:
+        parts=CALIBRATION_PARTS,
         cfg=config["calibration"],
         tolerance=config["headline"]["tolerance"],
         checks=config["headline"]["checks"],

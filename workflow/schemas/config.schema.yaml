@@ -332,6 +332,15 @@ properties:
         description: per-scenario grids of the fit (geldp.study.calibration.forward.GRIDS; coarse = 16/48 cells, 32/96 for Scenario 2)
         enum: [coarse, all16, default, fine]
         default: coarse
+      starts:
+        description: >-
+          the multi-start's starts: the first n of geldp.study.calibration.fit.STARTS (the engine
+          default, the Table's units, two points spread over the box); the Scenario 1 fits start
+          from the first three of them
+        type: integer
+        minimum: 1
+        maximum: 4
+        default: 4
       n_profile:
         description: points of each profile spread over the box (plus two near the optimum)
         type: integer

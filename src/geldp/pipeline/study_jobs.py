@@ -12,14 +12,13 @@ share one interpreter lock.
 * work-precision and GCI (``snakemake benchmark``): :func:`benchmark_case`, :func:`benchmark_report`;
 * cost scaling (``snakemake scaling``): :func:`benchmark_scaling`;
 * the stability stress map (``snakemake stress``): :func:`stress_run`, :func:`stress_report`;
-* the joint calibration (``snakemake calibrate``; docs/calibration.md): :func:`calibrate`.
+* the joint calibration (``snakemake calibrate``; docs/calibration.md): :func:`calibration_part`,
+  :func:`calibrate`.
 """
 
 from __future__ import annotations
 
 import json
-import os
-import sys
 import time
 from typing import Any
 
@@ -244,36 +243,59 @@ def stress_report(job: Job) -> None:
 
 
 # -------------------------------------------------------------------------- calibration
+def _calibration_cfg(job: Job) -> dict[str, Any]:
+    return {**dict(job.params.cfg), "tolerance": dict(job.params.tolerance), "checks": dict(job.params.checks)}
+
+
+def _json_default(value: Any) -> Any:
+    import numpy as np
+
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, np.generic):
+        return value.item()
+    raise TypeError(f"not JSON-able: {type(value).__name__}")
+
+
+def calibration_part(job: Job) -> None:
+    """results/calibration/parts/<part>.json: one part of the joint calibration
+    (:func:`geldp.study.calibration.study.run`) from the parts it needs, in a worker process
+    where this run has them; its fits run one after the other."""
+    _in_worker(_calibration_part, job)
+
+
+def _calibration_part(job: Job) -> None:
+    from ..engine.io import write_bytes_atomic
+    from ..study.calibration import study as CS
+
+    name = job.wildcards.calibration_part
+    with job_log(job, c_level=True) as log:
+        inputs = {n: _read_json(p) for n, p in zip(job.params.needs, job.input.parts, strict=True)}
+        out = CS.run(name, inputs, _calibration_cfg(job))
+        runs = sum(c["runs"] for c in out["counters"].values())
+        print(f"calibrate {name}: {out['line']}; {runs} runs, {out['wall_s']:.1f} s", file=log)
+    write_bytes_atomic(job.output[0], json.dumps(out, default=_json_default).encode())
+
+
 def calibrate(job: Job) -> None:
-    """results/calibration/*: the joint calibration (:func:`geldp.study.calibration.study.study`,
-    its own pool of ``threads`` forked workers) and its report. Progress lines go to the log and
-to the terminal."""
+    """results/calibration/*: the joint calibration assembled from its parts
+    (:func:`geldp.study.calibration.study.assemble`) and its report."""
     from ..study.calibration import report as CR
     from ..study.calibration import study as CS
     from ..study.calibration.forward import MAX_VOLUME_CHANGE
     from ..study.calibration.targets import SIM_VARS, THR, engine_overrides
     from . import render
 
-    cfg = dict(job.params.cfg)
     with job_log(job) as log:
-        t0, c0, load0 = time.perf_counter(), time.process_time(), os.getloadavg()
-
-        def say(*parts):  # progress: the log, and the terminal (this job's thread shares the workflow's stderr)
-            line = f"calibrate [{time.perf_counter() - t0:6.1f} s] " + " ".join(str(p) for p in parts)
-            for stream in (log, sys.stderr):
-                print(line, file=stream, flush=True)
-
-        say(f"start: readings {', '.join(cfg['readings'])}; {job.threads} workers; load {load0[0]:.2f}")
-        res = CS.study(workers=job.threads, grid=cfg["grid"], n_profile=int(cfg["n_profile"]),
-                       readings=list(cfg["readings"]), m_max_relaxed=float(cfg["m_max_relaxed"]), progress=say,
-                       tolerance=job.params.tolerance, checks=job.params.checks)
-        res["timing"]["job"] = {"wall_s": round(time.perf_counter() - t0, 2),
-                                "parent_cpu_s": round(time.process_time() - c0, 2)}
-        res["load_average"] = {"start": list(load0), "end": list(os.getloadavg())}
+        outputs = {n: _read_json(p) for n, p in zip(job.params.parts, job.input.parts, strict=True)}
+        res = CS.assemble(outputs, _calibration_cfg(job))
         res["forward_runs"] = CR.forward_runs(res)
         best = res["fits"][res["best_reading"]][0]["values"]
         # the fit ran with the J cap raised (MAX_VOLUME_CHANGE): Scenario 2 at 3R passes J = 10 there
         overrides = {**engine_overrides({k: best[k] for k in SIM_VARS}), "max_volume_change": MAX_VOLUME_CHANGE}
         render.calibration(res, overrides, best[THR], job.output)
-        say(f"done: best reading {res['best_reading']}, chi2 {2 * res['fits'][res['best_reading']][0]['cost']:.3f}; "
-            f"{res['forward_runs']} forward runs; {time.perf_counter() - t0:.1f} s")
+        cost = res["cost"]
+        print(f"best reading {res['best_reading']}, chi2 {2 * res['fits'][res['best_reading']][0]['cost']:.3f}; "
+              f"{res['forward_runs']} forward runs in {len(outputs)} parts, {res['timing']['total']['wall_s']:.1f} s "
+              f"from the first part's start; per run, the rest is {cost['median_rest_over_integrator']:.2f} of the "
+              f"integrator (median)", file=log)

@@ -21,6 +21,7 @@ Definitions (units: lengths in H, time in tau):
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Iterable, Mapping, Sequence
 from typing import Any
@@ -62,16 +63,23 @@ def strain_rate(t: np.ndarray, h: np.ndarray, refine: bool = True) -> dict[str, 
     """``s = (h_max - h0) / (h0 t_max)`` with ``h0 = h(t[0])``.
 
     Returns ``h0, h_max, t_max, strain = (h_max - h0)/h0, s``; ``s`` is NaN when the
-    maximum is at t = t[0] (no swelling).
+    maximum is at t = t[0] (no swelling). Remembered for the last few thousand series (the
+    calibration evaluates the numbers of one run for many release thresholds).
     """
-    h = np.asarray(h, float)
-    t = np.asarray(t, float)
+    h = np.ascontiguousarray(h, float)
+    t = np.ascontiguousarray(t, float)
+    return dict(_strain_rate(t.tobytes(), h.tobytes(), refine))
+
+
+@functools.lru_cache(maxsize=4096)
+def _strain_rate(t_bytes: bytes, h_bytes: bytes, refine: bool) -> tuple[tuple[str, float], ...]:
+    t, h = np.frombuffer(t_bytes), np.frombuffer(h_bytes)
     h0 = float(h[0])
     t_max, h_max = peak(t, h, refine=refine)
     strain = (h_max - h0) / h0
     dt = t_max - float(t[0])
     s = strain / dt if dt > 0 else float("nan")
-    return {"h0": h0, "h_max": h_max, "t_max": t_max, "strain": strain, "s": s}
+    return (("h0", h0), ("h_max", h_max), ("t_max", t_max), ("strain", strain), ("s", s))
 
 
 def first_crossing_below(t: np.ndarray, y: np.ndarray, level: float) -> float:

@@ -18,7 +18,7 @@ from scipy.optimize import least_squares
 from .. import analysis as A
 from .. import claims as C
 from .. import headline as H
-from .forward import Forward, parallel
+from .forward import Forward
 from .problem import Problem, metric_value, residual, within
 from .targets import (
     BASE_ANALYSIS,
@@ -269,42 +269,33 @@ def profile_point(forward: Forward, best: FitResult, targets: Targets, name: str
             "nfev": f.nfev, "wall_s": round(time.perf_counter() - t0, 2)}
 
 
-def profiles(forward: Forward, best: FitResult, targets: Targets, names: Sequence[str], n_points: int = 3,
-             threads: int = 1, se_x: Mapping[str, float] | None = None) -> dict[str, list[dict]]:
-    """1-D profiles of the cost for every constant in ``names`` (others refitted).
+def profile(forward: Forward, best: FitResult, targets: Targets, name: str, n_points: int = 3,
+            se_x: float | None = None) -> list[dict]:
+    """The 1-D profile of the cost for the constant ``name`` (the others refitted).
 
     Points: uniform in x over the bounds (``n_points``), two at +-1.5 linearised standard
     errors around the optimum (``se_x``; +-8 % of the range where it is unknown or wider),
-    and the optimum. Every point is warm-started at the optimum and all points run in
-    parallel (independent points pack the workers better than chains)."""
-    jobs = []
-    for name in names:
-        v = VAR[name]
-        xb = v.to_x(best.values[name])
-        span = v.x_hi - v.x_lo
-        se = (se_x or {}).get(name, float("inf"))
-        d = 1.5 * se if math.isfinite(se) and 1.5 * se < 0.08 * span else 0.08 * span
-        near = [g for g in (xb - d, xb + d) if v.x_lo <= g <= v.x_hi]
-        grid = np.union1d(np.linspace(v.x_lo, v.x_hi, n_points), near)
-        jobs += [(name, float(g)) for g in grid if abs(g - xb) > 0.02 * span]
-    done = parallel(lambda j: profile_point(forward, best, targets, j[0], j[1]), jobs, threads)
-    out: dict[str, list[dict]] = {}
-    for name in names:
-        out[name] = [{"x": VAR[name].to_x(best.values[name]), "value": best.values[name], "cost": best.cost,
-                      "values": dict(best.values), "residuals": dict(best.residuals), "nfev": 0, "wall_s": 0.0}]
-    for (name, _), row in zip(jobs, done, strict=True):
-        out[name].append(row)
-    for rows in out.values():
-        rows.sort(key=lambda r: r["x"])
-        c0 = min(r["cost"] for r in rows)
-        for r in rows:
-            r["delta_cost"] = r["cost"] - c0
-            r["delta_chi2"] = 2.0 * (r["cost"] - c0)
-    return out
+    and the optimum. Every point is warm-started at the optimum (independent points: each
+    profile is a job of its own, :mod:`.parts`)."""
+    v = VAR[name]
+    xb = v.to_x(best.values[name])
+    span = v.x_hi - v.x_lo
+    se = float("inf") if se_x is None else se_x
+    d = 1.5 * se if math.isfinite(se) and 1.5 * se < 0.08 * span else 0.08 * span
+    near = [g for g in (xb - d, xb + d) if v.x_lo <= g <= v.x_hi]
+    grid = np.union1d(np.linspace(v.x_lo, v.x_hi, n_points), near)
+    rows = [{"x": xb, "value": best.values[name], "cost": best.cost, "values": dict(best.values),
+             "residuals": dict(best.residuals), "nfev": 0, "wall_s": 0.0}]
+    rows += [profile_point(forward, best, targets, name, float(g)) for g in grid if abs(g - xb) > 0.02 * span]
+    rows.sort(key=lambda r: r["x"])
+    c0 = min(r["cost"] for r in rows)
+    for r in rows:
+        r["delta_cost"] = r["cost"] - c0
+        r["delta_chi2"] = 2.0 * (r["cost"] - c0)
+    return rows
 
 
-def failure_audit(failures: Sequence[Mapping[str, Any]], workers: int = 1, threads: int = 1,
-                  n_max: int = 24) -> dict[str, Any]:
+def failure_audit(failures: Sequence[Mapping[str, Any]], n_max: int = 24) -> dict[str, Any]:
     """Failed runs of the calibration grid, by case and class, and a sample re-run on the
     default grid (32/96 cells, t_end 2): does the failure persist (a property of the
     model at those constants) or is it a coarse-grid artefact?"""
@@ -324,26 +315,30 @@ def failure_audit(failures: Sequence[Mapping[str, Any]], workers: int = 1, threa
     sample = rerunnable[:: max(1, len(rerunnable) // n_max)][:n_max]
     steplimited = [f for f in items if "max_steps" in f["message"]][:3]
     rerun = []
-    with Forward(grid="default", window="default", workers=workers, max_steps=20000, max_wall_time=20.0) as fl:
-        def longer(f):
-            sim = {"mixing_prefactor": f["options"]["mixing_prefactor"],
-                   "perm_scale": f["options"]["perm_b"] / base_perm_b(), "nu_dp": f["options"]["nu_dp"]}
-            r = fl.predict([f["case"]], dict(f["discrete"]), sim)[f["case"]]
-            return {"case": f["case"], "sim": sim, "discrete": dict(f["discrete"]), "coarse": f["category"] + " (max_steps)",
-                    "coarse_t_fail": f["t_fail"], "coarse_message": f["message"],
-                    "default_grid": ("ok, " + str(r.get("steps")) + " steps") if r["ok"] else r["category"],
-                    "default_message": "" if r["ok"] else r.get("message", "")[:160]}
-        rerun += parallel(longer, steplimited, threads)
-    with Forward(grid="default", window="default", workers=workers) as fd:
-        def one(f):
-            sim = {"mixing_prefactor": f["options"]["mixing_prefactor"],
-                   "perm_scale": f["options"]["perm_b"] / base_perm_b(), "nu_dp": f["options"]["nu_dp"]}
-            r = fd.predict([f["case"]], dict(f["discrete"]), sim)[f["case"]]
-            return {"case": f["case"], "sim": sim, "discrete": dict(f["discrete"]), "coarse": f["category"],
-                    "coarse_t_fail": f["t_fail"], "coarse_message": f["message"],
-                    "default_grid": "ok" if r["ok"] else r["category"],
-                    "default_message": "" if r["ok"] else r.get("message", "")[:160]}
-        rerun += parallel(one, sample, threads)
+    fl = Forward(grid="default", window="default", max_steps=20000, max_wall_time=20.0)
+
+    def longer(f):
+        sim = {"mixing_prefactor": f["options"]["mixing_prefactor"],
+               "perm_scale": f["options"]["perm_b"] / base_perm_b(), "nu_dp": f["options"]["nu_dp"]}
+        r = fl.predict([f["case"]], dict(f["discrete"]), sim)[f["case"]]
+        return {"case": f["case"], "sim": sim, "discrete": dict(f["discrete"]), "coarse": f["category"] + " (max_steps)",
+                "coarse_t_fail": f["t_fail"], "coarse_message": f["message"],
+                "default_grid": ("ok, " + str(r.get("steps")) + " steps") if r["ok"] else r["category"],
+                "default_message": "" if r["ok"] else r.get("message", "")[:160]}
+
+    rerun += [longer(f) for f in steplimited]
+    fd = Forward(grid="default", window="default")
+
+    def one(f):
+        sim = {"mixing_prefactor": f["options"]["mixing_prefactor"],
+               "perm_scale": f["options"]["perm_b"] / base_perm_b(), "nu_dp": f["options"]["nu_dp"]}
+        r = fd.predict([f["case"]], dict(f["discrete"]), sim)[f["case"]]
+        return {"case": f["case"], "sim": sim, "discrete": dict(f["discrete"]), "coarse": f["category"],
+                "coarse_t_fail": f["t_fail"], "coarse_message": f["message"],
+                "default_grid": "ok" if r["ok"] else r["category"],
+                "default_message": "" if r["ok"] else r.get("message", "")[:160]}
+
+    rerun += [one(f) for f in sample]
     persist = sum(not str(r["default_grid"]).startswith("ok") for r in rerun)
     return {"n_failed_runs": len(failures), "n_unique": len(items), "by_case_class": counts, "sample": rerun,
             "n_rerun": len(rerun), "n_persist": persist, "wall_s": round(time.perf_counter() - t0, 2)}

@@ -1,5 +1,7 @@
-"""The calibration's forward model: runs of the engine in this process (or a pool of forked
-workers), a cache of runs keyed by their options, and the grids and windows of the fit.
+"""The calibration's forward model: runs of the engine in this process, one after the other, a
+cache of runs keyed by their full option set (which a part of the study hands on to the parts
+that need its runs: :meth:`Forward.export`, :meth:`Forward.load`), and the grids and windows of
+the fit.
 
 A failed run is kept (its class, time and message), never retried blindly: a coarse-grid
 failure of a detector is confirmed on the default grid, and a run whose maximum or release lies
@@ -9,8 +11,6 @@ alone, never on what ran before.
 
 from __future__ import annotations
 
-import multiprocessing as mp
-import threading
 import time
 from collections.abc import Iterable, Mapping, Sequence
 from typing import Any
@@ -90,8 +90,10 @@ def _run_case(args: tuple[str, dict[str, Any], dict[str, Any]]) -> dict[str, Any
     start = time.perf_counter()
     out: dict[str, Any] = {"case": case, "extended": False, "fallback": False}
     ov = dict(overrides)
+    integrator = 0.0  # every attempt's (a run re-run on a longer window or a finer grid counts twice)
     for _attempt in range(3):
         outcome = run(case, ov)
+        integrator += float(outcome.timing.get("integrator_s", outcome.timing.get("run_s", 0.0)))
         if not outcome.ok:
             err = outcome.error
             coarse = ov.get("n_gel", 32) < FALLBACK_GRID["n_gel"]
@@ -124,30 +126,25 @@ def _run_case(args: tuple[str, dict[str, Any], dict[str, Any]]) -> dict[str, Any
         out.update(ok=True, status=STATUS_OK, t=t, h=h, series=series, params={k: params.get(k) for k in PARAM_KEYS},
                    J_max=float(J.max()), U_median=float(np.median(U)),
                    s=float(sr["s"]), t_max=float(sr["t_max"]), h_max=float(sr["h_max"]), h0=float(sr["h0"]),
-                   solver_wall=float(res.stats.get("wall_time_s", float("nan"))), steps=int(res.stats.get("steps", 0)))
+                   steps=int(res.stats.get("steps", 0)))
         break
     out["wall"] = time.perf_counter() - start
+    out["solver_wall"] = integrator
     return out
 
 
-def _warm_up() -> None:
-    """Import and load the compiled kernel once (before forking workers)."""
-    _run_case(("s1_1M", {**FIXED_OPTIONS, **GRIDS["tiny"][1], "t_end": 0.05, "n_output": 3}, {"t_end": 0.05,
-                                                                                            "n_output": 3}))
-
-
 class Forward:
-    """The forward model, in process, with a cache of runs keyed by their options.
+    """The forward model, in this process, with a cache of runs keyed by their options.
 
-    ``grid``: a name of ``GRIDS`` (per-scenario grids) or one dict for every case.
-    ``workers > 1`` runs batches on a pool of forked processes; ``run_many`` may be
-    called from several threads at once (independent fits share the pool and the
-    cache). Counts: ``n_runs`` (simulations executed), ``n_hits`` (requests served from
-    the cache), ``run_wall`` (sum of the runs' wall times).
+    ``grid``: a name of ``GRIDS`` (per-scenario grids) or one dict for every case. Runs are
+    made one after the other: the parallelism of the study is its parts, each a Snakemake
+    job (:mod:`.parts`). Counts: ``n_runs`` (simulations executed), ``n_hits`` (requests
+    served from the cache), ``run_wall`` and ``solver_wall`` (sums of the runs' wall times and
+    of their integrators' time), ``rest_ratios`` (per run: (wall - integrator)/integrator).
     """
 
     def __init__(self, grid: str | Mapping[str, Any] = "coarse", window: str | Mapping[str, Any] = "short",
-                 workers: int = 1, max_wall_time: float = 10.0, max_steps: int = MAX_STEPS,
+                 max_wall_time: float = 10.0, max_steps: int = MAX_STEPS,
                  max_volume_change: float = MAX_VOLUME_CHANGE):
         self.max_steps = int(max_steps)
         g = GRIDS[grid] if isinstance(grid, str) else grid
@@ -158,17 +155,17 @@ class Forward:
         self.windows = {k: dict(w[k]) for k in (1, 2, 3)} if 1 in w else {k: dict(w) for k in (1, 2, 3)}
         self.long_window = dict(WINDOWS["default"][1])
         self.max_wall_time = float(max_wall_time)
-        self.workers = int(workers)
         self.cache: dict[tuple, dict[str, Any]] = {}
+        self.used: dict[tuple, None] = {}  # the keys requested here, in order (what export() hands on)
         self.n_runs = 0
         self.n_hits = 0
         self.n_failed = 0
         self.n_extended = 0
         self.n_fallback = 0
         self.run_wall = 0.0
+        self.solver_wall = 0.0
+        self.rest_ratios: list[float] = []
         self.failures: list[dict[str, Any]] = []
-        self._pool = None
-        self._lock = threading.Lock()
 
     # -- options and keys
     @staticmethod
@@ -190,7 +187,7 @@ class Forward:
                 ov[k] = v
         # the window depends on the request alone, never on what ran before: a run that needs
         # the long window is extended by itself (_run_case), so a result is a function of its
-        # key and the fit does not depend on the order in which threads asked
+        # key and the fit does not depend on the order of the requests
         ov.update(self.windows[scenario])
         return ov
 
@@ -198,61 +195,46 @@ class Forward:
     def key(case: str, ov: Mapping[str, Any]) -> tuple:
         return (case,) + tuple(sorted((k, _round(v)) for k, v in ov.items() if k != "max_wall_time"))
 
+    # -- the cache between parts of the study
+    def export(self) -> list[list[Any]]:
+        """The runs requested here, as JSON-able ``[key, result]`` pairs (:meth:`load`)."""
+        return [[[k[0], [list(kv) for kv in k[1:]]], _plain(self.cache[k])] for k in self.used if k in self.cache]
+
+    def load(self, entries: Iterable[Sequence[Any]]) -> None:
+        """Runs of another part (:meth:`export`) into this cache: a request for the same full
+        option set is served from them (a run is a function of its key)."""
+        for (case, items), out in entries:
+            key = (case,) + tuple((k, v) for k, v in items)
+            if key not in self.cache:
+                self.cache[key] = _arrays(out)
+
     # -- execution
-    def _pool_get(self):
-        with self._lock:
-            if self._pool is None:
-                from concurrent.futures import ProcessPoolExecutor
-
-                _warm_up()
-                self._pool = ProcessPoolExecutor(self.workers, mp_context=mp.get_context("fork"))
-            return self._pool
-
-    def close(self) -> None:
-        if self._pool is not None:
-            self._pool.shutdown()
-            self._pool = None
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        self.close()
-
     def run_many(self, requests: Sequence[tuple[str, Mapping[str, Any]]]) -> list[dict[str, Any]]:
         keys = [self.key(c, ov) for c, ov in requests]
-        todo: dict[tuple, tuple[str, dict[str, Any]]] = {}
-        hits = 0
         for k, (c, ov) in zip(keys, requests, strict=True):
-            if k in self.cache or k in todo:
-                hits += 1
-            else:
-                todo[k] = (c, dict(ov))
-        if todo:
-            args = [(c, ov, self.long_window) for c, ov in todo.values()]
-            if self.workers > 1:
-                outs = list(self._pool_get().map(_run_case, args))
-            else:
-                outs = [_run_case(a) for a in args]
-            with self._lock:
-                for k, (c, ov), out in zip(todo, todo.values(), outs, strict=True):
-                    self.cache[k] = out
-                    self.n_runs += 1
-                    self.run_wall += out["wall"]
-                    if not out["ok"]:
-                        self.n_failed += 1
-                        if len(self.failures) < 2000:
-                            self.failures.append({"case": c, "category": out.get("category"),
-                                                  "t_fail": out.get("t_fail"), "message": out.get("message", "")[:160],
-                                                  "options": {k: ov[k] for k in ENGINE_KEYS if k in ov},
-                                                  "discrete": {k: v for k, v in ov.items()
-                                                               if isinstance(v, (bool, str)) and k in READING_KEYS}})
-                    self.n_fallback += 1 if out.get("fallback") else 0
-                    if out.get("extended"):
-                        self.n_extended += 1
-                        self.cache[self.key(c, {**ov, **self.long_window})] = out
-        with self._lock:
-            self.n_hits += hits
+            self.used[k] = None
+            if k in self.cache:
+                self.n_hits += 1
+                continue
+            out = _run_case((c, dict(ov), self.long_window))
+            self.cache[k] = out
+            self.n_runs += 1
+            self.run_wall += out["wall"]
+            self.solver_wall += out["solver_wall"]
+            if out["solver_wall"] > 0:
+                self.rest_ratios.append((out["wall"] - out["solver_wall"]) / out["solver_wall"])
+            if not out["ok"]:
+                self.n_failed += 1
+                if len(self.failures) < 2000:
+                    self.failures.append({"case": c, "category": out.get("category"),
+                                          "t_fail": out.get("t_fail"), "message": out.get("message", "")[:160],
+                                          "options": {k: ov[k] for k in ENGINE_KEYS if k in ov},
+                                          "discrete": {k: v for k, v in ov.items()
+                                                       if isinstance(v, (bool, str)) and k in READING_KEYS}})
+            self.n_fallback += 1 if out.get("fallback") else 0
+            if out.get("extended"):
+                self.n_extended += 1
+                self.cache[self.key(c, {**ov, **self.long_window})] = out
         return [self.cache[k] for k in keys]
 
     def predict(self, cases: Iterable[str], reading: Mapping[str, Any], sim: Mapping[str, float]) -> dict[str, dict]:
@@ -262,15 +244,29 @@ class Forward:
 
     def counters(self) -> dict[str, float]:
         return {"runs": self.n_runs, "cache_hits": self.n_hits, "failed": self.n_failed,
-                "extended": self.n_extended, "fallback": self.n_fallback, "run_wall_s": round(self.run_wall, 2)}
+                "extended": self.n_extended, "fallback": self.n_fallback, "run_wall_s": round(self.run_wall, 2),
+                "solver_wall_s": round(self.solver_wall, 2)}
 
 
-def parallel(fn, items: Sequence[Any], threads: int = 1) -> list[Any]:
-    """``[fn(i) for i in items]`` on ``threads`` threads (fits sharing one Forward)."""
-    items = list(items)
-    if threads <= 1 or len(items) <= 1:
-        return [fn(i) for i in items]
-    from concurrent.futures import ThreadPoolExecutor
+def _plain(value: Any) -> Any:
+    """A run result as JSON-able values (arrays as lists)."""
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, Mapping):
+        return {k: _plain(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_plain(v) for v in value]
+    if isinstance(value, np.generic):
+        return value.item()
+    return value
 
-    with ThreadPoolExecutor(threads) as ex:
-        return list(ex.map(fn, items))
+
+def _arrays(out: Mapping[str, Any]) -> dict[str, Any]:
+    """A run result read back (:func:`_plain`): its series as arrays again."""
+    res = dict(out)
+    for k in ("t", "h"):
+        if k in res:
+            res[k] = np.asarray(res[k], float)
+    if "series" in res:
+        res["series"] = {k: np.asarray(v, float) for k, v in res["series"].items()}
+    return res

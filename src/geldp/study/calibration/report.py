@@ -205,9 +205,14 @@ def failure_table(res: Mapping[str, Any]) -> str:
 def timing_table(res: Mapping[str, Any]) -> str:
     rows = []
     for k, v in res["timing"].items():
-        rows.append([k, v.get("wall_s"), v.get("runs", ""), v.get("cache_hits", ""), v.get("failed", ""),
-                     v.get("run_wall_s", "")])
-    return _table(["part", "wall s", "runs", "cache hits", "failed runs", "sum of run walls s"], rows)
+        rows.append([k, v.get("jobs", ""), v.get("wall_s"), v.get("runs", ""), v.get("cache_hits", ""),
+                     v.get("failed", ""), v.get("run_wall_s", ""), v.get("solver_wall_s", "")])
+    cost = res["cost"]
+    return (_table(["part", "jobs", "wall s (sum over its jobs; total: first start to last end)", "runs",
+                    "cache hits", "failed runs", "sum of run walls s", "sum of integrator s"], rows)
+            + f"\nPer run, the time outside the integrator is {fmt(cost['median_rest_over_integrator'])} of the "
+              f"integrator's (median over {cost['runs']} runs); over the whole study (every job's wall time "
+              f"against every run's integrator time) {fmt(cost['study_rest_over_integrator'])}.\n")
 
 
 def markdown(res: Mapping[str, Any]) -> str:
@@ -219,7 +224,7 @@ def markdown(res: Mapping[str, Any]) -> str:
     parts = [
         "# Joint calibration of the unstated constants\n",
         f"Grid {res['grid']}, window {res['window']}, J cap {res['max_volume_change']}, max steps {res['max_steps']}, "
-        f"workers {res['workers']}. Best reading: **{best}**; runner-up: **{res['runner_up_reading']}**.\n",
+        f"{res['parts']} parts. Best reading: **{best}**; runner-up: **{res['runner_up_reading']}**.\n",
         "## Verdict\n", verdict(res) + "\n", identifiability(res) + "\n",
         "## Timing and forward runs\n", timing_table(res),
         "## Fitted constants per discrete reading (1σ: tolerance as σ; scaled: × sqrt(chi²/dof) if > 1)\n",
@@ -371,18 +376,15 @@ def loo_rows(res: Mapping[str, Any]) -> list[dict[str, Any]]:
 
 
 def timing_rows(res: Mapping[str, Any]) -> list[dict[str, Any]]:
-    return [{"part": k, "wall_s": v.get("wall_s"), "runs": v.get("runs", ""), "cache_hits": v.get("cache_hits", ""),
-             "failed": v.get("failed", ""), "sum_run_wall_s": v.get("run_wall_s", "")} for k, v in res["timing"].items()]
+    return [{"part": k, "jobs": v.get("jobs", ""), "wall_s": v.get("wall_s"), "runs": v.get("runs", ""),
+             "cache_hits": v.get("cache_hits", ""), "failed": v.get("failed", ""),
+             "sum_run_wall_s": v.get("run_wall_s", ""), "sum_integrator_s": v.get("solver_wall_s", "")}
+            for k, v in res["timing"].items()]
 
 
 def forward_runs(res: Mapping[str, Any]) -> int:
-    """Simulations executed by the whole study (every Forward's runs)."""
-    t = res["timing"]
-    n = int(t.get("coarse-grid parts", {}).get("runs", 0))
-    for k, v in t.items():
-        if k.startswith(("8", "9")):
-            n += int(v.get("runs", 0) or 0)
-    return n
+    """Simulations executed by the whole study (every part's runs)."""
+    return int(res["timing"]["total"]["runs"])
 
 
 # ------------------------------------------------------------------------- the verdict
