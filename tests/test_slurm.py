@@ -134,6 +134,43 @@ def test_slurm_run_matches_local_run(tmp_path, clean_run, slurm_cluster):
     print(f"SLURM run of the small configuration: {wall:.0f} s, {len(jobs)} SLURM jobs")
 
 
+# a calibration small enough for a one-node cluster: one reading, one start, 16 cells, 2-point profiles
+SMALL_CALIBRATION = {"readings": ["default"], "grid": "all16", "starts": 1, "n_profile": 2}
+
+
+def _calibration_tables(results: Path) -> dict[str, bytes]:
+    """The calibration's tables, verdict and reading, as bytes (timing.csv: measurements)."""
+    files = [*results.glob("calibration/*.csv"), results / "calibration" / "verdict.md",
+             results / "calibration" / "calibrated_reading.yaml"]
+    return {p.name: p.read_bytes() for p in files if p.name != "timing.csv"}
+
+
+def test_slurm_calibrate_matches_local_calibrate(tmp_path, slurm_cluster):
+    """`calibrate` on the small calibration: its parts packed into a few SLURM jobs (a group
+    per stage), every table the same as a local run's."""
+    cfg = {**wfutil.small_config(), "calibration": dict(SMALL_CALIBRATION)}
+    local = wfutil.copy_workflow(tmp_path / "local", cfg)
+    t0 = time.perf_counter()
+    wfutil.smk(local, "calibrate", timeout=900)
+    local_wall = time.perf_counter() - t0
+    remote = wfutil.copy_workflow(tmp_path / "slurm", cfg)
+    t0 = time.perf_counter()
+    proc = _slurm(remote, "calibrate", timeout=1800)
+    wall = time.perf_counter() - t0
+    out = proc.stdout + proc.stderr
+    assert proc.returncode == 0, out[-6000:]
+    jobs = _submitted(out)
+    ran = wfutil.finished_jobs(out)
+    assert ran.count("calibration_part") >= 20 and "calibrate" in ran, ran
+    assert 4 <= len(jobs) <= 12, jobs  # the parts of a stage share a SLURM job (group-components)
+    assert _squeue(_run_id(out)) == {j: "COMPLETED" for j in jobs}
+    a, b = _calibration_tables(local / "results"), _calibration_tables(remote / "results")
+    assert sorted(a) == sorted(b) and len(a) >= 7
+    assert [name for name in a if a[name] != b[name]] == []
+    print(f"calibrate, small calibration: local {local_wall:.0f} s; SLURM {wall:.0f} s, {len(jobs)} SLURM jobs, "
+          f"{ran.count('calibration_part')} parts")
+
+
 def test_cancelled_job_fails_the_run_and_is_remade(tmp_path, clean_run, slurm_cluster):
     """scancel of a running simulation job: reported as failed, nothing partial, re-made."""
     work = wfutil.copy_workflow(tmp_path / "w", wfutil.small_config())

@@ -41,12 +41,14 @@ group-components:
   figures: 4           # 8 figures -> 2 jobs
   tables: 4            # parameter_table, headline -> captions, tables, provenance -> 1 job
   # the calibration's parts, by stage (geldp.study.calibration.study): 18 fits -> 5 jobs;
-  # 10 parts (the flux fits with their readings' parts) -> 3 jobs; 37 parts at the optima
-  # -> 5 jobs; the audit; then `calibrate` assembles the report: 15 SLURM jobs in all
+  # 8 components (a flux fit with its reading's part is one) -> 2 jobs; 34 parts at the optima
+  # -> 5 jobs; the group fits and the audit -> 1 job; `calibrate` assembles: 14 SLURM jobs
   calibration1: 4
   calibration2: 4
   calibration3: 8
-  calibration4: 1
+  calibration4: 4
+  fidelity: 5          # 14 readings and 5 scans -> 4 jobs
+  stress: 25           # 150 runs -> 6 jobs
 # "lanes": a resource only for sizing group jobs. Every job takes 1 and a group job may
 # take 1 (local scope: per group, not across the run), so a group is planned as one
 # member after the other and asks SLURM for its largest member (CPUs, memory) and the

@@ -1,6 +1,5 @@
 # Work-precision study and grid convergence (GCI) of the headline cases: `snakemake benchmark`
-# (not part of `all`). One job per case and kind; the sweep runs every solver side by side in
-# one process. The runs' jobs go to a worker process where the run has them
+# (not part of `all`). One job per case and kind, and the sweep one per case and solver. The runs' jobs go to a worker process where the run has them
 # (geldp.pipeline.pool: their timings share no interpreter lock, and the engine is imported
 # once per worker, not once per job). The longest chain first: the references, then the sweeps (most of the
 # study's time), then the GCI and explicit jobs fill the cores (priority:; without it the
@@ -26,11 +25,13 @@ _BENCH_KEYS = {
 }
 BENCH_CFG = {mode: {k: BENCH[k] for k in keys} for mode, keys in _BENCH_KEYS.items()}
 # one result file per case and kind of job
-BENCH_RUN = {mode: f"{BENCH_DIR}/{mode}/{{bcase}}.{'csv' if mode == 'sweep' else 'json'}" for mode in _BENCH_KEYS}
+BENCH_RUN = {mode: f"{BENCH_DIR}/{mode}/{{bcase}}.json" for mode in _BENCH_KEYS}
+BENCH_RUN["sweep"] = f"{BENCH_DIR}/sweep/{{bcase}}/{{bsolver}}.csv"
 
 
 wildcard_constraints:
     bcase="|".join(re.escape(c) for c in BENCH["cases"]),
+    bsolver="|".join(re.escape(s) for s in BENCH["solvers"]),
 
 
 rule benchmark_reference:
@@ -51,14 +52,14 @@ rule benchmark_reference:
 
 
 rule benchmark_sweep:
-    """Every solver x grid x tolerance: error against the reference and wall time."""
+    """One solver x every grid x tolerance: error against the reference and wall time."""
     input:
         ENGINE_SOURCES,
         reference=rules.benchmark_reference.output[0],
     output:
         BENCH_RUN["sweep"],
     log:
-        f"{BENCH_DIR}/logs/sweep_{{bcase}}.log",
+        f"{BENCH_DIR}/logs/sweep_{{bcase}}_{{bsolver}}.log",
     priority: 2
     threads: 0 if _pool.enabled() else 1
     params:
@@ -106,7 +107,7 @@ rule benchmark_gci:
 rule benchmark_report:
     """Work-precision plot and tables, GCI table (report category 5 Performance)."""
     input:
-        sweeps=expand(BENCH_RUN["sweep"], bcase=BENCH["cases"]),
+        sweeps=expand(BENCH_RUN["sweep"], bcase=BENCH["cases"], bsolver=BENCH["solvers"]),
         explicit=expand(BENCH_RUN["explicit"], bcase=BENCH["cases"]),
         gci=expand(BENCH_RUN["gci"], bcase=BENCH["cases"]),
         lib=LIB["study"],

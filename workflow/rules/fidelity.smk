@@ -37,6 +37,8 @@ rule fidelity_reading:
         READING,
     log:
         "results/logs/sensitivity/{fidelity_reading}.log",
+    group:
+        "fidelity"
     threads: 0 if _pool.enabled() else 1
     params:
         cases=SENS_CASES,
@@ -57,6 +59,8 @@ rule fidelity_scan:
         SCAN,
     log:
         "results/logs/sensitivity/scan_{scan}.log",
+    group:
+        "fidelity"
     threads: 0 if _pool.enabled() else 1
     params:
         spec=lambda wc: SENS_SCANS[wc.scan],

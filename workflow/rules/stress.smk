@@ -22,6 +22,8 @@ rule stress_run:
         STRESS_RUN,
     log:
         f"{STRESS_DIR}/logs/{{srun}}.log",
+    group:
+        "stress"
     params:
         spec=lambda wc: STRESS_RUNS[wc.srun],
         max_wall_time=STRESS["max_wall_time"],

@@ -138,7 +138,7 @@ def _benchmark_case(job: Job) -> None:
             print(line, file=log, flush=True)
 
         if mode == "sweep":
-            rows = W.sweep(case, cfg, _read_json(job.input.reference), say)
+            rows = W.sweep(case, cfg, _read_json(job.input.reference), say, solvers=[job.wildcards.bsolver])
             pd.DataFrame(rows, columns=W.SWEEP_COLUMNS).to_csv(job.output[0], index=False)
             return
         if mode == "explicit":

@@ -88,16 +88,19 @@ def reference(case: str, cfg: Mapping[str, Any], mode: str = "reference", reuse:
     return out
 
 
-def sweep(case: str, cfg: Mapping[str, Any], ref: Mapping[str, Any], say=print) -> list[dict[str, Any]]:
-    """Every solver x grid x tolerance of config ``benchmark``: one row each (``SWEEP_COLUMNS``)."""
+def sweep(case: str, cfg: Mapping[str, Any], ref: Mapping[str, Any], say=print,
+          solvers: Sequence[str] | None = None) -> list[dict[str, Any]]:
+    """Every solver (or those of ``solvers``) x grid x tolerance of config ``benchmark``: one
+    row each (``SWEEP_COLUMNS``)."""
     import json
 
     warnings.simplefilter("ignore")
     ref_run = ref["runs"][0]
     rows = []
-    out_of_time: dict[str, list[tuple[int, float]]] = {s: [] for s in cfg["solvers"]}
+    solvers = list(solvers or cfg["solvers"])
+    out_of_time: dict[str, list[tuple[int, float]]] = {s: [] for s in solvers}
     for n, rtol in B.sweep_settings(cfg["n_gel"], cfg["rtol"]):
-        for solver in cfg["solvers"]:
+        for solver in solvers:
             if solver == "scipy_bdf_dense" and n > cfg["dense_max_n_gel"]:
                 continue
             dominating = B.dominating_failure(n, rtol, out_of_time[solver]) if cfg["skip_dominated"] else None
@@ -176,11 +179,18 @@ class WorkPrecision:
 
 def report(sweeps: Sequence[Any], explicit_runs: Sequence[Mapping[str, Any]], gcis: Sequence[Mapping[str, Any]],
            cfg: Mapping[str, Any]) -> WorkPrecision:
-    """The study's tables from the per-case results (``sweeps``: frames of :func:`sweep`'s rows)."""
+    """The study's tables from the per-case (or per case and solver) results (``sweeps``: frames
+    of :func:`sweep`'s rows), in the order of one sweep over every solver: case, grid, tolerance
+    (loose first), solver."""
     import pandas as pd
 
     tol = float(cfg["target_error"])
     rows = pd.concat(list(sweeps), ignore_index=True)
+    rank = {"case": {c: i for i, c in enumerate(cfg.get("cases") or rows["case"].unique())},
+            "solver": {s: i for i, s in enumerate(cfg["solvers"])}}
+    rows = (rows.assign(_case=rows["case"].map(rank["case"]), _solver=rows["solver"].map(rank["solver"]))
+            .sort_values(["_case", "n_gel", "rtol", "_solver"], ascending=[True, True, False, True], kind="stable")
+            .drop(columns=["_case", "_solver"]).reset_index(drop=True))
     explicit = {e["case"]: e for e in explicit_runs}
     stamp = next(iter(explicit.values()))
     when = f"{stamp['machine']}; {stamp['date']}"

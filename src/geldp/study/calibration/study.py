@@ -15,9 +15,10 @@ Parts (``{...}``: one part each), by stage (the stages are the groups of a clust
 2. ``flux_fit/{reading}`` (from its twin's optimum), ``reading/{reading}`` (its best fit,
    standard errors, every number), ``heldout`` (the Scenario 1 fit's predictions),
    ``valley/{up,down}`` (the Scenario 1 valley);
-3. ``profile/{constant}``, ``loo/{best,runner_up}/{target}``, ``group/{k}``,
-   ``constrained/{reading}``, ``relaxed``, ``grid_check/{reading}``, ``fixed_supernatant``;
-4. ``audit`` (the failed runs of stages 1-3, re-run on the default grid).
+3. ``profile/{constant}``, ``loo/{best,runner_up}/{target}``, ``constrained/{reading}``,
+   ``relaxed``, ``grid_check/{reading}``, ``fixed_supernatant``;
+4. ``group/{k}`` (two of them are leave-one-out problems: they start from those fits' runs),
+   ``audit`` (the failed runs of stages 1-3, re-run on the default grid).
 """
 
 from __future__ import annotations
@@ -55,9 +56,11 @@ LABELS = {
     "grid_check": "8b grid check (default, fine grid; dense outputs)",
     "cap10": "9 fits with the engine's J cap 10", "fixed_supernatant": "10 fixed supernatant (best reading)",
 }
+# the stages: no part needs another of its stage, except a flux fit its reading's part (a chain,
+# which a cluster group job runs as one: profiles/slurm)
 STAGES = {"fit": 1, "heldout_fit": 1, "cap10": 1, "flux_fit": 2, "reading": 2, "heldout": 2, "valley": 2,
-          "profile": 3, "loo": 3, "group": 3, "constrained": 3, "relaxed": 3, "grid_check": 3,
-          "fixed_supernatant": 3, "audit": 4}
+          "profile": 3, "loo": 3, "constrained": 3, "relaxed": 3, "grid_check": 3,
+          "fixed_supernatant": 3, "group": 4, "audit": 4}
 # parts whose runs later parts are handed (a fit's to its reading, a reading's optimum to the
 # parts that start there, the leave-one-out fits' to the group fits): the rest export none
 EXPORTS = {"fit", "flux_fit", "reading", "loo"}
