@@ -208,6 +208,14 @@ benchmark:
   # and total wall time of one case against the grid N (at rtol, tight enough that the finest
   # grids pass the grid-scale monitor: at the default 1e-5 it flags N = 1024) and against the
   # time window (fractions of the case's t_end, default grid and tolerances); best of repeats
+  # what a study costs (`snakemake study_cost`, docs/performance.md): the target from empty at
+  # each size (config overrides, smallest first) and number of local cores
+  studies:
+    target: calibrate
+    cores: [1, 2]
+    sizes:
+      small: {calibration: {readings: [default], starts: 1, n_profile: 2}}
+      full: {}
   scaling:
     case: s1_1M
     solvers: [cvode, scipy_bdf]

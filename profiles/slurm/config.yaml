@@ -42,11 +42,12 @@ group-components:
   tables: 4            # parameter_table, headline -> captions, tables, provenance -> 1 job
   # the calibration's parts, by stage (geldp.study.calibration.study): 18 fits -> 5 jobs;
   # 8 components (a flux fit with its reading's part is one) -> 2 jobs; 34 parts at the optima
-  # -> 5 jobs; the group fits and the audit -> 1 job; `calibrate` assembles: 14 SLURM jobs
+  # -> 5 jobs; the 3 group fits -> 1 job; the audit; `calibrate` assembles: 15 SLURM jobs
   calibration1: 4
   calibration2: 4
   calibration3: 8
   calibration4: 4
+  calibration5: 1
   fidelity: 5          # 14 readings and 5 scans -> 4 jobs
   stress: 25           # 150 runs -> 6 jobs
 # "lanes": a resource only for sizing group jobs. Every job takes 1 and a group job may

@@ -235,3 +235,27 @@ rule accuracy:
     input:
         rules.accuracy_table.output,
     localrule: True
+
+
+# What a study costs against its size and the local cores (`snakemake study_cost`, a benchmark,
+# not part of `all`): config benchmark.studies' target from empty in a fresh copy of this
+# workflow, at each size (config overrides) and number of cores, one after the other.
+rule study_cost:
+    """A study's wall time from empty against its forward runs and the local cores."""
+    input:
+        ENGINE_SOURCES,
+        lib=LIB["study"],
+    output:
+        csv=f"{BENCH_DIR}/studies/cost.csv",
+        png=report(
+            f"{BENCH_DIR}/studies/cost.png",
+            caption="../report/study_cost.rst",
+            category="5 Performance",
+        ),
+    log:
+        f"{BENCH_DIR}/logs/study_cost.log",
+    threads: workflow.cores
+    params:
+        cfg=BENCH["studies"],
+    run:
+        study_jobs.study_cost(Job(input, output, params, wildcards, log, threads, config))

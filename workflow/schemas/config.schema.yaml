@@ -407,6 +407,24 @@ properties:
                   minItems: 3, maxItems: 3}
           rtol: {description: "its relative tolerance", type: number, exclusiveMinimum: 0}
         required: [n_gel, rtol]
+      studies:
+        description: "what a study costs against its size and the local cores (`snakemake study_cost`)"
+        type: object
+        additionalProperties: false
+        properties:
+          target: {description: "the study target (its forward runs are counted)", enum: [calibrate]}
+          cores:
+            description: "the numbers of local cores (`--cores`)"
+            type: array
+            uniqueItems: true
+            items: {type: integer, minimum: 1}
+            minItems: 1
+          sizes:
+            description: "each size of the study: config overrides (validated by the copy's own run), smallest first"
+            type: object
+            minProperties: 1
+            additionalProperties: {type: object}
+        required: [target, cores, sizes]
       scaling:
         description: "how the cost grows with the grid and the time window (`snakemake scaling`)"
         type: object

@@ -13,12 +13,15 @@ share one interpreter lock.
 * cost scaling (``snakemake scaling``): :func:`benchmark_scaling`;
 * the stability stress map (``snakemake stress``): :func:`stress_run`, :func:`stress_report`;
 * the joint calibration (``snakemake calibrate``; docs/calibration.md): :func:`calibration_part`,
-  :func:`calibrate`.
+  :func:`calibrate`;
+* the cost of a study against its size and the local cores (``snakemake study_cost``): :func:`study_cost`.
 """
 
 from __future__ import annotations
 
 import json
+import os
+import sys
 import time
 from typing import Any
 
@@ -299,3 +302,53 @@ def calibrate(job: Job) -> None:
               f"{res['forward_runs']} forward runs in {len(outputs)} parts, {res['timing']['total']['wall_s']:.1f} s "
               f"from the first part's start; per run, the rest is {cost['median_rest_over_integrator']:.2f} of the "
               f"integrator (median)", file=log)
+
+
+# -------------------------------------------------------------------------- study cost
+def study_cost(job: Job) -> None:
+    """results/benchmark/studies/cost.{csv,png}: a study target (config benchmark.studies.target)
+    from empty, in a fresh copy of this workflow, at each size (config overrides) and number of
+    local cores: Snakemake's wall time and the study's forward runs (a benchmark: it times
+    separate Snakemake runs, one after the other, with this job holding every core)."""
+    import shutil
+    import subprocess
+    import tempfile
+    from pathlib import Path
+
+    import pandas as pd
+    import yaml
+
+    from .. import __file__ as package_file
+    from ..plotting import studies as plots
+    from ..study.workprecision import machine
+
+    cfg = dict(job.params.cfg)
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(Path(package_file).parents[1]),
+                                                         os.environ.get("PYTHONPATH", "")])}
+    rows = []
+    with job_log(job) as log, tempfile.TemporaryDirectory(prefix="geldp-study-cost-") as tmp:
+        for size, overrides in cfg["sizes"].items():
+            for cores in cfg["cores"]:
+                work = Path(tmp) / f"{size}-{cores}"
+                work.mkdir()
+                for item in ("Snakefile", "workflow", "config", "profiles"):
+                    src = Path(item)
+                    (shutil.copytree if src.is_dir() else shutil.copy2)(src, work / item)
+                (work / "size.yaml").write_text(yaml.safe_dump(dict(overrides or {})))
+                cmd = [sys.executable, "-m", "snakemake", "--cores", str(cores), cfg["target"], "--configfile",
+                       "size.yaml"]
+                t0 = time.perf_counter()
+                proc = subprocess.run(cmd, cwd=work, env=env, capture_output=True, text=True)
+                wall = time.perf_counter() - t0
+                if proc.returncode != 0:
+                    raise RuntimeError(f"study cost: {' '.join(cmd)} (size {size}) failed:\n{proc.stderr[-3000:]}")
+                res = _read_json(work / "results" / "calibration" / "calibration.json")
+                row = {"target": cfg["target"], "size": size, "cores": cores, "wall_s": round(wall, 2),
+                       "study_wall_s": res["timing"]["total"]["wall_s"], "forward_runs": res["forward_runs"],
+                       "jobs": res["timing"]["total"]["jobs"]}
+                rows.append(row)
+                print(json.dumps(row), file=log, flush=True)
+    frame = pd.DataFrame(rows)
+    frame.to_csv(job.output.csv, index=False)
+    stamp = machine()
+    plots.plot_study_cost(frame, f"{stamp['machine']}; {stamp['date']}", job.output.png)

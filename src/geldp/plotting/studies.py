@@ -1,5 +1,6 @@
 """The studies' figures: the fidelity scans, the calibration's profiles, work-precision, the
-stability stress map and the cost scaling. Each takes the study's rows and writes one PNG."""
+stability stress map, the cost scaling and a study's cost against its size and the local
+cores. Each takes the study's rows and writes one PNG."""
 
 from __future__ import annotations
 
@@ -200,4 +201,31 @@ def plot_scaling(frame, cfg: Mapping[str, Any], when: str, path) -> None:
     axes[0][0].legend(fontsize=8, frameon=False, title="dotted: slope 1", title_fontsize=7)
     fig.suptitle(f"Cost growth, {cfg['case']} (dashed: a run that failed or ran out of time); {when}", fontsize=9)
     tight_layout(fig, rect=(0, 0, 1, 0.93))
+    fig.savefig(path, dpi=fig.dpi)  # the resolution it was laid out at
+
+
+@drawn_alone
+def plot_study_cost(frame, when: str, path) -> None:
+    """A study's wall time against its forward runs (one point per size), one line per number of
+    local cores, with each size's speed-up from the fewest cores to the most."""
+    fig, axes = subplots(1, 1, figsize=(5.6, 4.0), squeeze=False, dpi=130)
+    ax = axes[0][0]
+    for cores, grp in frame.groupby("cores", sort=True):
+        grp = grp.sort_values("forward_runs")
+        ax.plot(grp["forward_runs"], grp["wall_s"], marker="o", ms=5, lw=1, label=f"{cores} core{'s' * (cores > 1)}")
+    lo, hi = frame["cores"].min(), frame["cores"].max()
+    for size, grp in frame.groupby("size", sort=False):
+        few, many = grp[grp["cores"] == lo], grp[grp["cores"] == hi]
+        if len(few) and len(many) and hi > lo:
+            x, y = float(many["forward_runs"].iloc[0]), float(many["wall_s"].iloc[0])
+            ax.annotate(f"{size}: x{float(few['wall_s'].iloc[0]) / y:.2f} on {hi} cores", (x, y),
+                        textcoords="offset points", xytext=(4, -12), fontsize=7)
+    ax.set_xlabel("forward runs")
+    ax.set_ylabel("wall time from empty [s]")
+    ax.set_ylim(bottom=0)
+    ax.set_xlim(left=0)
+    ax.grid(True, lw=0.2)
+    ax.legend(fontsize=8, frameon=False)
+    ax.set_title(f"`snakemake {frame['target'].iloc[0]}`: cost against size and local cores; {when}", fontsize=8)
+    tight_layout(fig)
     fig.savefig(path, dpi=fig.dpi)  # the resolution it was laid out at

@@ -17,8 +17,8 @@ Parts (``{...}``: one part each), by stage (the stages are the groups of a clust
    ``valley/{up,down}`` (the Scenario 1 valley);
 3. ``profile/{constant}``, ``loo/{best,runner_up}/{target}``, ``constrained/{reading}``,
    ``relaxed``, ``grid_check/{reading}``, ``fixed_supernatant``;
-4. ``group/{k}`` (two of them are leave-one-out problems: they start from those fits' runs),
-   ``audit`` (the failed runs of stages 1-3, re-run on the default grid).
+4. ``group/{k}`` (two of them are leave-one-out problems: they start from those fits' runs);
+5. ``audit`` (the failed runs of stages 1-4, re-run on the default grid).
 """
 
 from __future__ import annotations
@@ -56,11 +56,12 @@ LABELS = {
     "grid_check": "8b grid check (default, fine grid; dense outputs)",
     "cap10": "9 fits with the engine's J cap 10", "fixed_supernatant": "10 fixed supernatant (best reading)",
 }
-# the stages: no part needs another of its stage, except a flux fit its reading's part (a chain,
-# which a cluster group job runs as one: profiles/slurm)
+# the stages: no part needs another of its stage, except a reading's part its flux fit (a chain:
+# a cluster's group job runs a stage's components, and one whose parallel members share a
+# successor would start them as one srun step, asking for more CPUs than the job has)
 STAGES = {"fit": 1, "heldout_fit": 1, "cap10": 1, "flux_fit": 2, "reading": 2, "heldout": 2, "valley": 2,
           "profile": 3, "loo": 3, "constrained": 3, "relaxed": 3, "grid_check": 3,
-          "fixed_supernatant": 3, "group": 4, "audit": 4}
+          "fixed_supernatant": 3, "group": 4, "audit": 5}
 # parts whose runs later parts are handed (a fit's to its reading, a reading's optimum to the
 # parts that start there, the leave-one-out fits' to the group fits): the rest export none
 EXPORTS = {"fit", "flux_fit", "reading", "loo"}
