@@ -4,8 +4,8 @@ workflow (``results/calibration/parts/<stage>/<part>.json``); :func:`assemble` m
 the report reads from them, and :func:`study` runs every part here, in order (tests, the API).
 
 A part hands its runs on (:meth:`~.forward.Forward.export`) where later parts start from its
-optimum: a fit's runs go to its reading's part, a reading's runs (the optimum, its Jacobian,
-the S2a radii) to the parts that start there. A run is a function of its full option set, so
+optimum: a fit's runs go to its reading's part and to its flux twin's fit, a reading's runs
+(the optimum, its Jacobian, the S2a radii) to the parts that start there. A run is a function of its full option set, so
 a part's numbers do not depend on which runs it was handed.
 
 Parts (``{...}``: one part each), by stage (the stages are the groups of a cluster run):
@@ -62,8 +62,9 @@ LABELS = {
 STAGES = {"fit": 1, "heldout_fit": 1, "cap10": 1, "flux_fit": 2, "reading": 2, "heldout": 2, "valley": 2,
           "profile": 3, "loo": 3, "constrained": 3, "relaxed": 3, "grid_check": 3,
           "fixed_supernatant": 3, "group": 4, "audit": 5}
-# parts whose runs later parts are handed (a fit's to its reading, a reading's optimum to the
-# parts that start there, the leave-one-out fits' to the group fits): the rest export none
+# parts whose runs later parts are handed (a fit's to its reading and to its flux twin, which
+# starts from its optimum; a reading's optimum to the parts that start there; the leave-one-out
+# fits' to the group fits): the rest export none
 EXPORTS = {"fit", "flux_fit", "reading", "loo"}
 COARSE = {"fit", "flux_fit", "reading", "heldout_fit", "heldout", "valley", "profile", "loo", "group", "constrained",
           "relaxed"}  # the parts on the calibration grid, whose failed runs the audit re-runs
@@ -184,9 +185,10 @@ def run(name: str, inputs: Mapping[str, Mapping[str, Any]], cfg: Mapping[str, An
         f = fit(Problem(forward(), rd, T), STARTS[int(s)])
         result, line = f.as_dict(), _fit_line(f"fit {rd} from start {s}", f)
     elif k == "flux_fit":
-        twin = [_fit_of(inputs[n]["result"]) for n in needs(name, cfg)]
+        handed = {n: inputs[n] for n in needs(name, cfg)}  # the twin's fits, and their runs
+        twin = [_fit_of(o["result"]) for o in handed.values()]
         warm = min(twin, key=lambda f: f.cost).values if twin else STARTS[2]
-        f = fit(Problem(forward(), arg, T), {n: v for n, v in warm.items() if n != THR}, max_nfev=15)
+        f = fit(Problem(forward(handed), arg, T), {n: v for n, v in warm.items() if n != THR}, max_nfev=15)
         result, line = f.as_dict(), _fit_line(f"fit {arg} from its twin's optimum", f)
     elif k == "reading":
         handed = {n: inputs[n] for n in needs(name, cfg)}
