@@ -334,7 +334,8 @@ def study_cost(job: Job) -> None:
                 for item in ("Snakefile", "workflow", "config", "profiles"):
                     src = Path(item)
                     (shutil.copytree if src.is_dir() else shutil.copy2)(src, work / item)
-                (work / "size.yaml").write_text(yaml.safe_dump(dict(overrides or {})))
+                # plain dicts and lists (the job's params hold list subclasses, which YAML refuses)
+                (work / "size.yaml").write_text(yaml.safe_dump(json.loads(json.dumps(overrides or {}))))
                 cmd = [sys.executable, "-m", "snakemake", "--cores", str(cores), cfg["target"], "--configfile",
                        "size.yaml"]
                 t0 = time.perf_counter()

@@ -226,6 +226,6 @@ def plot_study_cost(frame, when: str, path) -> None:
     ax.set_xlim(left=0)
     ax.grid(True, lw=0.2)
     ax.legend(fontsize=8, frameon=False)
-    ax.set_title(f"`snakemake {frame['target'].iloc[0]}`: cost against size and local cores; {when}", fontsize=8)
+    ax.set_title(f"snakemake {frame['target'].iloc[0]}: cost against size and local cores\n{when}", fontsize=8)
     tight_layout(fig)
     fig.savefig(path, dpi=fig.dpi)  # the resolution it was laid out at
