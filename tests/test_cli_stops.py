@@ -26,13 +26,31 @@ def _lines(proc) -> list[str]:
     return [line for line in (proc.stdout + proc.stderr).splitlines() if line.strip()]
 
 
-# from 50 ms on: the interpreter has started (its own first ~25 ms are Python's, not ours)
+def _handles_sigterm(pid: int, timeout: float = 30.0) -> None:
+    """Wait until process ``pid`` has a SIGTERM handler (geldp/__main__.py's first lines: before
+    them the interpreter is still starting, ~25 ms quiet and far more on a loaded machine, and a
+    signal takes its default action, which no program can turn into a line). Linux only."""
+    status = f"/proc/{pid}/status"
+    if not os.path.exists(status):
+        return
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        with open(status) as f:
+            caught = next((line.split()[1] for line in f if line.startswith("SigCgt:")), "0")
+        if int(caught, 16) >> (signal.SIGTERM - 1) & 1:
+            return
+        time.sleep(0.002)
+    raise AssertionError(f"process {pid} installed no SIGTERM handler in {timeout:g} s")
+
+
+# 50 ms and 300 ms after geldp took the signals in hand: the engine is still being imported
 @pytest.mark.parametrize("delay", [0.05, 0.3])
 @pytest.mark.parametrize("sig,status", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
 def test_a_signal_while_the_engine_loads_is_one_line(tmp_path, delay, sig, status):
     out = tmp_path / "r.h5"
     proc = subprocess.Popen([*GELDP, "simulate", "s3_5M", "--out", str(out)], stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True, env=wfutil.env())
+    _handles_sigterm(proc.pid)
     time.sleep(delay)
     proc.send_signal(sig)
     stdout, stderr = proc.communicate(timeout=60)
