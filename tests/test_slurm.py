@@ -5,7 +5,7 @@ command refusing a status query that cannot work, in one line. docs/cluster.md.
 
 Opt-in (GELDP_SLURM_TESTS=1; .ci/run sets it): it needs root, installs Debian's slurm-wlm
 and munge with apt-get when they are missing (~10 s) and starts a one-node cluster on this
-machine with tools/slurm-local/start (~4 s; ~1 s when it is already up). About 6 minutes
+machine with tools/slurm-local/start (~4 s; ~1 s when it is already up). About 14 minutes
 in all: every member of a SLURM group job is its own srun + Snakemake process. Skipped,
 with the reason, where SLURM cannot be installed or started; a cluster that was already
 up is left up. Never run two sessions of these tests at once on one machine.
@@ -30,7 +30,7 @@ TOOLS = wfutil.ROOT / "tools" / "slurm-local"
 pytestmark = [
     pytest.mark.skipif(not wfutil.HAVE_GELDP, reason="geldp CLI not installed"),
     pytest.mark.skipif(os.environ.get("GELDP_SLURM_TESTS") != "1",
-                       reason="real-SLURM tests are opt-in: GELDP_SLURM_TESTS=1 (root, apt-get, ~6 min)"),
+                       reason="real-SLURM tests are opt-in: GELDP_SLURM_TESTS=1 (root, apt-get, ~14 min)"),
     pytest.mark.skipif(importlib.util.find_spec("snakemake_executor_plugin_slurm") is None,
                        reason="snakemake-executor-plugin-slurm not installed (pip install -r envs/requirements-slurm.txt)"),
 ]
