@@ -9,6 +9,8 @@ import pytest
 import wfutil
 import yaml
 
+from geldp.study.calibration.study import STAGES
+
 pytestmark = pytest.mark.skipif(not wfutil.HAVE_GELDP, reason="geldp CLI not installed")
 
 PLUGINS = {"slurm": "snakemake_executor_plugin_slurm", "kubernetes": "snakemake_executor_plugin_kubernetes"}
@@ -38,7 +40,13 @@ def test_profile_parses_and_plugin_installed(name):
     # one job per family of cases; the per-rule resources come from the config, not here
     assert "cluster={simulation_jobs: family}" in cfg["config"]
     assert "set-resources" not in cfg
-    assert set(cfg.get("group-components", {})) <= {"sims", "figures", "tables"}
+    # it sizes the groups the rules carry (and every stage of the calibration), none other
+    groups = set(re.findall(r'group:\s*\n\s*"(\w+)"', "".join(
+        p.read_text() for p in (wfutil.ROOT / "workflow" / "rules").glob("*.smk"))))
+    stages = {f"calibration{s}" for s in STAGES.values()}
+    assert groups >= {"sims", "figures", "tables", "fidelity", "stress"}, groups
+    assert set(cfg.get("group-components", {})) <= groups | stages
+    assert name != "slurm" or stages <= set(cfg["group-components"])
 
 
 @pytest.mark.parametrize("name", PROFILES)
