@@ -83,6 +83,20 @@ def test_simulation_jobs_do_not_import_the_table_stack():
     assert out.strip() == "[]", out
 
 
+def test_planning_the_workflow_does_not_import_scipy_or_the_engine():
+    """Every Snakemake invocation (a dry run, each cluster job) imports the modules its rule
+    files import while it parses them; scipy.optimize alone took 1.0 s of a 2.4 s dry run when
+    the calibration's graph imported it."""
+    import subprocess
+    import sys
+
+    code = ("import sys; import geldp.pipeline.jobs, geldp.pipeline.study_jobs, geldp.pipeline.validation, "
+            "geldp.study.calibration.study, geldp.study.stress, geldp.report; "
+            "print(sorted(m for m in ('scipy', 'pandas', 'matplotlib', 'numba', 'pde') if m in sys.modules))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip() == "[]", out
+
+
 def test_shared_runs_are_reached_through_their_fixtures():
     """A test that made a shared pipeline run by calling wfutil directly would escape its
     xdist group (tests/conftest.py: SHARED_RUNS) and could read the run on one worker while

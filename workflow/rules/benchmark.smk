@@ -43,7 +43,6 @@ rule benchmark_reference:
     log:
         f"{BENCH_DIR}/logs/reference_{{bcase}}.log",
     priority: 3
-    threads: 0 if _pool.enabled() else 1
     params:
         cfg=BENCH_CFG["reference"],
         mode="reference",
@@ -61,7 +60,6 @@ rule benchmark_sweep:
     log:
         f"{BENCH_DIR}/logs/sweep_{{bcase}}_{{bsolver}}.log",
     priority: 2
-    threads: 0 if _pool.enabled() else 1
     params:
         cfg=BENCH_CFG["sweep"],
         mode="sweep",
@@ -78,7 +76,6 @@ rule benchmark_explicit:
     log:
         f"{BENCH_DIR}/logs/explicit_{{bcase}}.log",
     priority: 0
-    threads: 0 if _pool.enabled() else 1
     params:
         cfg=BENCH_CFG["explicit"],
         mode="explicit",
@@ -96,7 +93,6 @@ rule benchmark_gci:
     log:
         f"{BENCH_DIR}/logs/gci_{{bcase}}.log",
     priority: 1
-    threads: 0 if _pool.enabled() else 1
     params:
         cfg=BENCH_CFG["gci"],
         mode="gci",
@@ -171,7 +167,6 @@ rule benchmark_scaling:
         ),
     log:
         f"{BENCH_DIR}/logs/scaling.log",
-    threads: 0 if _pool.enabled() else 1
     params:
         cfg=BENCH["scaling"],
         atol_ratio=BENCH["atol_ratio"],
@@ -201,7 +196,6 @@ rule accuracy_case:
         ACCURACY,
     log:
         in_reading("logs/accuracy/{case}.log"),
-    threads: 0 if _pool.enabled() else 1
     params:
         sets=lambda wc: simulation_options(wc.reading, wc.case),
         cfg=BENCH["accuracy"],

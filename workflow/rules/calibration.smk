@@ -39,7 +39,6 @@ rule calibration_part:
         "results/logs/calibration/{calibration_part}.log",
     group:
         lambda wc: f"calibration{_calibration.stage(wc.calibration_part)}"
-    threads: 0 if _pool.enabled() else 1
     params:
         needs=lambda wc: _calibration.needs(wc.calibration_part, CALIBRATION),
         cfg=config["calibration"],

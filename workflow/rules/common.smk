@@ -22,6 +22,11 @@ RESOURCES = config["cluster"]["resources"]
 _pool.configure(workflow.cores if workflow.is_main_process else 0)
 if not workflow.is_main_process:
     _runner.stop_when_orphaned()
+# A job that hands its work to a pool worker takes one core (the default), so Snakemake runs as
+# many at once as there are workers, in its priority order; a job that runs in the Snakemake
+# process itself (the read-back checks, the estimates, the small tables) takes none while the
+# pool runs, and so never waits behind a worker's job.
+IN_PROCESS = 0 if _pool.enabled() else 1
 
 
 def sources(*patterns):

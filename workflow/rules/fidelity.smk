@@ -39,7 +39,6 @@ rule fidelity_reading:
         "results/logs/sensitivity/{fidelity_reading}.log",
     group:
         "fidelity"
-    threads: 0 if _pool.enabled() else 1
     params:
         cases=SENS_CASES,
         limits=SENS.get("limits", {}),
@@ -61,7 +60,6 @@ rule fidelity_scan:
         "results/logs/sensitivity/scan_{scan}.log",
     group:
         "fidelity"
-    threads: 0 if _pool.enabled() else 1
     params:
         spec=lambda wc: SENS_SCANS[wc.scan],
         limits=SENS.get("limits", {}),

@@ -28,7 +28,6 @@ for _fig, _spec in FIGURES.items():
             "figures"
         # drawn in a worker process where the run has them (geldp.pipeline.pool): the job's
         # own thread only waits
-        threads: 0 if _pool.enabled() else 1
         resources:
             **RESOURCES["figure"],
         params:

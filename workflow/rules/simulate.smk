@@ -21,6 +21,7 @@ rule parameters:
     priority: 100
     group:
         "sims"
+    threads: IN_PROCESS
     resources:
         **RESOURCES["table"],
     params:
@@ -44,7 +45,6 @@ if not FAMILIES:
         group:
             "sims"
         # run in a worker process where the run has them (geldp.pipeline.pool)
-        threads: 0 if _pool.enabled() else 1
         resources:
             **RESOURCES["simulate"],
         params:
@@ -64,6 +64,7 @@ if not FAMILIES:
             in_reading("logs/check/{case}.log"),
         group:
             "sims"
+        threads: IN_PROCESS
         resources:
             **RESOURCES["check"],
         params:
@@ -111,6 +112,7 @@ for _family, _members in FAMILIES.items():
             [in_reading(f"logs/check/{c}.log") for c in _members],
         group:
             "sims"
+        threads: IN_PROCESS
         resources:
             **RESOURCES["check"],
         params:

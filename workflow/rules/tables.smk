@@ -23,6 +23,7 @@ rule parameter_table:
         in_reading("logs/parameter_table.log"),
     group:
         "tables"
+    threads: IN_PROCESS
     resources:
         **RESOURCES["table"],
     params:
@@ -103,6 +104,7 @@ rule provenance:
         in_reading("logs/provenance.log"),
     group:
         "tables"
+    threads: IN_PROCESS
     resources:
         **RESOURCES["table"],
     params:
@@ -137,6 +139,7 @@ rule readings_headline:
         "results/logs/readings_headline.log",
     # no group (see the captions rule)
     priority: 60
+    threads: IN_PROCESS
     resources:
         **RESOURCES["table"],
     params:
@@ -158,13 +161,11 @@ rule dashboard:
             caption="../report/dashboard.rst",
             category="0 Headline",
         ),
-        pdf="results/figures/dashboard.pdf",
     log:
         "results/logs/dashboard.log",
     priority: 60
     group:
         "figures"
-    threads: 0 if _pool.enabled() else 1
     resources:
         **RESOURCES["figure"],
     params:

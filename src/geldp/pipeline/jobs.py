@@ -216,20 +216,19 @@ def readings_headline(job: Job) -> None:
 
 
 def dashboard(job: Job) -> None:
-    """results/figures/dashboard.{png,pdf}: every claim under every reading at a glance."""
+    """results/figures/dashboard.png: every claim under every reading at a glance (a report
+    figure: PNG only, unlike the paper's figures)."""
     with job_log(job) as log:
         summary = pool.call(draw_dashboard, headlines=list(job.input.headlines), png=job.output.png,
-                            pdf=job.output.pdf, dpi=job.params.dpi,
-                            png_meta=P.figure_metadata(job.config, "png", figure="dashboard"),
-                            pdf_meta=P.figure_metadata(job.config, "pdf", figure="dashboard"))
+                            dpi=job.params.dpi, png_meta=P.figure_metadata(job.config, "png", figure="dashboard"))
         print(summary, file=log)
 
 
-def draw_dashboard(headlines, png, pdf, dpi, png_meta, pdf_meta) -> str:
+def draw_dashboard(headlines, png, dpi, png_meta) -> str:
     from ..plotting import dashboard as D
 
     heads = _headlines(headlines)
-    D.draw(heads, png, pdf, dpi, png_meta, pdf_meta)
+    D.draw(heads, png, dpi, png_meta)
     return f"dashboard: {len(heads)} readings"
 
 

@@ -105,7 +105,6 @@ def _mark(verdict: str) -> str:
 
 
 @drawn_alone
-def draw(heads, png: str, pdf: str, dpi: float, png_meta=None, pdf_meta=None) -> None:
+def draw(heads, png: str, dpi: float, png_meta=None) -> None:
     fig = make_figure(heads, dpi=dpi)
     fig.savefig(png, dpi=dpi, metadata=png_meta)
-    fig.savefig(pdf, metadata=pdf_meta)

@@ -13,7 +13,6 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-from scipy.optimize import least_squares
 
 from .. import analysis as A
 from .. import claims as C
@@ -85,6 +84,7 @@ def _result(problem: Problem, x: np.ndarray, nfev: int, njev: int, status: int, 
 def fit(problem: Problem, start: Mapping[str, float], max_nfev: int = 30, ftol: float = 1e-4,
         xtol: float = 1e-3) -> FitResult:
     """Bounded trust-region least squares (scipy 'trf') from ``start`` (natural units)."""
+    from scipy.optimize import least_squares  # here: the workflow imports this module to plan the parts
     t0 = time.perf_counter()
     full = {**{n: VAR[n].table for n in VAR}, **dict(start)}
     x0 = problem.x_of(full)

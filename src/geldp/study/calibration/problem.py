@@ -14,7 +14,6 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from scipy.optimize import minimize_scalar
 
 from ..scans import target_value
 from .forward import Forward
@@ -126,6 +125,7 @@ class Problem:
 
     def best_threshold(self, summaries: Mapping[str, dict]) -> float:
         """Variable projection: the threshold that minimises the tau residuals."""
+        from scipy.optimize import minimize_scalar  # here: the workflow imports this package to plan the parts
         taus = [t for t in self.targets if t.metric == "tau"]
         v = VAR[THR]
 
