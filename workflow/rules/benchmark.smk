@@ -43,6 +43,7 @@ rule benchmark_reference:
     log:
         f"{BENCH_DIR}/logs/reference_{{bcase}}.log",
     priority: 3
+    threads: THREADS
     params:
         cfg=BENCH_CFG["reference"],
         mode="reference",
@@ -60,6 +61,7 @@ rule benchmark_sweep:
     log:
         f"{BENCH_DIR}/logs/sweep_{{bcase}}_{{bsolver}}.log",
     priority: 2
+    threads: THREADS
     params:
         cfg=BENCH_CFG["sweep"],
         mode="sweep",
@@ -76,6 +78,7 @@ rule benchmark_explicit:
     log:
         f"{BENCH_DIR}/logs/explicit_{{bcase}}.log",
     priority: 0
+    threads: THREADS
     params:
         cfg=BENCH_CFG["explicit"],
         mode="explicit",
@@ -93,6 +96,7 @@ rule benchmark_gci:
     log:
         f"{BENCH_DIR}/logs/gci_{{bcase}}.log",
     priority: 1
+    threads: THREADS
     params:
         cfg=BENCH_CFG["gci"],
         mode="gci",
@@ -167,6 +171,7 @@ rule benchmark_scaling:
         ),
     log:
         f"{BENCH_DIR}/logs/scaling.log",
+    threads: THREADS
     params:
         cfg=BENCH["scaling"],
         atol_ratio=BENCH["atol_ratio"],
@@ -196,6 +201,7 @@ rule accuracy_case:
         ACCURACY,
     log:
         in_reading("logs/accuracy/{case}.log"),
+    threads: THREADS
     params:
         sets=lambda wc: simulation_options(wc.reading, wc.case),
         cfg=BENCH["accuracy"],

@@ -39,6 +39,7 @@ rule calibration_part:
         "results/logs/calibration/{calibration_part}.log",
     group:
         lambda wc: f"calibration{_calibration.stage(wc.calibration_part)}"
+    threads: THREADS
     params:
         needs=lambda wc: _calibration.needs(wc.calibration_part, CALIBRATION),
         cfg=config["calibration"],

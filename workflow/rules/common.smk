@@ -22,11 +22,11 @@ RESOURCES = config["cluster"]["resources"]
 _pool.configure(workflow.cores if workflow.is_main_process else 0)
 if not workflow.is_main_process:
     _runner.stop_when_orphaned()
-# A job that hands its work to a pool worker takes one core (the default), so Snakemake runs as
-# many at once as there are workers, in its priority order; a job that runs in the Snakemake
-# process itself (the read-back checks, the estimates, the small tables) takes none while the
-# pool runs, and so never waits behind a worker's job.
-IN_PROCESS = 0 if _pool.enabled() else 1
+# While the pool runs, a job takes no core of Snakemake's (threads 0): the pool's workers bound
+# the CPU work, and Snakemake hands a job over as soon as it is ready. A job held back for a core
+# would cost the scheduler a round a second (its job-rate limiter re-runs the selection while
+# any job waits), and the read-back checks would wait behind jobs queued for a worker.
+THREADS = 0 if _pool.enabled() else 1
 
 
 def sources(*patterns):

@@ -39,6 +39,7 @@ rule fidelity_reading:
         "results/logs/sensitivity/{fidelity_reading}.log",
     group:
         "fidelity"
+    threads: THREADS
     params:
         cases=SENS_CASES,
         limits=SENS.get("limits", {}),
@@ -60,6 +61,7 @@ rule fidelity_scan:
         "results/logs/sensitivity/scan_{scan}.log",
     group:
         "fidelity"
+    threads: THREADS
     params:
         spec=lambda wc: SENS_SCANS[wc.scan],
         limits=SENS.get("limits", {}),

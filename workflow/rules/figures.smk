@@ -28,6 +28,7 @@ for _fig, _spec in FIGURES.items():
             "figures"
         # drawn in a worker process where the run has them (geldp.pipeline.pool): the job's
         # own thread only waits
+        threads: THREADS
         resources:
             **RESOURCES["figure"],
         params:

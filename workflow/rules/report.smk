@@ -14,7 +14,7 @@ rule captions:
         expand("results/report/captions/{label}.rst", label=_report.CAPTIONS),
     log:
         "results/logs/captions.log",
-    threads: IN_PROCESS
+    threads: THREADS
     # no group: in the `tables` group it would run beside another member that needs the same
     # headline, and a SLURM group job runs its members' parallel layer in one srun step, whose
     # CPUs are then more than the job asked for (docs/cluster.md)

@@ -21,7 +21,7 @@ rule parameters:
     priority: 100
     group:
         "sims"
-    threads: IN_PROCESS
+    threads: THREADS
     resources:
         **RESOURCES["table"],
     params:
@@ -45,6 +45,7 @@ if not FAMILIES:
         group:
             "sims"
         # run in a worker process where the run has them (geldp.pipeline.pool)
+        threads: THREADS
         resources:
             **RESOURCES["simulate"],
         params:
@@ -64,7 +65,7 @@ if not FAMILIES:
             in_reading("logs/check/{case}.log"),
         group:
             "sims"
-        threads: IN_PROCESS
+        threads: THREADS
         resources:
             **RESOURCES["check"],
         params:
@@ -112,7 +113,6 @@ for _family, _members in FAMILIES.items():
             [in_reading(f"logs/check/{c}.log") for c in _members],
         group:
             "sims"
-        threads: IN_PROCESS
         resources:
             **RESOURCES["check"],
         params:

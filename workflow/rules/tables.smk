@@ -23,7 +23,7 @@ rule parameter_table:
         in_reading("logs/parameter_table.log"),
     group:
         "tables"
-    threads: IN_PROCESS
+    threads: THREADS
     resources:
         **RESOURCES["table"],
     params:
@@ -43,6 +43,7 @@ rule tables:
         in_reading("logs/tables.log"),
     group:
         "tables"
+    threads: THREADS
     resources:
         **RESOURCES["table"],
     params:
@@ -74,6 +75,7 @@ rule headline:
     priority: 60
     group:
         "tables"
+    threads: THREADS
     resources:
         **RESOURCES["table"],
     params:
@@ -104,7 +106,7 @@ rule provenance:
         in_reading("logs/provenance.log"),
     group:
         "tables"
-    threads: IN_PROCESS
+    threads: THREADS
     resources:
         **RESOURCES["table"],
     params:
@@ -139,7 +141,7 @@ rule readings_headline:
         "results/logs/readings_headline.log",
     # no group (see the captions rule)
     priority: 60
-    threads: IN_PROCESS
+    threads: THREADS
     resources:
         **RESOURCES["table"],
     params:
@@ -166,6 +168,7 @@ rule dashboard:
     priority: 60
     group:
         "figures"
+    threads: THREADS
     resources:
         **RESOURCES["figure"],
     params:
