@@ -160,12 +160,16 @@ def test_verdict_and_residual_bookkeeping():
     res = _fake_study({"scale_copper": off, "default": {**paper, "S3a 5M": paper["S3a 5M"] * 0.8}})
     text = V.verdict(res)
     assert text.startswith("**No.**") and "S2a 3R" in text and "+12.0%" in text and "S3a 5M" in text
+    assert "Every reading misses" in text and "other" not in text  # no reading fits: none is "the other"
+    alone = V.verdict(_fake_study({"default": off}))
+    assert "It misses at least one number: `default`" in alone and "other" not in alone
     rows = {r["number"]: r for r in R.residual_rows(res, "scale_copper")}
     assert rows["S2a 3R"]["r"] == pytest.approx(math.log(1.12) / math.log(1.1))
     assert not rows["S2a 3R"]["within"] and rows["S1c 1M"]["within"]
     res = _fake_study({"scale_copper_gel": {**paper, "S3a 5M": paper["S3a 5M"] * 0.95}, "scale_copper": off})
     text = V.verdict(res)
     assert text.startswith("**Yes") and "scale_copper_gel" in text
+    assert "Every other reading misses at least one number: `scale_copper`" in text
     assert [r["within_tol"] for r in R.readings_rows(res)] == [f"{len(TARGETS)}/{len(TARGETS)}",
                                                                 f"{len(TARGETS) - 1}/{len(TARGETS)}"]
 

@@ -81,8 +81,9 @@ def verdict(res: Mapping[str, Any]) -> str:
             continue
         good, bad = within_list(res["predictions"][rd])
         others.append(f"`{rd}` (chi² {2 * res['fits'][rd][0]['cost']:.3g}, {len(good)}/{n}: {'; '.join(bad)})")
-    if others:
-        parts.append("Every other reading misses at least one number: " + ", ".join(others) + ".")
+    if others:  # "other" only beside a reading that fits everything
+        lead = "Every other reading" if full else ("Every reading" if len(others) > 1 else "It")
+        parts.append(f"{lead} misses at least one number: " + ", ".join(others) + ".")
     # mutually inconsistent numbers: leave-one-out under the readings that do not fit everything
     for rd, loo in res["loo"].items():
         if rd in full:
