@@ -39,11 +39,12 @@ include: "workflow/rules/stress.smk"
 
 onstart:
     # SIGINT, SIGTERM, SIGHUP: the engine's runs, here and in the pool's workers, stop inside
-    # their current time step, then Snakemake's own handler shuts the workflow down
+    # their current time step, then Snakemake's graceful exit (its SIGTERM handler) ends the
+    # run, each interrupted job failed and cleaned up; a second Ctrl-C interrupts at once
     # (docs/reliability.md)
-    _control.install_signal_handlers(chain=True)
+    _control.install_signal_handlers(chain=True, graceful_interrupt=True)
     # the worker processes of the simulation, figure and study jobs (geldp.pipeline.pool),
-    # started here, in the main thread, so that they never receive Ctrl-C (Snakemake handles it)
+    # started here, in the main thread; they ignore the signals, which this process handles
     _pool.start()
 
 

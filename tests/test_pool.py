@@ -77,3 +77,49 @@ def test_a_worker_that_dies_fails_its_call_in_one_line(workers):
         pool.call(os.abort)
     assert "a worker process died" in str(err.value) and "\n" not in str(err.value)
     assert pool.call(os.getpid) != os.getpid()
+
+
+def test_the_workers_ignore_signals_the_workflow_handles(workers):
+    """A signal to the whole process group (``timeout``, a closed terminal) reaches the workers too:
+    they ignore it, and the run stops through the pool's flag when the workflow asks."""
+    import signal
+
+    pids = {pool.call(os.getpid) for _ in range(4)}
+    for pid in pids:
+        for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
+            os.kill(pid, sig)
+    time.sleep(0.3)
+    assert pool.call(os.getpid) in pids  # every worker still there
+
+
+def test_a_worker_killed_under_a_waiting_caller_never_leaves_it_waiting(workers):
+    """The workers die (SIGKILL, as an out-of-memory kill) while calls wait on them and a stop is
+    requested: every caller returns within seconds, interrupted (the stop flag never blocks)."""
+    import signal
+
+    outcomes, threads = {}, []
+
+    def one(i):
+        try:
+            pool.call(LONG_RUN)
+            outcomes[i] = "finished"
+        except control.RunInterrupted:
+            outcomes[i] = "interrupted"
+        except RuntimeError as err:
+            outcomes[i] = f"failed: {err}"
+
+    pids = {pool.call(os.getpid) for _ in range(4)}
+    for i in range(3):
+        threads.append(threading.Thread(target=one, args=(i,)))
+        threads[-1].start()
+    time.sleep(1.0)
+    for pid in pids:
+        os.kill(pid, signal.SIGKILL)
+    control.request_stop("test")
+    t0 = time.perf_counter()
+    for t in threads:
+        t.join(30)
+    assert not any(t.is_alive() for t in threads) and time.perf_counter() - t0 < 10, outcomes
+    assert set(outcomes.values()) <= {"interrupted"}, outcomes
+    with pytest.raises(control.RunInterrupted):  # after the stop nothing new starts
+        pool.call(os.getpid)

@@ -19,6 +19,7 @@ SNAKEMAKE_MODULES = {"utils"}  # `from snakemake.utils import min_version`
 # a private attribute of anything (Snakemake's objects, the standard library's, matplotlib's):
 # the package and the workflow read none (their own objects' are self._...)
 INTERNAL = re.compile(r"(\w+|\))\.(_[a-z]\w*)")
+DOCUMENTED = {"os._exit"}  # underscore names the standard library documents
 WORKFLOW = re.compile(r"(?<![/\w.])workflow\.(\w+)")  # not a path (workflow/report/workflow.rst)
 MODULE = re.compile(r"\b(?:from|import)\s+snakemake\.(\w+)|\bsnakemake\.(scheduling|dag|jobs|executors|persistence)\b")
 # one way for a rule to call the package
@@ -35,7 +36,8 @@ def package_files() -> list[Path]:
 
 def offences(text: str, snakefile: bool) -> list[str]:
     """What in ``text`` is not Snakemake's documented interface (one entry per finding)."""
-    found = [f"{m.group(0)} (an underscore name)" for m in INTERNAL.finditer(text) if m.group(1) not in ("self", "cls")]
+    found = [f"{m.group(0)} (an underscore name)" for m in INTERNAL.finditer(text)
+             if m.group(1) not in ("self", "cls") and m.group(0) not in DOCUMENTED]
     if snakefile:
         found += [f"workflow.{a}" for a in WORKFLOW.findall(text) if a not in WORKFLOW_ATTRIBUTES and not a.startswith("_")]
         for m in MODULE.finditer(text):

@@ -418,3 +418,118 @@ def resumed_run(factory) -> Resumed:
     rec.final_mtimes = {o: (d / o).stat().st_mtime_ns for o in rec.outputs if (d / o).exists()}
     rec.dry_run_after = smk(d, "-n").stdout
     return rec
+
+
+# --- stops: a signal at any moment (tests/test_stops.py, tools/stop_census.py) ----------
+# a simulation that would run for hours (the explicit solver at dt = 1e-8): whenever the signal
+# comes, engine work is in flight
+SLOW_CASE = "s1_1M"
+SLOW_OPTIONS = {"solver": "explicit", "explicit_dt": 1e-8, "max_wall_time": 300.0}
+# what is stopped: the command after ``python -m snakemake`` and the log line that says its work
+# has begun. "cluster job" is the command a cluster executor starts for one job (Snakemake's
+# --mode remote, which runs the job in a --mode subprocess process of its own).
+STOP_TARGETS = {
+    "all": (["--cores", "2"], f"case={SLOW_CASE}"),
+    "calibrate": (["--cores", "2", "calibrate"], "localrule calibration_part:"),
+    "cluster job": (["--mode", "remote", "--target-jobs", f"simulate:case={SLOW_CASE},reading={READING}",
+                     "--cores", "1", "--force", "--nolock", "--no-hooks"], "localrule simulate:"),
+}
+STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
+
+
+def stop_workflows(parent: Path, n: int) -> list[Path]:
+    """``n`` copies of the small configuration with one simulation that never ends by itself,
+    planned (the main process's parse writes the plan stamps a cluster job's input needs)."""
+    first = copy_workflow(parent / "wf0", small_config(**{SLOW_CASE: dict(SLOW_OPTIONS)}))
+    smk(first, "-n", "--quiet", "all")
+    others = [parent / f"wf{i}" for i in range(1, n)]
+    for d in others:
+        shutil.copytree(first, d, symlinks=True)
+    return [first, *others]
+
+
+@dataclass
+class Stopped:
+    """What :func:`stop_once` saw."""
+
+    target: str
+    signal: str
+    to: str                    # "process" or "group"
+    rc: int | None             # Snakemake's exit status (None: killed at the limit)
+    exit_s: float              # signal -> Snakemake's process ended
+    gone_s: float              # signal -> no process of its group is left
+    leftovers: list[str]       # what a stop must not leave: temporary files, incomplete outputs, a lock
+    log: str
+
+
+def group_members(pgid: int) -> dict[int, tuple[int, str]]:
+    """The live processes of process group ``pgid`` (zombies are not: the machine's init may
+    reap them a second later): pid -> (parent pid, command line). Linux's /proc."""
+    out = {}
+    for entry in os.listdir("/proc"):
+        if not entry.isdigit():
+            continue
+        try:
+            fields = Path(f"/proc/{entry}/stat").read_text().rsplit(")", 1)[1].split()
+            if int(fields[2]) == pgid and fields[0] != "Z":
+                cmdline = Path(f"/proc/{entry}/cmdline").read_bytes().replace(b"\0", b" ").decode(errors="replace")
+                out[int(entry)] = (int(fields[1]), cmdline)
+        except (OSError, ValueError, IndexError):
+            continue
+    return out
+
+
+def _work_in_flight(pgid: int, target: str) -> bool:
+    """The engine's work has begun: a worker of the pool exists (a child of the forkserver, which
+    has imported the engine), or a cluster job's ``--mode subprocess`` process."""
+    members = group_members(pgid)
+    if target == "cluster job":
+        return any("--mode subprocess" in cmd for _, cmd in members.values())
+    servers = {pid for pid, (_, cmd) in members.items() if "multiprocessing.forkserver" in cmd}
+    return any(ppid in servers for ppid, _ in members.values())
+
+
+def stop_once(d: Path, target: str, sig: int, to_group: bool, after: float = 0.5, limit: float = 60.0,
+              early: bool = False) -> Stopped:
+    """Start ``target`` in ``d`` (a process group of its own), wait until its work has begun and
+    ``after`` seconds more (``early``: ``after`` seconds from the start, whatever it is doing),
+    send ``sig`` to Snakemake's process or to its whole group, and time the exit. A run still
+    alive ``limit`` seconds after the signal is killed (rc None)."""
+    args, ready = STOP_TARGETS[target]
+    log = d / f"stop-{target.replace(' ', '_')}-{int(sig)}-{'group' if to_group else 'process'}.log"
+    cmd = [*SNAKEMAKE, "-s", str(d / "Snakefile"), "--directory", str(d), *args]
+    proc = start(cmd, log)
+    t0 = time.monotonic()
+    while not early and (ready not in log.read_text() or not _work_in_flight(proc.pid, target)):
+        if proc.poll() is not None or time.monotonic() - t0 > 300:
+            os.killpg(proc.pid, signal.SIGKILL) if proc.poll() is None else None
+            raise AssertionError(f"{target}: its work never began:\n{log.read_text()[-3000:]}")
+        time.sleep(0.05)
+    time.sleep(after)
+    assert proc.poll() is None, f"{target} ended before the signal:\n{log.read_text()[-3000:]}"
+    sent = time.monotonic()
+    (os.killpg if to_group else os.kill)(proc.pid, sig)
+    try:
+        rc = proc.wait(timeout=limit)
+    except subprocess.TimeoutExpired:
+        rc = None
+    exit_s = time.monotonic() - sent
+    while group_members(proc.pid) and time.monotonic() - sent < limit:
+        time.sleep(0.02)
+    gone_s = time.monotonic() - sent
+    if group_members(proc.pid):
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait()
+    results = d / "results"
+    leftovers = [str(p.relative_to(d)) for p in results.rglob(".geldp-*")] + \
+        [str(p.relative_to(d)) for p in results.rglob("*.part")]
+    if target != "cluster job":  # a cluster job leaves the bookkeeping to the main process
+        # Ctrl-C leaves the interrupted jobs marked incomplete, by design, for the next run to
+        # re-make (profiles/default: rerun-incomplete); a file so marked must not be there
+        leftovers += [f"partial output: {o}" for o in sorted(incomplete(d)) if (d / o).exists()]
+        locks = d / ".snakemake" / "locks"
+        leftovers += [f"lock: {p.name}" for p in locks.iterdir()] if locks.is_dir() else []
+    if (results / "readings" / READING / "sims" / f"{SLOW_CASE}.h5").exists():
+        leftovers.append(f"a result of the run that was stopped: {SLOW_CASE}.h5")
+    return Stopped(target, signal.Signals(sig).name, "group" if to_group else "process", rc, exit_s, gone_s,
+                   leftovers, log.read_text())

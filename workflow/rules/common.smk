@@ -18,10 +18,14 @@ ENV = "../../envs/geldp.yaml"
 RESOURCES = config["cluster"]["resources"]
 # the simulation, figure and study jobs' worker processes: in the main process of a local run with
 # --cores >= 2 (geldp.pipeline.pool); a cluster job runs in a process of its own, and its
-# runs stop when the job's parent process is gone (SLURM ended the job)
+# runs stop on SIGINT, SIGTERM or SIGHUP and when the job's parent process is gone
 _pool.configure(workflow.cores if workflow.is_main_process else 0)
 if not workflow.is_main_process:
-    _runner.stop_when_orphaned()
+    _runner.watch_job_process()
+else:
+    # until onstart takes them over (Snakemake holds its lock from before the DAG is built): a
+    # signal requests the stop instead of killing the process and leaving the lock behind
+    _control.install_signal_handlers(chain=True)
 # While the pool runs, a job takes no core of Snakemake's (threads 0): the pool's workers bound
 # the CPU work, and Snakemake hands a job over as soon as it is ready. A job held back for a core
 # would cost the scheduler a round a second (its job-rate limiter re-runs the selection while

@@ -101,14 +101,18 @@ class RunGuard:
 _SIGNALS = {"SIGINT": "SIGINT (Ctrl-C)", "SIGTERM": "SIGTERM", "SIGHUP": "SIGHUP"}
 
 
-def install_signal_handlers(chain: bool = True, second_interrupt_kills: bool = False) -> dict:
+def install_signal_handlers(chain: bool = True, second_interrupt_kills: bool = False,
+                            graceful_interrupt: bool = False) -> dict:
     """SIGINT/SIGTERM/SIGHUP -> :func:`request_stop`, then the previous handler.
 
     ``chain``: call the handler that was installed before (Snakemake's graceful exit on
-    SIGTERM, Python's KeyboardInterrupt on SIGINT); SIGHUP, whose default kills the
+    SIGTERM, in a thread of its own; Python's KeyboardInterrupt on SIGINT); SIGHUP, whose default kills the
     process at once, is chained to the SIGTERM handler instead. Without ``chain`` the
     handlers only request the stop (the CLI: the run raises :class:`RunInterrupted`).
-    ``second_interrupt_kills``: a second signal restores the default action (so a second
+    ``graceful_interrupt`` (with ``chain``): the first SIGINT is chained to the SIGTERM handler
+    too, a second one to the SIGINT handler (the workflow: Ctrl-C ends the run as SIGTERM does,
+    each interrupted job failed and cleaned up by Snakemake, and a second Ctrl-C interrupts at
+    once). ``second_interrupt_kills``: a second signal restores the default action (so a second
     Ctrl-C stops at once). Must be called from the main thread; returns the previous
     handlers by signal name.
     """
@@ -124,6 +128,7 @@ def install_signal_handlers(chain: bool = True, second_interrupt_kills: bool = F
         before = previous.get(name)
         if name == "SIGHUP" and chain:
             before = previous.get("SIGTERM")
+        graceful = previous.get("SIGTERM") if name == "SIGINT" and chain and graceful_interrupt else None
 
         def handler(signum, frame):
             first = not _STOP.is_set()
@@ -132,8 +137,17 @@ def install_signal_handlers(chain: bool = True, second_interrupt_kills: bool = F
                 signal.signal(sig, signal.SIG_DFL)
                 signal.raise_signal(sig)
                 return
-            if chain and callable(before) and before not in (signal.SIG_IGN, signal.SIG_DFL):
-                before(signum, frame)
+            target = graceful if first and callable(graceful) else before
+            if not chain or not callable(target) or target in (signal.SIG_IGN, signal.SIG_DFL):
+                return
+            if target is signal.default_int_handler:  # raises KeyboardInterrupt: in the main thread
+                target(signum, frame)
+                return
+            # any other handler in a thread of its own: this one may have interrupted the main
+            # thread while it holds a lock that the handler takes (Snakemake's graceful exit takes
+            # its scheduler's lock, which the main thread holds while it finishes jobs: called
+            # here, it would wait for ever)
+            threading.Thread(target=target, args=(signum, None), name=f"geldp-{name}", daemon=True).start()
 
         return handler
 

@@ -192,8 +192,8 @@ def run_case(case: str, out: str, sets: list[str], log: str | None = None, *, wr
     only the summary). ``provenance`` (code version, config hash, package versions of the
     workflow run) is stored as the result's attribute; ``summary=False`` returns None instead
     (a worker process: nothing to send back). ``own_process``: this is a job process
-    of its own (a cluster job), whose runs stop when its parent process is gone
-    (:func:`_stop_when_orphaned`). An exception (bad input, an
+    of its own (a cluster job), whose runs stop on a signal or when its parent process is gone
+    (:func:`watch_job_process`). An exception (bad input, an
     interruption, a full disk) is logged, then re-raised: the job fails and nothing is
     left under ``out``.
     """
@@ -208,34 +208,112 @@ def run_case(case: str, out: str, sets: list[str], log: str | None = None, *, wr
         raise
 
 
-_ORPHAN_WATCH = {"started": False}
+_JOB_WATCH = {"started": False}
+_JOB_SIGNALS = {2: "SIGINT (Ctrl-C)", 15: "SIGTERM", 1: "SIGHUP"}
 
 
-def stop_when_orphaned(poll_s: float = 0.5) -> None:
-    """In a job process of its own (a cluster job: the workflow calls this when it is not the
-    main process), stop the process's runs inside their current step once the process that
-    started it is gone.
+def _descendants(pid: int) -> list[int]:
+    """The processes under ``pid`` (Linux's /proc; none where it cannot be read)."""
+    import os
 
-    Snakemake runs a job's ``run:`` code in a thread, where no signal handler can be set,
-    and its own SIGTERM handler waits for the job to finish; when SLURM ends a job (time
-    limit, scancel) the job's Snakemake processes die and the simulation's process would
-    run on, orphaned, until its own wall-clock budget (seen with proctrack/linuxproc).
-    A daemon thread notices the new parent (os.getppid) and requests the stop."""
-    if _ORPHAN_WATCH["started"]:
+    children: dict[int, list[int]] = {}
+    for entry in os.listdir("/proc") if os.path.isdir("/proc") else []:
+        if not entry.isdigit():
+            continue
+        try:
+            with open(f"/proc/{entry}/stat") as f:
+                ppid = int(f.read().rsplit(")", 1)[1].split()[1])  # the name may hold spaces
+        except (OSError, ValueError, IndexError):
+            continue
+        children.setdefault(ppid, []).append(int(entry))
+    out, todo = [], [pid]
+    while todo:
+        for child in children.get(todo.pop(), []):
+            out.append(child)
+            todo.append(child)
+    return out
+
+
+def watch_job_process(poll_s: float = 0.5) -> None:
+    """In a job process of its own (a cluster job's Snakemake processes: the workflow calls this
+    while the Snakefile is parsed, in the main thread, when it is not the main process), stop
+    the process's runs inside their current step on SIGINT, SIGTERM or SIGHUP, and once the
+    process that started it is gone.
+
+    Snakemake runs a job's ``run:`` code in a thread of a ``--mode subprocess`` process that
+    the cluster job's own Snakemake process starts (through ``sh -c``), and its SIGTERM handler
+    waits for the job to finish: a signal to the job's process alone, or to all of them
+    (``scancel``, a time limit), would let the simulation run on to its own wall-clock budget.
+    So, with Python's documented interfaces only:
+
+    * SIGINT and SIGHUP: the handlers installed here request the stop and send SIGTERM to the
+      processes under this one (the job's ``--mode subprocess`` process, which does the same),
+      and to those it starts later, then call the engine's handlers (:func:`geldp.engine.control.install_signal_handlers`);
+    * SIGTERM, on which Snakemake's scheduler later puts its own handler: every signal that
+      reaches a Python handler is also written to a wake-up pipe (:func:`signal.set_wakeup_fd`),
+      whatever handler is installed, and a daemon thread that reads it does the same;
+    * a daemon thread notices a new parent (``os.getppid``: the starting process was killed)
+      and requests the stop."""
+    if _JOB_WATCH["started"]:
         return
     import os
+    import signal
 
     from ..engine import control
 
+    control.install_signal_handlers(chain=True)
+    forwarding = threading.Event()
+
+    def forward():
+        """SIGTERM to every process under this one, and to those started later (the job's
+        process may not exist yet when the signal comes), until this process ends."""
+        told = set()
+        while True:
+            for pid in set(_descendants(os.getpid())) - told:
+                told.add(pid)
+                try:
+                    os.kill(pid, signal.SIGTERM)
+                except OSError:
+                    pass
+            time.sleep(0.1)
+
+    def stop(signum):
+        control.request_stop(_JOB_SIGNALS[signum])
+        if not forwarding.is_set():
+            forwarding.set()
+            threading.Thread(target=forward, name="geldp-job-forward", daemon=True).start()
+
+    # SIGINT and SIGHUP: here, before the handler installed above (Snakemake's KeyboardInterrupt
+    # path ends this process at once, before a thread could pass the stop on)
+    def passing_on(inner):
+        def handler(sig, frame):
+            stop(sig)
+            inner(sig, frame)
+
+        return handler
+
+    for signum in (signal.SIGINT, signal.SIGHUP):
+        signal.signal(signum, passing_on(signal.getsignal(signum)))
+    # SIGTERM: through the wake-up pipe (Snakemake's scheduler replaces this handler)
+    read_end, write_end = os.pipe()
+    os.set_blocking(write_end, False)
+    signal.set_wakeup_fd(write_end, warn_on_full_buffer=False)
     parent = os.getppid()
 
-    def watch():
+    def on_signal():
+        while True:
+            for signum in os.read(read_end, 64):
+                if signum in _JOB_SIGNALS:
+                    stop(signum)
+
+    def orphaned():
         while os.getppid() == parent:
             time.sleep(poll_s)
         control.request_stop(f"the job's parent process {parent} is gone (the cluster ended the job)")
 
-    threading.Thread(target=watch, name="geldp-orphan-watch", daemon=True).start()
-    _ORPHAN_WATCH["started"] = True
+    threading.Thread(target=on_signal, name="geldp-job-signals", daemon=True).start()
+    threading.Thread(target=orphaned, name="geldp-orphan-watch", daemon=True).start()
+    _JOB_WATCH["started"] = True
 
 
 def _run_case(case, out, sets, log, *, write, provenance) -> dict:
