@@ -29,6 +29,8 @@ dependencies:
       # snakemake-storage-plugin-fs==1.1.3 (envs/requirements-kubernetes.txt; every
       # installed executor plugin is imported at each snakemake start, ~1.2 s for this one)
       - websocket-client==1.9.2                     # tests/test_browser.py (DevTools protocol)
+      - markdown-it-py==4.4.0                       # tests/test_html_escaping.py (Markdown as GitHub renders it)
+      - linkify-it-py==2.2.2
       - snakefmt==2.1.0                             # CI: snakefmt --check .
       - ruff==0.17.7                                # CI: ruff check .
       - -e ../

@@ -129,3 +129,34 @@ def test_s3b_zero_molar_fails_when_not_a_steady_equilibrium_of_its_own(why):
         h = _settling(0.92)
     zero = H.row_of(C.entry("S3b 0 M"), _s3(h, bound))
     assert zero["verdict"] == H.FAILED, (why, zero)
+
+
+def _a1_evidence(t_end=1.0, order_at=None):
+    """Scenario 1 at 1, 2, 5 M with force and strain-rate profiles stored at 0.1, 0.15, 0.25 (and
+    more); the profiles grow with molarity, except at the time ``order_at`` (2 M > 1 M > 5 M)."""
+    t = np.unique(np.concatenate([np.linspace(0.0, t_end, 11), [x for x in (0.1, 0.15, 0.25) if x <= t_end]]))
+    Z = np.linspace(0.05, 0.95, 10)
+    results = {}
+    for mol, scale in ((1, 1.0), (2, 2.0), (5, 5.0)):
+        amp = np.full(len(t), scale)
+        if order_at is not None:
+            amp[np.isclose(t, order_at)] = {1: 2.0, 2: 3.0, 5: 1.0}[mol]
+        prof = amp[:, None] * np.ones((len(t), len(Z)))
+        r = _result(f"s1_{mol}M", np.full(len(t), 0.9), np.ones(len(t)), {"acid_fraction": 0.006 * mol})
+        r["t"] = t
+        r["profiles"] = {"Z": Z, "diffusiophoretic_force": prof, "strain_rate": prof}
+        results[f"s1_{mol}M"] = r
+    return H.evidence(results, {}, CFG["figures"], CFG["headline"], CFG["analysis"])
+
+
+def test_a1_judges_every_time_the_paper_names():
+    assert C.ENTRIES["A1"].evaluate(_a1_evidence())[0] is True
+    # right at t = 0.1, wrong at 0.15: the claim is about all three times
+    passed, _, ours, criterion, _ = C.ENTRIES["A1"].evaluate(_a1_evidence(order_at=0.15))
+    assert passed is False and "t = 0.15 (not increasing)" in ours and "every t" in criterion
+
+
+def test_a1_outside_the_simulated_window_is_not_computed():
+    """overrides t_end = 1e-6: no stored time is 0.1; the row says so instead of judging t = 1e-6."""
+    passed, _, why = C.ENTRIES["A1"].evaluate(_a1_evidence(t_end=1e-6))
+    assert passed is None and "t = 0.1 lies outside the simulated window [0, 1e-06]" in why, why

@@ -123,3 +123,20 @@ def test_verify_result_detects_truncation_and_missing_data(tmp_path):
     garbage.write_text("not hdf5")
     with pytest.raises(CorruptResultError):
         verify_result(garbage)
+
+
+def test_integrator_messages_stay_out_of_the_terminal(tmp_path):
+    """A step-size collapse at t = 0 (mixing_prefactor=1e300): SUNDIALS' and scikit-sundae's own
+    messages ('[cvHandleFailure, Error: -4] ...', printed to sys.stdout) stay out of stdout and
+    stderr, which hold our one line only; GELDP_DEBUG=1 lets them through."""
+    import os
+    import subprocess
+    import sys
+
+    cmd = [sys.executable, "-m", "geldp", "simulate", "s1_1M", "--set", "mixing_prefactor=1e300",
+           "--set", "max_wall_time=5", "--out", str(tmp_path / "b.h5")]
+    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 3 and proc.stdout == "", (proc.stdout, proc.stderr)
+    assert len(proc.stderr.splitlines()) == 1 and "step-size collapse" in proc.stderr, proc.stderr
+    debug = subprocess.run(cmd, capture_output=True, text=True, timeout=120, env={**os.environ, "GELDP_DEBUG": "1"})
+    assert "cvHandleFailure" in debug.stdout + debug.stderr

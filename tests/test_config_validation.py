@@ -232,3 +232,20 @@ def test_command_line_option_strings_are_parsed_by_the_engine():
     cfg["case_overrides"] = {"s1_1M": {"n_gel": "forty"}}
     with pytest.raises(ConfigError, match="n_gel"):
         check_config(cfg, SCHEMA)
+
+
+def test_numbers_given_as_text_inside_lists_are_parsed():
+    """`--config 'analysis={release_thresholds_extra: [0.05, 0.2]}'` gives ['0.05', '0.2']: parsed
+    as numbers inside lists as at the top level, and the configuration is accepted."""
+    from geldp.pipeline.validation import coerce_text
+
+    cfg = wfutil.base_config()
+    cfg["analysis"]["release_thresholds_extra"] = ["0.05", "0.2"]
+    cfg["figures"]["model1"]["profile_times"] = ["0.0", "1.0"]
+    coerce_text(cfg, SCHEMA)
+    assert cfg["analysis"]["release_thresholds_extra"] == [0.05, 0.2]
+    assert cfg["figures"]["model1"]["profile_times"] == [0.0, 1.0]
+    check_config(cfg, SCHEMA)
+    cfg["figures"]["model1"]["profile_times"] = ["0.0", "one"]  # what does not parse is still named
+    with pytest.raises(ConfigError, match="profile_times"):
+        check_config(coerce_text(cfg, SCHEMA), SCHEMA)

@@ -56,6 +56,8 @@ def test_estimation_follows_inputs():
         ({"nu_dp_mode": "magic"}, "nu_dp_mode='magic' is not one of"),
         ({"alpha": -3}, "alpha=-3.0 is outside its range"),
         ({"polymer_fraction": 0.5, "initial_height": 0.5}, "solid fraction"),
+        ({"profiles": "all,none"}, "profiles: 'all' stands alone, not in a list"),
+        ({"profiles": "J,banana"}, "profiles: unknown profile 'banana'"),
     ],
 )
 def test_bad_parameters_are_named(overrides, fragment):

@@ -101,3 +101,90 @@ def test_startup_pass_keeps_markers_and_results(faults_run, tmp_path):
     assert startup_pass(sims, tmp_path / "q", tmp_path / "locks", checks=tmp_path / "checks") == {}
     assert not (tmp_path / "q").exists()
     assert sorted(p.name for p in sims.glob("*.h5")) == sorted(p.name for p in (faults / "results/readings/physical" / "sims").glob("*.h5"))
+
+
+@pytest.fixture(scope="module")
+def small_result(tmp_path_factory):
+    """A real result file of a small run (the engine's API, as `geldp simulate` writes it)."""
+    from geldp.engine.cases import case_parameters
+    from geldp.engine.io import save_result
+    from geldp.engine.simulation import simulate
+
+    path = tmp_path_factory.mktemp("small") / "s1_1M.h5"
+    save_result(path, simulate(case_parameters("s1_1M", {"n_gel": 8, "n_supernatant": 8, "t_end": 0.05,
+                                                          "n_output": 5})), "s1_1M")
+    return path
+
+
+def _peak_rss_mb() -> float:
+    import resource
+
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+
+
+@pytest.mark.parametrize("shape", [(10**13,), (2 * 10**8,), (10**6, 10**6)])
+def test_a_crafted_dataset_shape_is_refused_before_anything_is_allocated(small_result, tmp_path, shape):
+    """A dataset added with a huge shape and few chunks written (a file of a few hundred KB
+    claiming up to 72 TiB) is refused by its layout and sizes, in one line, before any
+    allocation; the start-up pass quarantines it and the process does not grow."""
+    import h5py
+
+    bad = tmp_path / "sims" / "s1_1M.h5"
+    bad.parent.mkdir()
+    shutil.copy(small_result, bad)
+    with h5py.File(bad, "a") as f:
+        f.create_dataset("series/crafted", shape=shape, dtype="f8", chunks=tuple(min(n, 1024) for n in shape))
+        f["series/crafted"][(0,) * len(shape)] = 1.0  # one chunk written
+    assert bad.stat().st_size < 10**7
+    before = _peak_rss_mb()
+    with pytest.raises(CorruptResultError) as err:
+        classify(bad)
+    assert "claims shape" in str(err.value) and "\n" not in str(err.value)
+    moved = startup_pass(tmp_path / "sims", tmp_path / "quarantine", checks=None, stamps=tmp_path / "plans", plan={})
+    assert not bad.exists() and len(list((tmp_path / "quarantine").iterdir())) == 1, moved
+    assert _peak_rss_mb() - before < 100
+
+
+def test_a_dataset_stored_elsewhere_is_refused(small_result, tmp_path):
+    """An external-storage dataset (its bytes in another file, here /etc/hostname) is never read."""
+    import h5py
+
+    bad = tmp_path / "s1_1M.h5"
+    shutil.copy(small_result, bad)
+    with h5py.File(bad, "a") as f:
+        f.create_dataset("series/elsewhere", shape=(4,), dtype="u1", external=[("/etc/hostname", 0, 4)])
+    with pytest.raises(CorruptResultError, match="external file"):
+        classify(bad)
+
+
+@pytest.mark.parametrize("kind", ["fifo", "directory"])
+def test_a_special_file_in_place_of_a_result_never_blocks_and_is_set_aside(tmp_path, kind):
+    """A FIFO (opening it would block for ever) or a directory where a result belongs: one line,
+    at once, and set aside by the start-up pass."""
+    import os
+    import threading
+
+    sims = tmp_path / "sims"
+    sims.mkdir()
+    path = sims / "s3_2M.h5"
+    os.mkfifo(path) if kind == "fifo" else path.mkdir()
+    seen = {}
+
+    def run():  # in a thread: a reader that opens the FIFO would block this test for ever
+        import io
+
+        try:
+            classify(path)
+        except CorruptResultError as err:
+            seen["error"] = str(err)
+        out = io.StringIO()
+        startup_pass(sims, tmp_path / "quarantine", checks=None, stamps=tmp_path / "plans", plan={}, out=out)
+        seen["lines"] = out.getvalue().splitlines()
+
+    t = threading.Thread(target=run, daemon=True)
+    t.start()
+    t.join(10)
+    assert not t.is_alive(), f"blocked on the {kind}"
+    error, lines = seen.get("error", ""), seen.get("lines")
+    assert ("a FIFO" if kind == "fifo" else "a directory") in error and "\n" not in error, error
+    assert not path.exists() and len(lines) == 1 and "moved to" in lines[0], lines

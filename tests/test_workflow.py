@@ -154,6 +154,18 @@ def test_lint_and_report(workdir, tmp_path):
     assert "Verdict:" in html and "check passed" in html
 
 
+def test_the_report_refuses_outputs_that_are_not_current(workdir, tmp_path):
+    """`snakemake --report` (as a command: it checks its own command line) under a configuration
+    whose headline is not the one on disk refuses in one line and writes no report; with
+    --report-after-run it would re-make them first."""
+    report = tmp_path / "report.html"
+    proc = smk(workdir, "--report", str(report), "--config", "analysis={release_threshold: 0.02}", check=False,
+               process=True)
+    lines = [x for x in (proc.stdout + proc.stderr).splitlines() if x.startswith("geldp:")]
+    assert proc.returncode != 0 and not report.exists(), proc.stdout + proc.stderr
+    assert len(lines) == 1 and "not current" in lines[0] and "headline" in lines[0], lines
+
+
 def test_a_figure_drawn_in_a_worker_is_the_one_drawn_in_a_thread(workdir, tmp_path):
     """A worker process (forked from the pool's forkserver, geldp.pipeline.pool) draws the pixels
     a job's thread draws: the same settings, fonts and code in either place."""

@@ -4,10 +4,24 @@
 
 Every attempt mutates one key of a small configuration (every key of config/config.yaml is a
 candidate, nested ones included, and the names of the sections whose keys are names): a value
-of the wrong type, out of range, markup (HTML, reStructuredText, mathtext), a path, unicode,
-control characters, an empty value, a plausible other value (a number scaled, a flag flipped,
-a list cut), a renamed or a deleted key. Each attempt must end in
-exactly one of:
+of the wrong type, out of range, markup (HTML, reStructuredText, mathtext, Markdown), a path,
+unicode, control characters, an empty value, a plausible other value (a number scaled, a flag
+flipped, a list cut), a renamed or a deleted key. About one attempt in four (``--files``)
+tampers with the finished run's files instead, or stops a run:
+
+* a crafted dataset shape (a chunked dataset of up to 10^13 elements added to a result, a few
+  hundred KB on disk), a special file in place of a result (a FIFO, a directory, a symlink to
+  /dev/zero), a tampered calibration part (truncated, garbage, another part's name): a dry run
+  must set it aside with one ``integrity:`` line within 60 s, without a traceback and under
+  1 GiB, and the next run (``all``) must re-make it;
+* a signal (SIGINT, SIGTERM or SIGHUP) to the process group of ``all`` or ``calibrate`` with
+  engine work in flight (tests/wfutil.py's ``stop_once``): it must end within 20 s, leaving no
+  temporary file, partial output, lock or result of the stopped run.
+
+A run that "ran" must also leave every Markdown file of ``results/`` inert: rendered as GitHub
+does (``markdown-it-py``), no link, image or raw HTML holds the census's hostile address.
+
+Each attempt must end in exactly one of:
 
 * refused: the configuration check (the function the Snakefile calls,
   ``geldp.pipeline.validation.check_workflow_config``) raises ConfigError with one line
@@ -29,6 +43,7 @@ from __future__ import annotations
 import argparse
 import collections
 import copy
+import json
 import random
 import re
 import shutil
@@ -41,6 +56,9 @@ from pathlib import Path
 import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "tests"))
+import wfutil  # noqa: E402  (the tests' helpers: the small configuration, stop_once)
+
 SCHEMA = ROOT / "workflow" / "schemas" / "config.schema.yaml"
 
 # mutations of a value
@@ -49,6 +67,8 @@ VALUES = {
     "range": [-1, 0, -1e300, 1e300, 1e-300, 2**70, "nan", "inf", "-inf", 1e400],
     "markup": ["<script>alert(1)</script>", "<img src=x onerror=alert(1)>", r"$\frac{1$",
                "a\n\n.. raw:: html\n\n   <b>x</b>", "*b* `c` |s| _u_", "{{ config }}", "${HOME}"],
+    "markdown": ["[z](http://census-evil.example/)", "![i](http://census-evil.example/i.png)",
+                 "see http://census-evil.example/x", "www.census-evil.example", "[a]: http://census-evil.example/"],
     "path": ["../../../../census-escape", "/etc/passwd", "a/b", ".hidden", "~", "-rf", "x" * 300],
     "unicode": ["ü", "日本語", "\u202eevil", "🙂", "a\x00b", "tab\there", "line\nbreak", "\u200b"],
     "empty": ["", [], {}],
@@ -74,9 +94,6 @@ NAMED_SECTIONS = ("stress.blocks", "sensitivity.scans", "case_overrides", "figur
 
 def small_config() -> dict:
     """The tests' small configuration with study sections small enough to run in seconds."""
-    sys.path.insert(0, str(ROOT / "tests"))
-    import wfutil
-
     return wfutil.small_study_config()
 
 
@@ -153,7 +170,7 @@ def results_verify(workdir: Path) -> str:
     """'' when every result file verifies, else why not."""
     from geldp.engine.io import CorruptResultError, kind
 
-    for path in sorted((workdir / "results" / "sims").glob("*.h5")):
+    for path in sorted((workdir / "results" / "readings").glob("*/sims/*.h5")):
         try:
             kind(path)
         except CorruptResultError as err:
@@ -168,7 +185,7 @@ def escaped(scratch: Path) -> list[str]:
 
 def attempt(cfg, description, scratch: Path, base_run: Path, confirm: bool) -> tuple[str, str, bool]:
     """(outcome, detail, whether a traceback was seen) of one attempt."""
-    from geldp.pipeline.validation import ConfigError, check_workflow_config
+    from geldp.pipeline.validation import ConfigError, check_workflow_config, merged_files
 
     work = scratch / "wf"
     config_file = scratch / "config.yaml"
@@ -176,9 +193,11 @@ def attempt(cfg, description, scratch: Path, base_run: Path, confirm: bool) -> t
         config_file.write_text(yaml.safe_dump(cfg, allow_unicode=True))
     except (yaml.YAMLError, ValueError) as err:
         return "skipped", f"not representable in YAML: {err}", False
-    loaded = yaml.safe_load(config_file.read_text())  # what Snakemake reads
+    loaded = yaml.safe_load(config_file.read_text())  # the file the copy's Snakefile reads first
     try:
-        check_workflow_config(copy.deepcopy(loaded) if isinstance(loaded, dict) else loaded, [config_file], SCHEMA)
+        # what Snakemake checks: config.yaml, then config/calibrated.yaml over it (the Snakefile's configfiles)
+        merged = merged_files([config_file, ROOT / "config" / "calibrated.yaml"]) if isinstance(loaded, dict) else loaded
+        check_workflow_config(merged, [config_file], SCHEMA)
     except ConfigError as err:
         text = str(err)
         if "\n" in text or not text.startswith("config"):
@@ -208,7 +227,101 @@ def attempt(cfg, description, scratch: Path, base_run: Path, confirm: bool) -> t
     why = results_verify(work)
     if why:
         return "DEFECT", f"a result does not verify after {target}: {why}", False
+    live = markdown_live(work)
+    if live:
+        return "DEFECT", f"markup reached a Markdown file: {live}", False
     return "ran", target, False
+
+
+def markdown_live(workdir: Path) -> str:
+    """'' when no Markdown file of ``results/`` renders the hostile address as a link or an
+    image or holds raw HTML, else the first file that does."""
+    from markdown_it import MarkdownIt
+
+    md = MarkdownIt("gfm-like")
+    for path in sorted((workdir / "results").rglob("*.md")):
+        html = md.render(path.read_text(errors="replace"))
+        if re.search(r"<(a|img)\b[^>]*census-evil", html) or re.search(r"<(script|img)\b", html):
+            return str(path.relative_to(workdir))
+    return ""
+
+
+# --- the run's files tampered with, and stops --------------------------------------------------
+SHAPES = [(10**13,), (2 * 10**8,), (10**6, 10**6)]
+
+
+def tamper(work: Path, rng: random.Random) -> tuple[str, Path]:
+    """Tamper with one file of the finished run in ``work``; (description, the path)."""
+    import os
+
+    import h5py
+
+    sims = sorted((work / "results" / "readings").glob("*/sims/*.h5"))
+    kind = rng.choice(["shape", "fifo", "directory", "symlink", "part"])
+    if kind == "shape":
+        path, shape = rng.choice(sims), rng.choice(SHAPES)
+        with h5py.File(path, "a") as f:
+            f.create_dataset("series/census", shape=shape, dtype="f8", chunks=tuple(min(n, 1024) for n in shape))
+            f["series/census"][(0,) * len(shape)] = 1.0
+        return f"{path.relative_to(work)}: a dataset of shape {shape} added", path
+    if kind == "part":
+        path = work / "results" / "calibration" / "parts" / "fit" / "census" / "0.json"
+        path.parent.mkdir(parents=True, exist_ok=True)
+        how = rng.choice(["truncated", "garbage", "another part"])
+        text = {"truncated": '{"part": "fit/census/0", "result": {"values": {"a": 1.',
+                "garbage": "\x89PNG not json at all",
+                "another part": json.dumps({"part": "relaxed", "result": {}, "line": "", "counters": {}, "wall_s": 0})}[how]
+        path.write_text(text)
+        return f"{path.relative_to(work)}: a calibration part, {how}", path
+    path = rng.choice(sims)
+    path.unlink()
+    if kind == "fifo":
+        os.mkfifo(path)
+    elif kind == "directory":
+        path.mkdir()
+    else:
+        path.symlink_to("/dev/zero")
+    return f"{path.relative_to(work)}: a {kind} in its place", path
+
+
+def file_attempt(scratch: Path, base_run: Path, rng: random.Random) -> tuple[str, str, str, bool]:
+    """(description, outcome, detail, traceback seen) of one tampered file."""
+    import resource
+
+    work = scratch / "wf"
+    shutil.copytree(base_run, work, symlinks=True)
+    description, path = tamper(work, rng)
+    before = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
+    try:
+        proc = snakemake(work, "-n", timeout=60)
+    except subprocess.TimeoutExpired:
+        return description, "DEFECT", "the dry run did not end within 60 s", False
+    out = proc.stdout + proc.stderr
+    grew = max(0, resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss - before) / 1024
+    lines = [x for x in out.splitlines() if x.startswith("integrity:") and str(path.name) in x]
+    if traceback_in(out):
+        return description, "DEFECT", f"traceback: {out[-600:]!r}", True
+    if proc.returncode != 0 or len(lines) != 1 or path.exists() or path.is_symlink():
+        return description, "DEFECT", f"not set aside in one line (exit {proc.returncode}): {out[-600:]!r}", False
+    if grew > 1024:
+        return description, "DEFECT", f"the dry run grew to {grew:.0f} MB", False
+    if "calibration" not in description:
+        proc = snakemake(work, "all")
+        if proc.returncode != 0 or results_verify(work):
+            return description, "DEFECT", f"not re-made: {(proc.stdout + proc.stderr)[-600:]!r}", False
+    return description, "set aside", lines[0], False
+
+
+def stop_attempt(scratch: Path, rng: random.Random) -> tuple[str, str, str, bool]:
+    """(description, outcome, detail, traceback seen) of a signal to a run's process group."""
+    sig = rng.choice(wfutil.STOP_SIGNALS)
+    target = rng.choice(["all", "calibrate"])
+    d = wfutil.stop_workflows(scratch, 1)[0]
+    o = wfutil.stop_once(d, target, sig, True, after=rng.uniform(0.0, 2.0), limit=60.0)
+    description = f"{sig.name} to the group of {target}"
+    if o.rc in (None, 0) or o.gone_s > 20.0 or o.leftovers:
+        return description, "DEFECT", f"rc {o.rc}, gone after {o.gone_s:.1f} s, left {o.leftovers}", False
+    return description, "stopped", f"gone after {o.gone_s:.2f} s", False
 
 
 def main(argv=None) -> int:
@@ -216,6 +329,7 @@ def main(argv=None) -> int:
     ap.add_argument("--attempts", type=int, default=300)
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--confirm-every", type=int, default=5, help="every N-th refusal also through snakemake -n")
+    ap.add_argument("--files", type=float, default=0.25, help="the share of attempts that tamper with files or stop a run")
     args = ap.parse_args(argv)
     rng = random.Random(args.seed)
     base_cfg = small_config()
@@ -232,9 +346,24 @@ def main(argv=None) -> int:
                 return 2
         print(f"base run ready in {time.perf_counter() - start:.0f} s", flush=True)
         for i in range(1, args.attempts + 1):
-            cfg, description = mutate(base_cfg, rng)
             scratch = tmp / f"a{i}"
             scratch.mkdir()
+            if rng.random() < args.files:
+                try:
+                    if rng.random() < 0.2:
+                        description, outcome, detail, tb = stop_attempt(scratch, rng)
+                    else:
+                        description, outcome, detail, tb = file_attempt(scratch, base, rng)
+                except subprocess.TimeoutExpired:
+                    description, outcome, detail, tb = "a file attempt", "DEFECT", "a run did not end in time", False
+                tracebacks += tb
+                counts[outcome] += 1
+                print(f"[{i}/{args.attempts}] {outcome:17s} {description[:90]} -> {detail[:140]}", flush=True)
+                if outcome == "DEFECT":
+                    defects.append(f"{description}: {detail}")
+                shutil.rmtree(scratch, ignore_errors=True)
+                continue
+            cfg, description = mutate(base_cfg, rng)
             confirm = False
             try:
                 outcome, detail, tb = attempt(cfg, description, scratch, base, confirm=False)
@@ -253,7 +382,8 @@ def main(argv=None) -> int:
                 defects.append(f"{description}: {detail}")
             shutil.rmtree(scratch, ignore_errors=True)
     print(f"\n{args.attempts} attempts (seed {args.seed}) in {time.perf_counter() - start:.0f} s:")
-    for outcome in ("refused", "confirmed by snakemake -n", "ran", "stopped by policy", "skipped", "DEFECT"):
+    for outcome in ("refused", "confirmed by snakemake -n", "ran", "stopped by policy", "skipped", "set aside",
+                    "stopped", "DEFECT"):
         print(f"  {outcome:26s} {counts[outcome]}")
     print(f"  {'tracebacks':26s} {tracebacks}")
     for d in defects:

@@ -169,35 +169,47 @@ def _check_out(path: str) -> None:
         raise ParameterError(f"--out {path[:80]}: cannot write there ({err.strerror or err})") from None
 
 
+def _flush_c_streams() -> None:
+    """Flush the C library's stdio buffers (``fflush(NULL)``): SUNDIALS prints through them, and
+    to a file they are flushed only at exit, after the descriptors were put back."""
+    import ctypes
+
+    with contextlib.suppress(OSError, AttributeError):
+        ctypes.CDLL(None).fflush(None)
+
+
 @contextlib.contextmanager
 def _integrator_messages_aside():
-    """SUNDIALS writes its warnings and errors from C straight to file descriptors 1 and 2;
-    keep them out of the terminal while the run lasts (our one-line messages and the
-    progress bar still reach it, through copies of the original descriptors). The run's
-    own message names the integrator's failure. GELDP_DEBUG=1 lets them through."""
+    """SUNDIALS writes its warnings and errors from C straight to file descriptors 1 and 2, and
+    scikit-sundae prints its error handler's messages to ``sys.stdout``; keep them out of the
+    terminal while the run lasts (our one-line messages and the progress bar, on ``sys.stderr``,
+    still reach it, through a copy of the original descriptor). The run's own message names the
+    integrator's failure. GELDP_DEBUG=1 lets them through."""
     if os.environ.get("GELDP_DEBUG") or threading.current_thread() is not threading.main_thread():
         yield
         return
     import tempfile
 
-    streams = {1: "stdout", 2: "stderr"}
     saved = {}
     _flush_streams()
     with tempfile.TemporaryFile() as aside:
-        for fd, name in streams.items():
-            saved[fd] = (os.dup(fd), getattr(sys, name))
+        for fd in (1, 2):
+            saved[fd] = os.dup(fd)
             os.dup2(aside.fileno(), fd)
-            setattr(sys, name, os.fdopen(os.dup(saved[fd][0]), "w", buffering=1))
+        original_stderr = sys.stderr  # sys.stdout still writes to descriptor 1: aside
+        sys.stderr = os.fdopen(os.dup(saved[2]), "w", buffering=1)
         try:
             yield
         finally:
-            for fd, name in streams.items():
-                copy, original = saved[fd]
-                with contextlib.suppress(OSError, ValueError):
-                    getattr(sys, name).flush()
-                with contextlib.suppress(OSError, ValueError):
-                    getattr(sys, name).close()
-                setattr(sys, name, original)
+            with contextlib.suppress(OSError, ValueError, AttributeError):
+                sys.stdout.flush()  # what was printed goes aside too, not to the terminal later
+            _flush_c_streams()
+            with contextlib.suppress(OSError, ValueError):
+                sys.stderr.flush()
+            with contextlib.suppress(OSError, ValueError):
+                sys.stderr.close()
+            sys.stderr = original_stderr
+            for fd, copy in saved.items():
                 os.dup2(copy, fd)
                 os.close(copy)
 

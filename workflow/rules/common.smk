@@ -196,5 +196,19 @@ if workflow.is_main_process:
                 stamps=in_reading("plans", _reading),
                 plan=PLAN[_reading],
             )
+        # the calibration's parts: a broken one (truncated, edited) is set aside and re-made
+        for _part, _dest, _why in _integrity.quarantine_broken_parts(
+            "results/calibration/parts", "results/quarantine/calibration"
+        ):
+            print(f"integrity: {_why}; moved to {_dest}, it will be re-made", file=_sys.stderr)
     except _integrity.NotWritable as _err:
         _sys.exit(f"geldp: ERROR: {_err}")
+    # `snakemake --report` embeds what exists: only when every output it embeds is current
+    # (Snakemake's own dry run of the same command has nothing to do; docs/reliability.md)
+    if _integrity.report_requested(_sys.argv):
+        _stale = _integrity.report_pending(_sys.argv)
+        if _stale:
+            _sys.exit(
+                f"geldp: ERROR: the report would embed outputs that are not current: {_stale}; run the "
+                "same targets first (snakemake --cores 2 TARGETS), or add --report-after-run"
+            )

@@ -43,6 +43,7 @@ import hashlib
 import io
 import json
 import os
+import stat
 import tempfile
 from pathlib import Path
 from typing import Any, BinaryIO
@@ -75,11 +76,29 @@ def _encode(value) -> str:
 
 
 # ----------------------------------------------------------------------------- low level
+def regular_file(path: str | os.PathLike) -> int:
+    """The size of the regular file at ``path``; :class:`CorruptResultError` (one line) for
+    anything else in its place (a directory, a FIFO, a device, a socket: opening a FIFO would
+    block for ever). :class:`FileNotFoundError` when nothing is there."""
+    info = os.stat(path)
+    if not stat.S_ISREG(info.st_mode):
+        what = next((name for test, name in _SPECIAL if test(info.st_mode)), "not a regular file")
+        raise CorruptResultError(f"{path}: {what} in place of a result file, not a regular file")
+    return info.st_size
+
+
+_SPECIAL = ((stat.S_ISDIR, "a directory"), (stat.S_ISFIFO, "a FIFO"), (stat.S_ISCHR, "a character device"),
+            (stat.S_ISBLK, "a block device"), (stat.S_ISSOCK, "a socket"))
+
+
 def open_h5(source: str | os.PathLike | BinaryIO | bytes, mode: str = "r") -> h5py.File:
-    """Open a result file for reading, without HDF5 locks: a path, a file-like object, or the
-    file's bytes (read by HDF5 from memory: about 10 % less time than the same bytes as a
-    file-like object, whose every read is a Python call)."""
+    """Open a result file for reading, without HDF5 locks: a path (a regular file only:
+    :func:`regular_file`), a file-like object, or the file's bytes (read by HDF5 from memory:
+    about 10 % less time than the same bytes as a file-like object, whose every read is a
+    Python call)."""
     if isinstance(source, (str, os.PathLike)):
+        if mode == "r":
+            regular_file(source)
         return h5py.File(source, mode, locking=False)
     if isinstance(source, bytes):
         if mode != "r":
@@ -98,22 +117,37 @@ def read_attrs(f: h5py.File) -> dict[str, Any]:
     return _decode(dict(f.attrs.items()))
 
 
-def _read_dataset(f: h5py.File, name: str) -> np.ndarray:
-    """One dataset as a contiguous array: numbers through h5py's low-level API straight into
-    the array (about 5x less overhead per dataset than ``f[name][()]``), anything else as h5py
-    reads it."""
+# the storage layouts this format writes (contiguous numbers; the trajectory chunked, to be
+# extendable as pde.FileStorage's); compact is HDF5's choice for tiny data
+_LAYOUTS = {h5d.CONTIGUOUS, h5d.CHUNKED, h5d.COMPACT}
+
+
+def _dataset_layout(f: h5py.File, name: str):
+    """Open dataset ``name`` and check, before anything is read or allocated, that it is what
+    this format writes: numbers (real or integer), a simple shape, its own bytes in this file
+    (no external file, no virtual dataset, no filter), and as many bytes stored as its shape
+    claims (a crafted shape of 10^13 elements in a 400 KB file is refused, never allocated).
+    Returns the open dataset and the bytes it holds."""
     dset = h5d.open(f.id, name.encode())
     dtype = dset.dtype
-    if dtype.kind in "biuf" and dset.get_space().get_simple_extent_type() == h5s.SIMPLE:
-        out = np.empty(dset.shape, dtype=dtype)
-        if out.size:
-            dset.read(h5s.ALL, h5s.ALL, out)
-        return out
-    return np.ascontiguousarray(f[name][()])
+    if dtype.kind not in "biuf" or dset.get_space().get_simple_extent_type() != h5s.SIMPLE:
+        raise CorruptResultError(f"dataset {name!r} is not an array of numbers ({dtype}), as this format writes")
+    plist = dset.get_create_plist()
+    if plist.get_layout() not in _LAYOUTS or plist.get_external_count() or plist.get_nfilters():
+        raise CorruptResultError(f"dataset {name!r} is stored in a way this format never writes "
+                                 "(an external file, a virtual dataset or a filter)")
+    nbytes = int(np.prod(dset.shape, dtype=object)) * dtype.itemsize
+    stored = dset.get_storage_size()
+    if nbytes > stored:
+        raise CorruptResultError(f"dataset {name!r} claims shape {tuple(dset.shape)} ({nbytes:.3g} bytes) "
+                                 f"but stores {stored} bytes")
+    return dset, nbytes
 
 
-def _read_all(f: h5py.File) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
-    """Every dataset (name -> array, read once) and every raw root attribute of an open file."""
+def _read_all(f: h5py.File, size: int | None = None) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
+    """Every dataset (name -> array, read once) and every raw root attribute of an open file.
+    Each dataset's layout and size is checked first (:func:`_dataset_layout`), and with the
+    file's ``size`` in bytes also their sum: nothing is allocated that the file cannot hold."""
     names: list[str] = []
 
     def visit(name, info):
@@ -121,7 +155,16 @@ def _read_all(f: h5py.File) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
             names.append(name.decode() if isinstance(name, bytes) else name)
 
     h5o.visit(f.id, visit, info=True)
-    return {name: _read_dataset(f, name) for name in names}, dict(f.attrs.items())
+    opened = {name: _dataset_layout(f, name) for name in names}
+    total = sum(nbytes for _, nbytes in opened.values())
+    if size is not None and total > size:
+        raise CorruptResultError(f"its datasets claim {total} bytes, more than the file's {size}")
+    out = {}
+    for name, (dset, _) in opened.items():
+        out[name] = np.empty(dset.shape, dtype=dset.dtype)
+        if out[name].size:  # numbers, straight into the array (~5x less overhead than f[name][()])
+            dset.read(h5s.ALL, h5s.ALL, out[name])
+    return out, dict(f.attrs.items())
 
 
 def _digest(datasets: dict[str, np.ndarray], raw_attrs: dict[str, Any]) -> str:
@@ -381,11 +424,19 @@ def _verified(source, name: str | None, expect: str | None = None):
     or a marker's, by its ``status``; ``expect`` names the one required) and its digest.
     Returns (kind, datasets, decoded attributes); any problem is a :class:`CorruptResultError`."""
     name = name or ("a file's bytes" if isinstance(source, bytes) else str(source))
+    size = len(source) if isinstance(source, bytes) else None
+    if isinstance(source, (str, os.PathLike)):
+        try:
+            size = regular_file(source)
+        except OSError as err:
+            raise CorruptResultError(f"{name}: unreadable HDF5 file ({err.strerror or err})") from None
     f = _open_checked(source, name)
     try:
         with f:
-            datasets, raw = _read_all(f)
-    except (OSError, KeyError, ValueError, TypeError) as err:
+            datasets, raw = _read_all(f, size)
+    except CorruptResultError as err:
+        raise CorruptResultError(f"{name}: {err}") from None
+    except (OSError, KeyError, ValueError, TypeError, MemoryError) as err:
         raise CorruptResultError(f"{name}: unreadable HDF5 file ({err})") from None
     attrs = _decode(raw)
     what = "result" if attrs.get("status", STATUS_OK) == STATUS_OK else "marker"

@@ -313,11 +313,17 @@ class Parameters:
             raise ParameterError("perm_b must exceed 1 so that k_f(Phi_p0) = k_f0 has a solution")
         names = [n.strip() for n in v["profiles"].split(",") if n.strip()]
         if v["profiles"] not in ("all", "none"):
+            alone = [n for n in names if n in ("all", "none")]
+            if alone:
+                raise ParameterError(
+                    f"profiles: {alone[0]!r} stands alone, not in a list (allowed: all, none, or a comma-separated "
+                    f"list of {', '.join(PROFILE_NAMES)})"
+                )
             bad = [n for n in names if n not in PROFILE_NAMES]
             if bad or not names:
                 raise ParameterError(
                     f"profiles: unknown profile {bad[0] if bad else v['profiles']!r} "
-                    f"(one of all, none, {', '.join(PROFILE_NAMES)})"
+                    f"(allowed: all, none, or a comma-separated list of {', '.join(PROFILE_NAMES)})"
                 )
         if v["model"] == "I" and v["scenario"] != 1:
             raise ParameterError("scenario applies to Model II only (leave it at 1 for Model I)")

@@ -174,6 +174,51 @@ def remove_stale_parts(folder) -> list[Path]:
     return out
 
 
+# ------------------------------------------------------------------- the calibration's parts
+# what every part holds (geldp.study.calibration.study.run); written at once (write_bytes_atomic)
+PART_KEYS = ("part", "result", "line", "counters", "wall_s")
+MAX_PART_BYTES = 64 * 2**20  # a part is a few KB to a few MB of JSON
+
+
+def read_part(path, name: str | None = None) -> dict[str, Any]:
+    """A calibration part (``results/calibration/parts/<name>.json``), checked before it is used:
+    a regular file of at most :data:`MAX_PART_BYTES`, JSON, an object with every key of
+    :data:`PART_KEYS` and its own name. Anything else (a truncated copy, an edit, a special file)
+    is a :class:`~geldp.engine.io.CorruptResultError` of one line naming the file."""
+    from ..engine.io import regular_file
+
+    path = Path(path)
+    try:
+        size = regular_file(path)
+        if size > MAX_PART_BYTES:
+            raise CorruptResultError(f"{path}: {size} bytes, more than a calibration part holds ({MAX_PART_BYTES})")
+        part = json.loads(path.read_bytes())
+    except CorruptResultError:
+        raise
+    except (OSError, ValueError, RecursionError) as err:  # JSONDecodeError, UnicodeDecodeError
+        raise CorruptResultError(f"{path}: not a complete calibration part ({type(err).__name__}: "
+                                 f"{' '.join(str(err).split())})") from None
+    missing = [k for k in PART_KEYS if not isinstance(part, dict) or k not in part]
+    if missing:
+        raise CorruptResultError(f"{path}: not a complete calibration part (no {', '.join(missing)})")
+    if name is not None and part["part"] != name:
+        raise CorruptResultError(f"{path}: holds the part {str(part['part'])!r}, expected {name!r}")
+    return part
+
+
+def quarantine_broken_parts(folder, quarantine_dir) -> list[tuple[Path, Path, str]]:
+    """Move every calibration part under ``folder`` that :func:`read_part` refuses to
+    ``quarantine_dir``, so that Snakemake re-makes it; return (from, to, why)."""
+    folder = Path(folder)
+    moved = []
+    for path in sorted(folder.rglob("*.json")) if folder.is_dir() else []:
+        try:
+            read_part(path, path.relative_to(folder).with_suffix("").as_posix())
+        except CorruptResultError as err:
+            moved.append((path, quarantine(path, Path(quarantine_dir) / path.parent.relative_to(folder)), str(err)))
+    return moved
+
+
 class SimulationFailed(RuntimeError):
     """A failed case under the policy ``failed_runs: fail`` (message: case, time, cause)."""
 
@@ -234,6 +279,60 @@ def check_case(case: str, path, policy: str, out, log, config=None, planned: dic
     write_bytes_atomic(out, (json.dumps(record, indent=2, sort_keys=True) + "\n").encode())
     _finish(f"{case}: {record['status']} {record['reason']}".rstrip())
     return record
+
+
+# ------------------------------------------------------------------------------ the report
+REPORT_CHECK_ENV = "GELDP_REPORT_CHECK"  # set in the dry run below (it must not check again)
+
+
+def report_requested(argv) -> bool:
+    """Whether the command line ``argv`` makes Snakemake's report without running the workflow
+    (``--report [FILE]`` without ``--report-after-run``)."""
+    args = list(argv)
+    wants = any(a == "--report" or a.startswith("--report=") for a in args)
+    return wants and "--report-after-run" not in args and not os.environ.get(REPORT_CHECK_ENV)
+
+
+def report_pending(argv, python: str | None = None, timeout: float = 600.0) -> str | None:
+    """One line naming what a report made now would embed that is not current, or None.
+
+    ``argv`` is the ``snakemake --report ...`` command line; the same command without
+    ``--report`` and as a dry run (Snakemake's own decision of what is out of date: a missing
+    output, a newer input, changed code or parameters, a result not of the current plan) must
+    have nothing to do."""
+    import subprocess
+    import sys
+
+    args, skip = [], False
+    for i, a in enumerate(list(argv)[1:], start=1):
+        if skip:
+            skip = False
+            continue
+        if a == "--report":
+            nxt = list(argv)[i + 1] if i + 1 < len(argv) else ""
+            skip = nxt.endswith((".html", ".zip"))
+            continue
+        if a.startswith("--report="):
+            continue
+        args.append(a)
+    cmd = [python or sys.executable, "-m", "snakemake", *args, "--dry-run"]
+    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout,
+                          env={**os.environ, REPORT_CHECK_ENV: "1"})
+    out = proc.stdout + proc.stderr
+    if proc.returncode == 0 and "Nothing to be done" in out:
+        return None
+    if proc.returncode != 0:
+        last = [line for line in out.splitlines() if line.strip()][-1:] or ["no output"]
+        return f"the workflow's dry run failed ({last[0].strip()})"
+    counts = []
+    for line in out.split("Job stats:", 1)[-1].splitlines()[3:]:
+        parts = line.split()
+        if len(parts) == 2 and parts[1].isdigit() and parts[0] != "total":
+            counts.append(f"{parts[0]} {parts[1]}")
+        elif counts:
+            break
+    return f"{len(counts) and sum(int(c.split()[1]) for c in counts)} job(s) would run first ({', '.join(counts[:6])}" + (
+        ", ...)" if len(counts) > 6 else ")")
 
 
 class NotWritable(OSError):

@@ -42,9 +42,9 @@ def headline(rows: Sequence[Mapping[str, Any]], columns: Sequence[str], by_claim
     counts = df["verdict"].value_counts().to_dict()
     summary = ", ".join(f"{v}: {n}" for v, n in counts.items())
     failed_line = ("Failed simulations: " + "; ".join(f"{c}: {why}" for c, why in failed.items())) if failed else ""
-    md_head = (f"# Headline: the paper's claims against this reproduction, reading {reading}\n\n"
-               f"**Reading {reading}: {label}**\n\nRows: {len(df)} ({summary}).\n\n"
-               + (failed_line + "\n\n" if failed else ""))
+    md_head = (f"# Headline: the paper's claims against this reproduction, reading {T.md_text(reading)}\n\n"
+               f"**Reading {T.md_text(reading)}: {T.md_text(label)}**\n\nRows: {len(df)} ({T.md_text(summary)}).\n\n"
+               + (T.md_text(failed_line) + "\n\n" if failed else ""))
     html_head = ([T.paragraph(f"Reading {reading}: {label}", bold=True), T.paragraph(f"Rows: {len(df)} ({summary}).")]
                  + ([T.paragraph(failed_line)] if failed else []))
     T.write(df, csv=out.csv, md=out.md, md_rows=list(rows), md_columns=list(columns), md_head=md_head,
@@ -66,7 +66,7 @@ def readings_headline(table, claims, summaries, out) -> None:
     claims_flat = claims.copy()
     claims_flat.columns = [b if not a else a for a, b in claims.columns]
     claims_flat.to_csv(out.claims_csv, index=False)
-    lines = "".join(f"* {line}\n" for line in summaries)
+    lines = "".join(f"* {T.md_text(line)}\n" for line in summaries)
     Path(out.md).write_text("# Headline: the paper's claims under each reading\n\n" + lines + "\n"
                             + T.markdown(flat, list(flat.columns)))
     Path(out.claims_md).write_text("# Which claims each reading reproduces\n\n" + lines + "\n"
@@ -144,9 +144,9 @@ def fidelity(study, columns: Sequence[str], out) -> None:
         f.write("# Sensitivity study: the headline numbers under each reading of the paper\n\n")
         f.write(study.head + "\n\n" + study.legend + "\n\n")
         f.write(T.markdown(study.rows, list(columns)))
-        f.write("\n## Readings\n\n" + "".join(f"* {line}\n" for line in study.readings))
+        f.write("\n## Readings\n\n" + "".join(f"* {T.md_text(line)}\n" for line in study.readings))
         f.write("\n## Failed or ill-posed runs (engine failure class and message)\n\n")
-        f.write("".join(f"* {line}\n" for line in study.failures) or "none\n")
+        f.write("".join(f"* {T.md_text(line)}\n" for line in study.failures) or "none\n")
         f.write("\n## What it would take (one-parameter scans)\n\n")
         f.write(T.markdown(study.accounts, ACCOUNT_COLUMNS))
     Path(out.html).write_text(T.html_page("Sensitivity study", [

@@ -270,10 +270,11 @@ def calibration_part(job: Job) -> None:
 def _calibration_part(job: Job) -> None:
     from ..engine.io import write_bytes_atomic
     from ..study.calibration import study as CS
+    from .integrity import read_part
 
     name = job.wildcards.calibration_part
     with job_log(job, c_level=True) as log:
-        inputs = {n: _read_json(p) for n, p in zip(job.params.needs, job.input.parts, strict=True)}
+        inputs = {n: read_part(p, n) for n, p in zip(job.params.needs, job.input.parts, strict=True)}
         out = CS.run(name, inputs, _calibration_cfg(job))
         runs = sum(c["runs"] for c in out["counters"].values())
         print(f"calibrate {name}: {out['line']}; {runs} runs, {out['wall_s']:.1f} s", file=log)
@@ -288,9 +289,10 @@ def calibrate(job: Job) -> None:
     from ..study.calibration.forward import MAX_VOLUME_CHANGE
     from ..study.calibration.targets import SIM_VARS, THR, engine_overrides
     from . import render
+    from .integrity import read_part
 
     with job_log(job) as log:
-        outputs = {n: _read_json(p) for n, p in zip(job.params.parts, job.input.parts, strict=True)}
+        outputs = {n: read_part(p, n) for n, p in zip(job.params.parts, job.input.parts, strict=True)}
         res = CS.assemble(outputs, _calibration_cfg(job))
         res["forward_runs"] = CR.forward_runs(res)
         best = res["fits"][res["best_reading"]][0]["values"]

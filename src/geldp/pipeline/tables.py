@@ -3,18 +3,22 @@
 Every table of ``results/`` is written by :func:`write` (or, for pages that hold
 several tables, :func:`markdown` and :func:`html_page` directly): CSV by pandas, HTML by
 ``DataFrame.to_html`` (cells escaped) inside one Jinja2 page template with autoescaping,
-Markdown by :func:`markdown` (cells: floats as ``+.3g``, ``|`` escaped, one row per line).
+Markdown by :func:`markdown` (cells: floats as ``+.3g``, text inert: :func:`md_text`, one row
+per line).
 
 Text never becomes markup: a page's title and every block that is a plain ``str`` are
 escaped where they land; only :class:`markupsafe.Markup` passes through, and the helpers
 here (:func:`html_table`, :func:`paragraph`, :func:`heading`, :func:`bullets`) build it
-with their text arguments escaped. Configuration text (``run_label``), failure reasons and
-case names therefore reach a report page as text, whatever characters they hold.
+with their text arguments escaped. In Markdown, every table cell and every piece of text
+that is not the writer's own goes through :func:`md_text`. Configuration text (a reading's
+label), failure reasons and case names therefore reach a report page or a ``.md`` file as
+text, whatever characters they hold.
 """
 
 from __future__ import annotations
 
 import math
+import re
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -23,11 +27,22 @@ import pandas as pd
 from jinja2 import Environment
 from markupsafe import Markup, escape
 
+# the characters that make Markdown (CommonMark, GitHub's tables) of text: emphasis, code, links
+# and images, raw HTML, table cells, strike-through; each is written backslash-escaped
+_MD_SPECIAL = re.compile(r"([\\`*\[\]<>!|~]|(?<![A-Za-z0-9])_|_(?![A-Za-z0-9]))")  # "_" inside a word is text
+
+
+def md_text(text: Any) -> str:
+    """``text`` as inert Markdown: every character that would start markup escaped (a link, an
+    image, raw HTML, emphasis, a table cell), URLs broken so that no autolink forms, on one line."""
+    out = _MD_SPECIAL.sub(r"\\\1", " ".join(str(text).splitlines()))
+    return out.replace("://", ":\\/\\/").replace("www.", "www\\.")
+
 
 def _cell(v: Any) -> str:
     if isinstance(v, float):
-        v = "" if not math.isfinite(v) else f"{v:+.3g}"
-    return str(v).replace("|", "\\|").replace("\n", " ")
+        return "" if not math.isfinite(v) else f"{v:+.3g}"
+    return md_text(v)
 
 
 def markdown(rows: Sequence[Mapping[str, Any]] | pd.DataFrame, columns: Sequence[str]) -> str:

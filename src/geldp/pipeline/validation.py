@@ -290,8 +290,9 @@ def apply_defaults(config: dict, schema_path: str | Path = SCHEMA) -> dict:
 def coerce_text(config: dict, schema_path: str | Path) -> dict:
     """Numbers and booleans given as text where the schema wants them, parsed (in place).
 
-    ``snakemake --config key="{a: {b: 1}}"`` reads nested values as strings ('1');
-    text that does not parse stays as it is (and the schema check names it)."""
+    ``snakemake --config key="{a: {b: 1}}"`` reads nested values as strings ('1'), in lists
+    too (``[0.05, 0.2]``: ['0.05', '0.2']); text that does not parse stays as it is (and the
+    schema check names it)."""
     root = full_schema(schema_path)
 
     def parse(value: str, kinds: set):
@@ -310,24 +311,23 @@ def coerce_text(config: dict, schema_path: str | Path) -> dict:
                 pass
         return value
 
-    def walk(node: Any, schema: Mapping[str, Any]) -> None:
+    def convert(value: Any, schema: Mapping[str, Any]) -> Any:
         schema = schema_at(root, schema)
-        if not isinstance(node, dict):
-            return
-        props = schema.get("properties") or {}
-        for key, value in node.items():
-            sub = props.get(key, schema.get("additionalProperties"))
-            if not isinstance(sub, Mapping):
-                continue
-            sub = schema_at(root, sub)
-            kinds = sub.get("type")
-            kinds = {kinds} if isinstance(kinds, str) else set(kinds or ())
-            if isinstance(value, str) and kinds & {"integer", "number", "boolean"}:
-                node[key] = parse(value, kinds)
-            else:
-                walk(value, sub)
+        kinds = schema.get("type")
+        kinds = {kinds} if isinstance(kinds, str) else set(kinds or ())
+        if isinstance(value, str) and kinds & {"integer", "number", "boolean"}:
+            return parse(value, kinds)
+        if isinstance(value, dict):
+            props = schema.get("properties") or {}
+            for key, item in value.items():
+                sub = props.get(key, schema.get("additionalProperties"))
+                if isinstance(sub, Mapping):
+                    value[key] = convert(item, sub)
+        elif isinstance(value, list) and isinstance(schema.get("items"), Mapping):  # inside lists too
+            value[:] = [convert(item, schema["items"]) for item in value]
+        return value
 
-    walk(config, root)
+    convert(config, root)
     return config
 
 

@@ -176,6 +176,16 @@ def time_index(t: np.ndarray, when: float) -> int:
     return int(np.argmin(np.abs(np.asarray(t, float) - when)))
 
 
+def stored_index(t: np.ndarray, when: float) -> int | None:
+    """Index of the stored time nearest ``when``, or None when ``when`` lies outside the simulated
+    window [t_0, t_end] (a profile is never judged at a time of another window: t_end = 1e-6
+    has no t = 0.1). Inside it, the nearest output time is at most half an output interval away."""
+    t = np.asarray(t, float)
+    if len(t) == 0 or not (t[0] - 1e-12 <= when <= t[-1] * (1 + 1e-9) + 1e-300):
+        return None
+    return time_index(t, when)
+
+
 def profile_at(t: np.ndarray, field: np.ndarray, when: float) -> tuple[float, np.ndarray]:
     """Profile ``field[k]`` at the stored time closest to ``when``: (time used, profile)."""
     k = time_index(t, when)

@@ -476,24 +476,39 @@ def _check_s3b_zero(ev):
 
 
 def _check_a1(ev):
+    """At each time the paper names (0.1, 0.15, 0.25; config analysis.profile_times), max_Z F_DP
+    and the gel average of d eps/dt increase with molarity. A time no simulation stored (outside
+    its window, or between its output times) is not judged on another one: the row is not
+    computed, naming the time and the window."""
     ok, bad = ev.select("app_figure2")
     by_m = _by_param(ok, "acid_fraction", MOLAR)
-    if len(by_m) < 2:
-        return None, "F_DP, strain-rate profiles", "; ".join(bad) or "fewer than 2 molarities"
     times = list(ev.analysis["profile_times"])
-    when = times[0]
-    fmax, rmax = [], []
-    for c in by_m.values():
-        r = ok[c]
-        _, F = A.profile_at(r["t"], r["profiles"]["diffusiophoretic_force"], when)
-        _, S = A.profile_at(r["t"], r["profiles"]["strain_rate"], when)
-        fmax.append(float(np.max(F)))
-        rmax.append(float(A.gel_integral(r["profiles"]["Z"], S)))  # gel average of d eps/dt = dh/dt
-    passed = A.is_monotone(fmax) and A.is_monotone(rmax)
-    ours = (f"t = {when:g}: max_Z F_DP " + ", ".join(f"{m:g} M {v:.3g}" for m, v in zip(by_m, fmax, strict=False))
-            + "; mean_Z d eps/dt " + ", ".join(f"{m:g} M {v:.3g}" for m, v in zip(by_m, rmax, strict=False)))
-    return (passed, "profiles at t = " + ", ".join(f"{x:g}" for x in times), ours,
-            f"max_Z F_DP and the gel average of d eps/dt (= dh/dt) at t = {when:g} increase with molarity", "; ".join(bad))
+    label = "profiles at t = " + ", ".join(f"{x:g}" for x in times)
+    if len(by_m) < 2:
+        return None, label, "; ".join(bad) or "fewer than 2 molarities"
+    parts, passed = [], True
+    for when in times:
+        fmax, rmax, used = [], [], set()
+        for mol, c in by_m.items():
+            r = ok[c]
+            k = A.stored_index(r["t"], when)
+            if k is None:
+                t = np.asarray(r["t"], float)
+                return None, label, (f"{mol:g} M: t = {when:g} lies outside the simulated window [{t[0]:g}, {t[-1]:g}]; "
+                                     "not judged at another time")
+            used.add(float(r["t"][k]))
+            fmax.append(float(np.max(r["profiles"]["diffusiophoretic_force"][k])))
+            rmax.append(float(A.gel_integral(r["profiles"]["Z"], r["profiles"]["strain_rate"][k])))  # = dh/dt
+        here = A.is_monotone(fmax) and A.is_monotone(rmax)
+        passed &= here
+        at = "" if all(abs(u - when) <= 1e-9 * max(when, 1e-300) for u in used) else (
+            " (nearest stored t = " + ", ".join(f"{u:.4g}" for u in sorted(used)) + ")")
+        parts.append(f"t = {when:g}{at} ({'increasing' if here else 'not increasing'}): max_Z F_DP "
+                     + ", ".join(f"{m:g} M {v:.3g}" for m, v in zip(by_m, fmax, strict=True))
+                     + "; mean_Z d eps/dt " + ", ".join(f"{m:g} M {v:.3g}" for m, v in zip(by_m, rmax, strict=True)))
+    return (passed, label, "; ".join(parts),
+            "at every t of " + ", ".join(f"{x:g}" for x in times) + ": max_Z F_DP and the gel average of d eps/dt "
+            "(= dh/dt) increase with molarity", "; ".join(bad))
 
 
 # --------------------------------------------------------------------------------- rows
