@@ -1,7 +1,7 @@
 # Reproduction pipeline for "A hyperelastic theory for nonlinear hydrogel diffusiophoresis"
 # (Katke & Kaplan). See docs/pipeline.md.
 #
-#   snakemake                      every reading's tables side by side, the default reading's figures
+#   snakemake                      every reading's tables and figures, side by side; results/reproduction.html
 #   snakemake fig_ch2_figure1      one figure of the default reading, only the simulations it needs
 #   snakemake figures_calibrated   one reading's eight figures; `figures`: every reading's
 #   snakemake --report results/report.html
@@ -53,7 +53,7 @@ rule all:
     input:
         ALL_SIMS,
         ALL_CHECKS,
-        ALL_FIGURES,
+        EVERY_READINGS_FIGURES,
         every_reading([ESTIMATES]),
         every_reading(PARAMETER_TABLE.values()),
         every_reading(TIDY_TABLES.values()),
@@ -62,3 +62,4 @@ rule all:
         rules.readings_headline.output,
         rules.dashboard.output,
         rules.captions.output,
+        rules.reproduction.output,

@@ -24,6 +24,11 @@ reading_options:
       max_volume_change: 1000.0
     analysis:
       release_threshold: 0.0614225        # fitted: tau_total = phi_b_total down to 6.1 % of its initial value
+    # what was fitted: the claims registry's fit=True numbers (the headline marks them "fitted", not
+    # reproduced) and these constants (P3 b is the fitted perm_b, not the appendix's estimate)
+    fitted:
+      numbers: true
+      options: [mixing_prefactor, perm_b, nu_dp, release_threshold]
     # Scenario 2 from R_e = 2R swells to h ~ 3-9 H: the default grid (32/96) is up to 1.3e-2
     # off there; 128/384 meets 1e-3 (results/tables/accuracy.csv)
     case_overrides:

@@ -1,6 +1,7 @@
 # Reproduction pipeline configuration (validated against workflow/schemas/config.schema.yaml).
 # Physics lives in the engine: every simulation option is a `geldp options` key and is
-# passed through unchanged. Nothing here is tuned to hit the paper's numbers.
+# passed through unchanged. No constant here is fitted to the paper's numbers; the readings
+# say which choices were made to match a published result (docs/readings.md).
 
 # Re-run the simulations when an engine source file (src/geldp/{model,solver,...}.py) is
 # newer than their results.
@@ -47,8 +48,10 @@ reading_options:
   physical:
     label: "the engine's defaults"
     description: >-
-      the engine's choices at the paper's ambiguous points (NOTES sec. 2), the reading the
-      fidelity study supports best; nothing fitted
+      the engine's choices at the paper's open points (NOTES 1-10), no constant fitted; two
+      choices were picked because a published result then holds (no mixing stress: s(1 M) =
+      0.444 against 0.44; a fixed-fraction Scenario 3 inlet: the only one with a rapid
+      transient swelling), and the report counts the rows they decide as such
     base: default
   as_printed:
     label: "the literal text"
@@ -108,17 +111,30 @@ headline:
     approximate: 0.30    # relative, numbers the paper gives with "~" or "about"
     order_log10: 0.5     # |log10(ours/paper)|, order-of-magnitude claims (S3c)
   checks:
-    m2_linear_tol: 0.02        # M2: max |phi0 - linear| / phi_in at t=0 and t_end
-    s2a_min_r2: 0.95           # S2a: R^2 of the linear fit s(R_e/R)
-    s2b_max_spread: 0.05       # S2b: max_t (max_R - min_R) phi_b_total / phi_b_total(0)
-    s2c_force_floor: 0.01      # S2c: f_DP counts as > 0 where f_DP > -floor * max|f_DP|
-    s3b_equal_tol: 0.005       # S3b: spread of 1-5 M end heights (units of H)
-    s3b_differ_min: 0.005      # S3b: |h_end(0 M) - mean h_end(1-5 M)| must exceed this
-    s3b_steady_rate: 0.01      # S3b: 0 M steady: |dh/dt| over the last 10 % of the window <= this x its peak
-    s3b_bound_tol: 1.0e-6      # S3b: 0 M bound copper constant: max |phi_b_total - phi_b_total(0)| / phi_b_total(0)
+    steady_rate: 0.01         # a run ends steady: |dh/dt| over the last tenth of its window <= this x its peak
+    m1_kept: 0.95             # M1 limit: the share of its largest strain a gel keeps at t_end ("permanent")
+    m2_disturbed_min: 0.002   # M2: max |phi0 - line| / phi_in below this is no disturbance at all
+    m2_slight_max: 0.1        # M2: "only slightly disturbed": at most a tenth of phi_in
+    m2_linear_tol: 0.02       # M2: "recovers a linear profile": max |phi0 - line| / phi_in at t_end
+    m3_convex_min: 0.005      # M3: Phi0 below its chord by at least this share of Phi0(0) ("pronounced")
+    s1d_slightly: 0.5         # S1d: "slightly later": 0 < t_max - tau_total <= this x tau_total
+    s1e_back: 0.1             # S1e: h(inf) ~ h(0): (h_end - h0) <= this x (h_max - h0)
+    s2a_leading: 0.1          # S2a: "linear to leading order": higher-order terms <= a tenth of the linear one
+    s2b_max_spread: 0.05      # S2b: max_t (max_R - min_R) phi_b_total / phi_b_total(0)
+    s2c_force_floor: 0.01     # S2c, S2e: a force counts where it exceeds this x its largest magnitude
+    s2e_share: 0.9            # S2e: "predominantly": |f_el| > |f_DP| (and f_el < 0) over this share of the relaxation
+    s3b_equal_tol: 0.005      # S3b: spread of the four end heights, 0-5 M (units of H)
+    s3b_bound_tol: 1.0e-6     # S3b: 0 M bound copper constant: max |phi_b_total - phi_b_total(0)| / phi_b_total(0)
+  # the stated ranges of the analysis choices: a verdict that flips inside them is marked marginal
+  # (with what flips it), and so is a number inside the last tenth of its band
+  marginal:
+    release_threshold_factors: [0.5, 2.0]   # tau_total's threshold halved and doubled (the paper defines none)
+    check_factors: [0.5, 2.0]               # every check threshold above halved and doubled
+    band_edge: 0.1
 
 plot:
-  dpi: 150               # PNG resolution (every figure is written as PNG and PDF)
+  dpi: 150               # PNG resolution of the default reading's figures (written as PNG and PDF)
+  dpi_other_readings: 100  # PNG resolution of every other reading's figures (PNG only: the reproduction document's)
 
 # Fidelity study (`snakemake --cores 2 sensitivity`, docs/fidelity.md): every headline case
 # under each reading of the paper (registry: src/geldp/study/fidelity.py READINGS, overrides

@@ -209,7 +209,8 @@ def test_claims_registry_is_the_notes_table():
     ids = _notes_ids()
     if ids is None:
         pytest.skip("../shared/paper/NOTES.md not found next to the repository")
-    assert list(C.CLAIMS) == ids
-    assert {e.claim for e in C.ROWS} == set(ids)
+    assert [c for c in C.CLAIMS if C.CLAIMS[c].in_notes] == ids  # NOTES' claims, in its order
+    assert {e.claim for e in C.ROWS} == set(C.CLAIMS)  # every claim has a row, every row a claim
+    assert sorted(C.PAPER_ORDER) == sorted(C.CLAIMS)  # the reproduction document's order has each once
     keys = [e.key for e in C.ROWS]
     assert len(keys) == len(set(keys))

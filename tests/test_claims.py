@@ -31,7 +31,7 @@ def _result(case, h, bound, params):
 def made_up_claim(monkeypatch):
     """Claim X1: the 2 M strain rate is 0.9/tau (invented), shown by Fig. ch2_figure1."""
     claim = C.Claim("X1", "made up for this test: the 2 M strain rate is 0.9/tau", "ch2_figure1",
-                    "it was invented by the test")
+                    (C.Quote("it was invented by the test", "nowhere"),))
     number = C.Number("X1 2M", "X1", "s, 2 M (made up)", 0.9, "relative", lambda ev: ev.metric("s1_2M", "s"),
                       ("s1_2M",), fit=True)
     monkeypatch.setitem(C.CLAIMS, "X1", claim)
@@ -58,9 +58,9 @@ def test_a_new_claim_appears_everywhere(made_up_claim):
     (table_row,) = F.table_rows([summary])
     assert table_row["X1 2M"] == "0.2222 x"
     assert F.paper_row()["X1 2M"] == "0.9"
-    # "where we differ": the row, mapped back to the registry, with the claim's cause
+    # "where we differ": the row, mapped back to the registry
     (diff,) = [d for d in F.differences(rows, [summary], []) if d["id"] == "X1"]
-    assert diff["most likely cause"] == "it was invented by the test"
+    assert diff["quantity"] == "s, 2 M (made up)"
     # the report: the caption of the figure the claim names, with its verdict
     text = report.caption("ch2_figure1", {"physical": H.verdict_summary(rows)})
     assert "**X1**" in text and "made up for this test" in text and "differs" in text
@@ -91,46 +91,6 @@ def test_paper_values_are_defined_once():
     assert C.entry("S1c ratio").paper == pytest.approx(C.entry("S1c 5M").paper / C.entry("S1c 1M").paper)
 
 
-def _s3(zero_h, zero_bound=None, acid_end=0.92):
-    results = {}
-    for molar in (0, 1, 2, 5):
-        case = f"s3_{molar}M"
-        h = zero_h if molar == 0 else 0.9 + (acid_end - 0.9) * (1 - np.exp(-np.linspace(0, 8, 41)))
-        bound = zero_bound if molar == 0 and zero_bound is not None else np.full(41, 0.018)
-        results[case] = _result(case, h, bound, {"scenario": 3, "acid_fraction": C.MOLAR * molar})
-    return H.evidence(results, {}, CFG["figures"], CFG["headline"], CFG["analysis"])
-
-
-def _settling(end, n=41):
-    """0.9 -> end, settled well before t_end."""
-    return 0.9 + (end - 0.9) * (1 - np.exp(-np.linspace(0, 12, n)))
-
-
-@pytest.mark.parametrize("zero_end", [0.89, 0.95])
-def test_s3b_zero_molar_steady_apart_passes_whatever_its_sign(zero_end):
-    """S3b 0 M: a steady equilibrium with the bound copper constant, apart from the 1-5 M
-    height, passes; the sign of h_end - h0 is reported, not judged (the text gives none)."""
-    ev = _s3(_settling(zero_end))
-    assert H.row_of(C.entry("S3b"), ev)["verdict"] == H.PASSED  # 1-5 M: the same end height
-    zero = H.row_of(C.entry("S3b 0 M"), ev)
-    assert zero["verdict"] == H.PASSED, zero
-    assert ("compresses" if zero_end < 0.9 else "swells") in zero["ours"]
-    assert C.entry_for_row(zero).key == "S3b 0 M"
-
-
-@pytest.mark.parametrize("why", ["still moving", "bound copper changes", "same height as 1-5 M"])
-def test_s3b_zero_molar_fails_when_not_a_steady_equilibrium_of_its_own(why):
-    h, bound = _settling(0.95), None
-    if why == "still moving":
-        h = np.linspace(0.9, 0.95, 41)
-    elif why == "bound copper changes":
-        bound = np.linspace(0.018, 0.017, 41)
-    else:
-        h = _settling(0.92)
-    zero = H.row_of(C.entry("S3b 0 M"), _s3(h, bound))
-    assert zero["verdict"] == H.FAILED, (why, zero)
-
-
 def _a1_evidence(t_end=1.0, order_at=None):
     """Scenario 1 at 1, 2, 5 M with force and strain-rate profiles stored at 0.1, 0.15, 0.25 (and
     more); the profiles grow with molarity, except at the time ``order_at`` (2 M > 1 M > 5 M)."""
@@ -142,7 +102,7 @@ def _a1_evidence(t_end=1.0, order_at=None):
         if order_at is not None:
             amp[np.isclose(t, order_at)] = {1: 2.0, 2: 3.0, 5: 1.0}[mol]
         prof = amp[:, None] * np.ones((len(t), len(Z)))
-        r = _result(f"s1_{mol}M", np.full(len(t), 0.9), np.ones(len(t)), {"acid_fraction": 0.006 * mol})
+        r = _result(f"s1_{mol}M", np.full(len(t), 0.9), np.exp(-10 * t / max(t_end, 1e-9)), {"acid_fraction": 0.006 * mol})
         r["t"] = t
         r["profiles"] = {"Z": Z, "diffusiophoretic_force": prof, "strain_rate": prof}
         results[f"s1_{mol}M"] = r
@@ -150,13 +110,13 @@ def _a1_evidence(t_end=1.0, order_at=None):
 
 
 def test_a1_judges_every_time_the_paper_names():
-    assert C.ENTRIES["A1"].evaluate(_a1_evidence())[0] is True
+    assert C.ENTRIES["A1"].evaluate(_a1_evidence()).outcome == C.REPRODUCED
     # right at t = 0.1, wrong at 0.15: the claim is about all three times
-    passed, _, ours, criterion, _ = C.ENTRIES["A1"].evaluate(_a1_evidence(order_at=0.15))
-    assert passed is False and "t = 0.15 (not increasing)" in ours and "every t" in criterion
+    j = C.ENTRIES["A1"].evaluate(_a1_evidence(order_at=0.15))
+    assert j.outcome == C.DIFFERS and "t = 0.15 (not increasing)" in j.ours and "every t" in j.criterion
 
 
 def test_a1_outside_the_simulated_window_is_not_computed():
     """overrides t_end = 1e-6: no stored time is 0.1; the row says so instead of judging t = 1e-6."""
-    passed, _, why = C.ENTRIES["A1"].evaluate(_a1_evidence(t_end=1e-6))
-    assert passed is None and "t = 0.1 lies outside the simulated window [0, 1e-06]" in why, why
+    j = C.ENTRIES["A1"].evaluate(_a1_evidence(t_end=1e-6))
+    assert j.outcome == C.NOT_COMPUTED and "t = 0.1 lies outside the simulated window [0, 1e-06]" in j.note, j

@@ -67,7 +67,7 @@ BAD = [
      ["case_overrides.s2_R3.00.nu_dp_mode", "constant, local_permeability"]),
     ("empty-times", lambda c: _set(c, "analysis.profile_times", []), ["analysis.profile_times", "empty list"]),
     ("negative-time", lambda c: _set(c, "analysis.profile_times", [-1.0]), ["analysis.profile_times[0]", ">= 0"]),
-    ("r2-above-1", lambda c: _set(c, "headline.checks.s2a_min_r2", 1.5), ["headline.checks.s2a_min_r2", "<= 1"]),
+    ("share-above-1", lambda c: _set(c, "headline.checks.s2e_share", 1.5), ["headline.checks.s2e_share", "<= 1"]),
     ("inset-zero", lambda c: _set(c, "figures.ch2_figure3.inset_t_max", 0), ["figures.ch2_figure3.inset_t_max", "> 0"]),
     ("case-options-type", lambda c: _set(c, "case_overrides", {"s1_1M": 5}), ["case_overrides.s1_1M", "wrong type"]),
     ("bool-option", lambda c: _set(c, "overrides.check_parabolicity", "maybe"), ["overrides.check_parabolicity", "true/false"]),

@@ -113,7 +113,7 @@ def test_reading_summary_uses_the_headline_logic():
     assert row["reading"] == "mixing_table_units (active config)"
     assert row["conservation"].startswith("conserved")
     diff = F.differences(summ["rows"], [summ], [], 1e-6)
-    assert all(d["verdict"] not in (R.REPRODUCED, R.PASSED) for d in diff)
+    assert all(d["verdict"] != R.REPRODUCED for d in diff)
     assert any(d["id"] == "S2a" for d in diff)
 
 

@@ -117,7 +117,7 @@ def test_a_reading_runs_on_top_of_the_registry_and_the_user_overrides():
 # --- config/calibrated.yaml is what `snakemake calibrate` writes --------------------------
 def _fitted(reading_yaml: dict) -> dict:
     spec = dict(reading_yaml["reading_options"]["calibrated"])
-    return {k: spec[k] for k in ("label", "base", "overrides", "analysis")}
+    return {k: spec[k] for k in ("label", "base", "overrides", "analysis", "fitted")}
 
 
 def test_the_calibration_writes_a_reading():

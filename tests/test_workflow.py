@@ -37,9 +37,12 @@ def test_full_dry_run_default_config(tmp_path):
     # three readings side by side (config readings), each with its 21 cases and 8 figures
     assert stats["simulate"] == 3 * 21
     assert stats["headline"] == 3 and stats["parameters"] == 3
-    # the default reading's 8 figures; `figures` draws every reading's
-    assert sum(n for r, n in stats.items() if r.startswith("plot_")) == 8
+    # every reading's 8 figures (the reproduction document shows them side by side): the default
+    # reading's as PNG and PDF, the others' as PNG
+    assert sum(n for r, n in stats.items() if r.startswith("plot_") and not r.endswith("_png")) == 8
+    assert sum(n for r, n in stats.items() if r.startswith("plot_") and r.endswith("_png")) == 2 * 8
     assert stats["readings_headline"] == 1 and stats["dashboard"] == 1 and stats["captions"] == 1
+    assert stats["reproduction"] == 1 and stats["counterfactual"] > 0
     every = dry_run_jobs(smk(tmp_path, "-n", "figures").stdout)
     assert sum(n for r, n in every.items() if r.startswith("plot_")) == 3 * 8
     # one reading's set
@@ -73,8 +76,11 @@ def test_outputs_exist_and_are_sane(workdir):
     with open(res / "tables" / "headline.csv") as f:
         rows = list(csv.DictReader(f))
     ids = {r["id"] for r in rows}
-    assert ids == {"P1", "P2", "P3", "P4", "M1", "M2", "S1a", "S1b", "S1c", "S1d", "S2a", "S2b", "S2c",
-                   "S3a", "S3b", "S3c", "A1", "E1"}
+    from geldp.study.claims import CLAIMS
+
+    assert ids == set(CLAIMS)  # NOTES' P1 ... E1 and the claims of the Results with no NOTES row
+    assert {"P1", "P2", "P3", "P4", "M1", "M2", "S1a", "S1b", "S1c", "S1d", "S2a", "S2b", "S2c",
+            "S3a", "S3b", "S3c", "A1", "E1"} <= ids
     assert all(r["verdict"] for r in rows)
     assert (res / "tables" / "headline.md").read_text().startswith("# Headline")
     with open(res / "tables" / "timeseries.csv") as f:

@@ -10,6 +10,7 @@ from geldp.pipeline import integrity as _integrity
 from geldp.pipeline import jobs, pool as _pool, readings as _readings, runner as _runner, study_jobs
 from geldp.pipeline.job import Job
 from geldp.report import FIGURES
+from geldp.study.claims import COUNTERFACTUALS
 
 ROOT = Path(workflow.basedir)
 PKG = ROOT / "src" / "geldp"
@@ -108,8 +109,10 @@ def sims_for(fig, reading="{reading}"):
     return [sim(c, reading) for c in figure_cases(fig)]
 
 
-def figure_files(fig, reading="{reading}"):
-    return [in_reading(f"figures/{fig}.png", reading), in_reading(f"figures/{fig}.pdf", reading)]
+def figure_files(fig, reading):
+    """A figure's files under one reading: PNG, and for the default reading PDF too."""
+    pdf = [in_reading(f"figures/{fig}.pdf", reading)] if reading == DEFAULT_READING else []
+    return [in_reading(f"figures/{fig}.png", reading), *pdf]
 
 
 def simulation_log(case, reading="{reading}"):
@@ -174,10 +177,23 @@ def plan_for(reading, cases):
     return {case: PLAN[reading][case] for case in cases}
 
 
+# the counterfactual runs of each reading (geldp.study.claims.COUNTERFACTUALS): "<case>@<name>" ->
+# its options and planned identity; the headline judges the rows a reading misses under them
+COUNTERFACTUAL_SETS = {
+    r: _runner.counterfactual_sets({c: simulation_options(r, c) for c in ALL_CASES}, PLAN[r]) for r in READINGS
+}
+COUNTERFACTUAL_PLAN = {
+    r: {run: _integrity.planned_identity(run.split("@")[0], sets) for run, sets in COUNTERFACTUAL_SETS[r].items()}
+    for r in READINGS
+}
+
+
 def plan_stamp(case, reading):
-    """The plan stamp of a case (geldp.pipeline.integrity.plan_stamp; written by the start-up pass
-    in this directory, so local() keeps it out of a default storage provider's reach)."""
-    return local(in_reading(f"plans/{case}.{_integrity.identity_hash(PLAN[reading][case])}.json", reading))
+    """The plan stamp of a case, or of a counterfactual run ``<case>@<name>``
+    (geldp.pipeline.integrity.plan_stamp; written by the start-up pass in this directory, so
+    local() keeps it out of a default storage provider's reach)."""
+    identity = PLAN[reading][case] if case in PLAN[reading] else COUNTERFACTUAL_PLAN[reading][case]
+    return local(in_reading(f"plans/{case}.{_integrity.identity_hash(identity)}.json", reading))
 
 
 # Before planning (main process only; cluster jobs re-parse this file): corrupt, truncated or
@@ -194,7 +210,7 @@ if workflow.is_main_process:
                 f"results/quarantine/{_reading}",
                 checks=in_reading("checks", _reading),
                 stamps=in_reading("plans", _reading),
-                plan=PLAN[_reading],
+                plan={**PLAN[_reading], **COUNTERFACTUAL_PLAN[_reading]},
             )
         # the calibration's parts: a broken one (truncated, edited) is set aside and re-made
         for _part, _dest, _why in _integrity.quarantine_broken_parts(

@@ -24,3 +24,30 @@ rule captions:
         readings=list(READINGS),
     run:
         jobs.captions(Job(input, output, params, wildcards, log, threads, config))
+
+
+rule reproduction:
+    """results/reproduction.html: the readings, the paper against itself, each reading's choices,
+    then every claim in the paper's order with its sentences, criteria, outcomes, causes and its
+    figure under every reading (geldp.pipeline.document; self-contained)."""
+    input:
+        headline="results/tables/headline.json",
+        headlines=every_reading([HEADLINE["json"]]),
+        dashboard=rules.dashboard.output.png,
+        figures=[in_reading(f"figures/{fig}.png", r) for r in READINGS for fig in FIGURES],
+        lib=sources("pipeline/document.py", "pipeline/tables.py", "study/claims.py", "report.py"),
+    output:
+        html=report(
+            "results/reproduction.html",
+            caption="../report/reproduction.rst",
+            category="0 Headline",
+        ),
+    log:
+        "results/logs/reproduction.log",
+    threads: THREADS
+    resources:
+        **RESOURCES["table"],
+    params:
+        readings=list(READINGS),
+    run:
+        jobs.reproduction(Job(input, output, params, wildcards, log, threads, config))

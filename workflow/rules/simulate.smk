@@ -7,6 +7,7 @@
 wildcard_constraints:
     case="|".join(re.escape(c) for c in CASES),
     reading="|".join(READINGS),
+    counterfactual="|".join(COUNTERFACTUALS),
 
 
 rule parameters:
@@ -121,3 +122,27 @@ for _family, _members in FAMILIES.items():
             plan=lambda wc, members=_members: plan_for(wc.reading, members),
         run:
             jobs.check(Job(input, output, params, wildcards, log, threads, config))
+
+
+rule counterfactual:
+    """One case under one reading with one open choice changed (geldp.study.claims
+    COUNTERFACTUALS): what the headline tries for the rows the reading does not reproduce."""
+    input:
+        ENGINE_SOURCES,
+        plan=lambda wc: plan_stamp(f"{wc.case}@{wc.counterfactual}", wc.reading),
+    output:
+        sim("{case}@{counterfactual}"),
+    log:
+        simulation_log("{case}@{counterfactual}"),
+    group:
+        "sims"
+    threads: THREADS
+    resources:
+        **RESOURCES["simulate"],
+    params:
+        cases=lambda wc: [f"{wc.case}@{wc.counterfactual}"],
+        sets=lambda wc: {
+            f"{wc.case}@{wc.counterfactual}": COUNTERFACTUAL_SETS[wc.reading][f"{wc.case}@{wc.counterfactual}"]
+        },
+    run:
+        jobs.simulate(Job(input, output, params, wildcards, log, threads, config))

@@ -56,7 +56,9 @@ rule tables:
 rule headline:
     """Every claim of NOTES.md (P1 ... E1) under one reading: paper, ours, difference, verdict."""
     input:
+        ENGINE_SOURCES,
         sims=lambda wc: reading_sims(wc.reading),
+        counterfactuals=lambda wc: [sim(run, wc.reading) for run in COUNTERFACTUAL_PLAN[wc.reading]],
         estimates=rules.parameters.output[0],
         lib=LIB["headline"],
     output:
@@ -85,6 +87,12 @@ rule headline:
         reading=lambda wc: wc.reading,
         label=lambda wc: READINGS[wc.reading].label,
         plan=lambda wc: PLAN[wc.reading],
+        counterfactual_plan=lambda wc: COUNTERFACTUAL_PLAN[wc.reading],
+        estimate_sets=lambda wc: option_sets(wc.reading),
+        fitted=lambda wc: {
+            "numbers": READINGS[wc.reading].fitted_numbers,
+            "options": list(READINGS[wc.reading].fitted_options),
+        },
     run:
         jobs.headline(Job(input, output, params, wildcards, log, threads, config))
 
@@ -137,6 +145,13 @@ rule readings_headline:
             caption="../report/readings.rst",
             category="0 Headline",
         ),
+        choices_csv="results/tables/choices.csv",
+        choices_md="results/tables/choices.md",
+        choices_html=report(
+            "results/tables/choices.html",
+            caption="../report/choices.rst",
+            category="0 Headline",
+        ),
     log:
         "results/logs/readings_headline.log",
     # no group (see the captions rule)
@@ -147,6 +162,17 @@ rule readings_headline:
     params:
         readings={r: {"label": x.label, "description": x.description} for r, x in READINGS.items()},
         grids={r: _readings.grid_summary(PLAN[r]) for r in READINGS},
+        choices={
+            r: {
+                "resolved": _readings.choice_values(x, config),
+                "base": x.base,
+                "own": list(x.overrides),
+                "fitted": list(x.fitted_options),
+                "description": x.description,
+            }
+            for r, x in READINGS.items()
+        },
+        defaults=_readings.default_values(config),
     run:
         jobs.readings_headline(Job(input, output, params, wildcards, log, threads, config))
 

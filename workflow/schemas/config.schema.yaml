@@ -81,6 +81,14 @@ definitions:
         properties:
           release_threshold: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
         default: {}
+      fitted:
+        description: what of this reading was fitted to the paper's numbers (its headline marks those rows fitted)
+        type: object
+        additionalProperties: false
+        properties:
+          numbers: {description: "fitted to the claims registry's fit=True numbers", type: boolean, default: false}
+          options: {description: "the engine options and analysis keys whose values were fitted", type: array, uniqueItems: true, items: {type: string, pattern: "^[a-z_]+$"}, default: []}
+        default: {}
     required: [label]
   text:
     # a sentence that lands in HTML and reStructuredText: the label's characters, longer
@@ -255,23 +263,40 @@ properties:
         type: object
         additionalProperties: false
         properties:
-          m2_linear_tol: {description: "M2: max |phi0 - linear| / phi_in at t = 0 and t_end", type: number, minimum: 0}
-          s2a_min_r2: {description: "S2a: R^2 of the linear fit s(R_e/R)", type: number, minimum: 0, maximum: 1}
+          steady_rate: {description: "a run ends steady when |dh/dt| over the last tenth of its window is at most this times its peak |dh/dt| (M1 limit, S1e, S3b)", type: number, minimum: 0}
+          m1_kept: {description: "M1 limit: the share of its largest strain a gel keeps at t_end (permanent)", type: number, minimum: 0, maximum: 1}
+          m2_disturbed_min: {description: "M2: the least max |phi0 - line| / phi_in that counts as a disturbance", type: number, minimum: 0}
+          m2_slight_max: {description: "M2: the largest disturbance that is still slight", type: number, minimum: 0}
+          m2_linear_tol: {description: "M2: max |phi0 - line| / phi_in at t_end (recovered)", type: number, minimum: 0}
+          m3_convex_min: {description: "M3: how far below its chord Phi0 must lie, relative to Phi0(0)", type: number, minimum: 0}
+          s1d_slightly: {description: "S1d: t_max - tau_total at most this times tau_total (slightly later)", type: number, minimum: 0}
+          s1e_back: {description: "S1e: (h_end - h0) / (h_max - h0) at most this (back at h0)", type: number, minimum: 0}
+          s2a_leading: {description: "S2a: the higher-order terms of a cubic fit of s(R_e/R) at most this times the linear one", type: number, minimum: 0}
           s2b_max_spread: {description: "S2b: max over t of the spread of phi_b_total / phi_b_total(0) across radii", type: number, minimum: 0}
-          s2c_force_floor: {description: "S2c: f_DP counts as > 0 where f_DP > -floor * max|f_DP|", type: number, minimum: 0}
-          s3b_equal_tol: {description: "S3b: spread of the 1-5 M end heights (units of H)", type: number, minimum: 0}
-          s3b_differ_min: {description: "S3b: |h_end(0 M) - mean h_end(1-5 M)| must exceed this", type: number, minimum: 0}
-          s3b_steady_rate: {description: "S3b: the 0 M gel is steady when |dh/dt| over the last 10 % of its window is at most this times its peak |dh/dt|", type: number, minimum: 0, default: 0.01}
-          s3b_bound_tol: {description: "S3b: the 0 M bound copper is constant when max |phi_b_total - phi_b_total(0)| / phi_b_total(0) is at most this", type: number, minimum: 0, default: 1.0e-6}
-        required: [m2_linear_tol, s2a_min_r2, s2b_max_spread, s2c_force_floor, s3b_equal_tol, s3b_differ_min]
-    required: [tolerance, checks]
+          s2c_force_floor: {description: "S2c, S2e: a force counts where it exceeds this times its largest magnitude", type: number, minimum: 0}
+          s2e_share: {description: "S2e: the share of the relaxation where |f_el| > |f_DP| and f_el < 0", type: number, minimum: 0, maximum: 1}
+          s3b_equal_tol: {description: "S3b: spread of the four end heights (0-5 M, units of H)", type: number, minimum: 0}
+          s3b_bound_tol: {description: "S3b: the 0 M bound copper is constant when max |phi_b_total - phi_b_total(0)| / phi_b_total(0) is at most this", type: number, minimum: 0}
+        required: [steady_rate, m1_kept, m2_disturbed_min, m2_slight_max, m2_linear_tol, m3_convex_min, s1d_slightly, s1e_back,
+                   s2a_leading, s2b_max_spread, s2c_force_floor, s2e_share, s3b_equal_tol, s3b_bound_tol]
+      marginal:
+        description: "the stated ranges of the analysis choices a verdict is tried under (a verdict that flips inside them is marked marginal) and the band's edge"
+        type: object
+        additionalProperties: false
+        properties:
+          release_threshold_factors: {description: "tau_total's release threshold times each of these", type: array, items: {type: number, exclusiveMinimum: 0}, minItems: 1}
+          check_factors: {description: "every check threshold times each of these", type: array, items: {type: number, exclusiveMinimum: 0}, minItems: 1}
+          band_edge: {description: "a number inside its band by less than this share of the band's half-width is marginal", type: number, minimum: 0, maximum: 1}
+        required: [release_threshold_factors, check_factors, band_edge]
+    required: [tolerance, checks, marginal]
   plot:
     description: "figure output"
     type: object
     additionalProperties: false
     default: {}
     properties:
-      dpi: {description: "PNG resolution (every figure is written as PNG and PDF)", type: integer, minimum: 30, maximum: 1200, default: 150}
+      dpi: {description: "PNG resolution of the default reading's figures (written as PNG and PDF)", type: integer, minimum: 30, maximum: 1200, default: 150}
+      dpi_other_readings: {description: "PNG resolution of every other reading's figures (PNG only, shown side by side in results/reproduction.html)", type: integer, minimum: 30, maximum: 1200, default: 100}
   sensitivity:
     description: the fidelity study (docs/fidelity.md); readings are names from geldp.study.fidelity.READINGS
     type: object

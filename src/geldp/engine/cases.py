@@ -2,7 +2,13 @@
 
 A case is a set of option overrides on top of the defaults (``geldp options``).
 Time windows and the Model I alpha values other than 20 and 770 are not given in
-the paper (NOTES 10); the choices here are documented in each description.
+the paper (NOTES 10); the choices here are documented in each description. A window is
+long enough when the claims about a case's end state can be told from it: Model I and
+Scenario 3 end steady (|dh/dt| over the last tenth of the window at most 1 % of its peak,
+the headline's ``steady_rate``) under every reading that runs them: t_end = 20 and 10
+(at t_end = 5, Model I at alpha = 10 still rises at 3 % of its peak rate; at t_end = 2,
+Scenario 3 still relaxes). Scenarios 1 and 2 keep t_end = 2, where their output spacing
+(0.01) resolves t_max; the headline says when a run has not come back by then.
 """
 
 from __future__ import annotations
@@ -30,7 +36,7 @@ def _build() -> dict[str, Case]:
         cases.append(Case(
             f"model1_alpha{alpha}",
             f"Model I, external agent gradient phi_in = 0.018 -> phi_out = 0, alpha = {alpha} (Fig. model1, ap_Phi_model1)",
-            {"model": "I", "alpha": float(alpha), "t_end": 5.0, "bdf_max_order": 3},
+            {"model": "I", "alpha": float(alpha), "t_end": 20.0, "bdf_max_order": 3},
         ))
     # Model II, Scenario 1: 1, 2, 5 M acid added to the supernatant
     for molar in (1, 2, 5):
@@ -52,7 +58,7 @@ def _build() -> dict[str, Case]:
         cases.append(Case(
             f"s3_{molar}M",
             f"Model II Scenario 3, flow with dp = 0.1 and {molar} M acid feed (phi_f = {molar * MOLAR_ACID_FRACTION:g}) (Fig. ch2_figure3)",
-            {"scenario": 3, "acid_fraction": molar * MOLAR_ACID_FRACTION, "t_end": 2.0},
+            {"scenario": 3, "acid_fraction": molar * MOLAR_ACID_FRACTION, "t_end": 10.0},
         ))
     # verification
     cases.append(Case(

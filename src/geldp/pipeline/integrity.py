@@ -155,9 +155,11 @@ def outdated_results(folder, plan: dict[str, dict[str, Any]], stamps) -> list[tu
         why = plan_mismatch(attrs.get("case"), attrs.get("params"), planned, str(path))
         if why:
             own = {"case": attrs.get("case"), "params": attrs.get("params")}
-            known = isinstance(attrs.get("params"), dict) and (
-                Path(stamps) / f"{attrs.get('case')}.{identity_hash(own)}.json").exists()
-            out.append((path, why, known, attrs.get("case") == case))
+            # an earlier plan of this workflow made it: a stamp of its own identity, under its case
+            # or under the name of its file (a counterfactual run <case>@<name>)
+            known = isinstance(attrs.get("params"), dict) and any(
+                (Path(stamps) / f"{name}.{identity_hash(own)}.json").exists() for name in (attrs.get("case"), path.stem))
+            out.append((path, why, known, attrs.get("case") == case.split("@")[0]))
     return out
 
 

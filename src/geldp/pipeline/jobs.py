@@ -80,16 +80,17 @@ def load_results(paths: Iterable, plan: Mapping[str, dict[str, Any]] | None = No
 
 # --------------------------------------------------------------------------- simulations
 def simulate(job: Job) -> None:
-    """The simulations of ``params.cases`` (one case, or a family on a cluster) into
-    ``output``, each with its log (:func:`geldp.pipeline.runner.run_case`): a result, or a
-    failure marker for a failed or ill-posed run; bad input or an interruption fails the job."""
+    """The simulations of ``params.cases`` (one case, a family on a cluster, or a reading's
+    counterfactual runs ``<case>@<name>``) into ``output``, each with its log
+    (:func:`geldp.pipeline.runner.run_case`): a result, or a failure marker for a failed or
+    ill-posed run; bad input or an interruption fails the job."""
     from . import runner
 
     provenance = P.record(job.config)  # read here, not a param: a new commit re-runs nothing
-    for case, out, log in zip(job.params.cases, job.output, job.log, strict=True):
+    for run, out, log in zip(job.params.cases, job.output, job.log, strict=True):
         # in a worker process where the run has them (geldp.pipeline.pool): the integrators then
         # share no interpreter lock with each other or with Snakemake's scheduler
-        pool.call(runner.run_case, case=case, out=out, sets=list(job.params.sets[case]), log=log,
+        pool.call(runner.run_case, case=run.split("@")[0], out=out, sets=list(job.params.sets[run]), log=log,
                   provenance=provenance, summary=False)
 
 
@@ -176,21 +177,74 @@ def headline(job: Job) -> None:
     p = job.params
     summary = pool.call(write_headline, sims=list(job.input.sims), estimates=job.input.estimates, plan=_plain_plan(p.plan),
                         figures=dict(p.figures), headline_cfg=dict(p.headline), analysis=dict(p.analysis),
-                        reading=p.reading, label=p.label, out=dict(job.output.items()))
+                        reading=p.reading, label=p.label, out=dict(job.output.items()),
+                        counterfactuals=list(job.input.get("counterfactuals", [])),
+                        counterfactual_plan=dict(p.get("counterfactual_plan") or {}), fitted=dict(p.get("fitted") or {}),
+                        estimate_sets=list(p.get("estimate_sets") or []))
     with job_log(job) as log:
         print(summary, file=log)
 
 
-def write_headline(sims, estimates, plan, figures, headline_cfg, analysis, reading, label, out) -> str:
+def counterfactual_evidence(results, estimates, figures, headline_cfg, analysis, paths, plan):
+    """name -> (label, evidence): the reading's results with the counterfactual runs of that
+    name (``paths``: ``.../<case>@<name>.h5``) in place of their cases."""
+    from ..study.claims import COUNTERFACTUALS
+
+    runs: dict[str, dict[str, Any]] = {}
+    for path in paths:
+        case, name = Path(path).stem.split("@")
+        runs.setdefault(name, {}).update(load_results([path], {Path(path).stem: plan[Path(path).stem]} if plan else None))
+    out = {}
+    for name, swapped in runs.items():
+        # a figure the runs cover in part shows only their cases: a check never mixes runs of two choices
+        shown = {fig: ({**spec, "cases": [c for c in spec["cases"] if c in swapped]}
+                       if any(c in swapped for c in spec["cases"]) else spec) for fig, spec in figures.items()}
+        out[name] = (COUNTERFACTUALS[name].label, H.evidence({**results, **swapped}, estimates, shown, headline_cfg, analysis))
+    return out
+
+
+def estimate_counterfactuals(results, estimates, figures, headline_cfg, analysis, sets):
+    """name -> (label, evidence): the parameter estimates (P1-P3) under the reading's options
+    (``sets``) with each estimate counterfactual's overrides, where they change an estimate."""
+    from ..engine.parameters import parse_assignments
+    from ..study.claims import COUNTERFACTUALS
+    from ..study.runs import estimates as estimate
+
+    out = {}
+    base = parse_assignments(list(sets))
+    for name, cf in COUNTERFACTUALS.items():
+        if not cf.estimates:
+            continue
+        changed = estimate({**base, **cf.overrides})
+        if any(changed.get(k) != estimates.get(k) for k in changed):
+            out[name] = (cf.label, H.evidence(results, changed, figures, headline_cfg, analysis))
+    return out
+
+
+def write_headline(sims, estimates, plan, figures, headline_cfg, analysis, reading, label, out,
+                   counterfactuals=(), counterfactual_plan=None, fitted=None, estimate_sets=()) -> str:
+    """The reading's headline: every row judged (:func:`geldp.study.headline.judge`), with its
+    marginal flags and, for each row it does not reproduce, the analysis choices and
+    counterfactual runs tried."""
     from types import SimpleNamespace
 
     from . import render
 
     results = load_results(sims, plan)
     estimated = json.loads(Path(estimates).read_text())
-    rows = H.evaluate(H.evidence(results, estimated, figures, headline_cfg, analysis))
+    ev = H.evidence(results, estimated, figures, headline_cfg, analysis)
+    variants = H.analysis_variants(results, estimated, figures, headline_cfg, analysis)
+    cfs = counterfactual_evidence(results, estimated, figures, headline_cfg, analysis, counterfactuals,
+                                  counterfactual_plan or {})
+    cfs.update(estimate_counterfactuals(results, estimated, figures, headline_cfg, analysis, estimate_sets))
+    fitted = fitted or {}
+    rows = H.judge(ev, variants, cfs, fitted_numbers=bool(fitted.get("numbers")),
+                   fitted_options=list(fitted.get("options") or ()))
     failed = {c: r.get("reason") for c, r in results.items() if not A.is_ok(r)}
-    return render.headline(rows, H.COLUMNS, H.verdict_summary(rows), failed, reading, label, SimpleNamespace(**out))
+    runs = {run: {"file": str(path), "options": counterfactual_plan[Path(path).stem]["params"]}
+            for path in counterfactuals for run in [Path(path).stem]} if counterfactual_plan else {}
+    return render.headline(rows, H.COLUMNS, H.verdict_summary(rows), failed, reading, label, SimpleNamespace(**out),
+                           counterfactual_runs={run: info["file"] for run, info in runs.items()})
 
 
 def _headlines(paths) -> dict[str, dict[str, Any]]:
@@ -205,14 +259,39 @@ def _headlines(paths) -> dict[str, dict[str, Any]]:
 def readings_headline(job: Job) -> None:
     """results/tables/headline.* and readings.*: every reading's headline side by side, and
     which claims each reading reproduces, with the grid each ran on."""
+    from ..study import claims as C
+    from ..study import fidelity as F
     from . import render
 
     with job_log(job) as log:
         heads = _headlines(job.input.headlines)
-        rows = {r: heads[r]["rows"] for r in job.params.readings}
+        rows = H.across_readings({r: heads[r]["rows"] for r in job.params.readings})
         lines = [H.reading_line(r, spec["label"], job.params.grids[r], rows[r]) for r, spec in job.params.readings.items()]
-        render.readings_headline(H.side_by_side(rows), H.claims_by_reading(rows), lines, job.output)
+        choices = [row for r, spec in job.params.choices.items() for row in F.reading_choices(
+            r, spec["resolved"], job.params.defaults, spec["base"], spec["own"], spec["fitted"], spec["description"])]
+        render.readings_headline(H.side_by_side(rows), H.claims_by_reading(rows), lines, job.output,
+                                 choices=choices, rows_by_reading=rows, paper=C.paper_consistency(),
+                                 readings=dict(job.params.readings))
         print("\n".join(lines), file=log)
+
+
+def reproduction(job: Job) -> None:
+    """results/reproduction.html (:mod:`geldp.pipeline.document`), in a worker process where the
+    run has them (it embeds every figure)."""
+    from ..report import FIGURES
+
+    figures = {r: {Path(p).stem: p for p in job.input.figures if f"/readings/{r}/" in p} for r in job.params.readings}
+    with job_log(job) as log:
+        summary = pool.call(_write_reproduction, out=job.output.html, headline=job.input.headline,
+                            headlines=list(job.input.headlines), dashboard=job.input.dashboard, figures=figures,
+                            titles={k: f.description for k, f in FIGURES.items()})
+        print(summary, file=log)
+
+
+def _write_reproduction(out, headline, headlines, dashboard, figures, titles) -> str:
+    from . import document
+
+    return document.write(out, headline, headlines, dashboard, figures, titles)
 
 
 def dashboard(job: Job) -> None:
@@ -275,12 +354,13 @@ def captions(job: Job) -> None:
 
 # ----------------------------------------------------------------------------- figures
 def figure(job: Job) -> None:
-    """One figure of the paper from the simulation files (PNG and PDF, provenance in the
-    metadata), drawn in a worker process where this run has them (:mod:`geldp.pipeline.pool`)."""
+    """One figure of the paper from the simulation files (PNG, and PDF where the rule has one;
+    provenance in the metadata), drawn in a worker process where this run has them
+    (:mod:`geldp.pipeline.pool`)."""
     name = job.params.figure
     summary = pool.call(draw_figure, name=name, sims=list(job.input.sims), spec=dict(job.params.spec),
                         analysis=dict(job.params.analysis), dpi=job.params.dpi, png=job.output.png,
-                        pdf=job.output.pdf, png_meta=P.figure_metadata(job.config, "png", figure=name),
+                        pdf=job.output.get("pdf"), png_meta=P.figure_metadata(job.config, "png", figure=name),
                         pdf_meta=P.figure_metadata(job.config, "pdf", figure=name), label=job.params.label,
                         plan=dict(job.params.plan))
     with job_log(job) as log:
@@ -288,8 +368,8 @@ def figure(job: Job) -> None:
 
 
 def draw_figure(name, sims, spec, analysis, dpi, png, pdf, png_meta, pdf_meta, label="", plan=None) -> str:
-    """Figure ``name`` from the result files ``sims``, written to ``png`` and ``pdf``; returns
-    the job's log line."""
+    """Figure ``name`` from the result files ``sims``, written to ``png`` and ``pdf`` (None: no
+    PDF); returns the job's log line."""
     from ..plotting import paper
 
     results = load_results(sims, plan)

@@ -15,6 +15,10 @@ The options of a case under a reading, later ones winning:
 3. the configuration's ``overrides`` and ``case_overrides``, which apply to every reading.
 
 A reading's ``analysis`` keys replace the configuration's (the calibrated release threshold).
+``fitted`` says what was fitted to the paper's numbers (the calibrated reading): ``numbers``,
+whether the reading was fitted to the claims registry's ``fit=True`` numbers (its headline marks
+them *fitted*, not reproduced), and ``options``, the engine options and analysis keys whose
+values are fitted constants.
 """
 
 from __future__ import annotations
@@ -33,6 +37,8 @@ class Reading:
     overrides: dict[str, Any] = field(default_factory=dict)
     case_overrides: dict[str, dict[str, Any]] = field(default_factory=dict)
     analysis: dict[str, Any] = field(default_factory=dict)
+    fitted_numbers: bool = False
+    fitted_options: tuple[str, ...] = ()
 
     def options(self, case: str | None, config: Mapping[str, Any]) -> dict[str, Any]:
         """The engine options of ``case`` (None: the parameter estimation) under this reading."""
@@ -62,7 +68,9 @@ def from_config(config: Mapping[str, Any]) -> dict[str, Reading]:
         out[name] = Reading(name=name, label=spec.get("label", name), description=spec.get("description", ""),
                             base=spec.get("base", "default"), overrides=dict(spec.get("overrides") or {}),
                             case_overrides={c: dict(v or {}) for c, v in (spec.get("case_overrides") or {}).items()},
-                            analysis=dict(spec.get("analysis") or {}))
+                            analysis=dict(spec.get("analysis") or {}),
+                            fitted_numbers=bool((spec.get("fitted") or {}).get("numbers", False)),
+                            fitted_options=tuple((spec.get("fitted") or {}).get("options") or ()))
     return out
 
 
@@ -87,3 +95,19 @@ def grid_summary(plan: Mapping[str, Mapping[str, Any]]) -> str:
     order = sorted(by_grid, key=lambda g: -len(by_grid[g]))
     main, rest = order[0], order[1:]
     return main + "".join(f" ({', '.join(by_grid[g])}: {g})" for g in rest)
+
+
+def choice_values(reading: Reading, config: Mapping[str, Any]) -> dict[str, Any]:
+    """Every resolved engine option of ``reading`` (its parameter estimation's options) and its
+    analysis keys: what the readings' choices table (:func:`geldp.study.fidelity.reading_choices`)
+    shows at each open point."""
+    from ..engine.parameters import Parameters
+
+    return {**Parameters(dict(reading.options(None, config))).as_dict(), **reading.analysis_config(config)}
+
+
+def default_values(config: Mapping[str, Any]) -> dict[str, Any]:
+    """The engine's default options and the configuration's analysis keys."""
+    from ..engine.parameters import Parameters
+
+    return {**Parameters().as_dict(), **dict(config["analysis"])}

@@ -33,7 +33,8 @@ def _json_safe(value: Any) -> Any:
 
 
 def headline(rows: Sequence[Mapping[str, Any]], columns: Sequence[str], by_claim: Mapping[str, str],
-             failed: Mapping[str, str], reading: str, label: str, out) -> str:
+             failed: Mapping[str, str], reading: str, label: str, out,
+             counterfactual_runs: Mapping[str, str] | None = None) -> str:
     """One reading's results/readings/<reading>/tables/headline.{csv,md,html,json}; returns the
     summary line (verdict: count)."""
     import pandas as pd
@@ -52,14 +53,31 @@ def headline(rows: Sequence[Mapping[str, Any]], columns: Sequence[str], by_claim
             float_format=lambda x: f"{x:+.3g}")
     with open(out.json, "w") as f:
         json.dump(_json_safe({"reading": reading, "label": label, "by_claim": dict(by_claim), "counts": counts,
-                              "failed": dict(failed), "rows": [dict(r) for r in rows]}), f, indent=1)
+                              "failed": dict(failed), "rows": [dict(r) for r in rows],
+                              "counterfactual_runs": dict(counterfactual_runs or {})}), f, indent=1)
     return summary
 
 
-def readings_headline(table, claims, summaries, out) -> None:
-    """results/tables/headline.* (a column group per reading, the paper's value once) and
-    results/tables/readings.* (which claims each reading reproduces); ``table``, ``claims``:
-    frames with two-level columns (group, column); ``summaries``: one line per reading."""
+def readings_headline(table, claims, summaries, out, choices=(), rows_by_reading=None, paper=(), readings=None) -> None:
+    """results/tables/headline.* (a column group per reading, the paper's value once),
+    results/tables/readings.* (which claims each reading reproduces) and
+    results/tables/choices.* (each reading's choice at every open point); ``table``,
+    ``claims``: frames with two-level columns (group, column); ``summaries``: one line per
+    reading; ``rows_by_reading``, ``paper`` (the paper's own inconsistencies): kept in
+    headline.json for the reproduction document."""
+    import pandas as pd
+
+    from ..study.fidelity import OPEN_POINTS  # noqa: F401  (the choices' columns follow its fields)
+
+    if getattr(out, "choices_csv", None):
+        frame = pd.DataFrame(list(choices), columns=["reading", "notes", "open point", "the paper", "choice", "why",
+                                                     "picked to match"])
+        T.write(frame, csv=out.choices_csv, md=out.choices_md, md_head="# Each reading's choice at the paper's open points\n\n",
+                html=out.choices_html, title="Each reading's choices",
+                html_head=[T.heading("Each reading's choice at the paper's open points"),
+                           T.paragraph("NOTES 1-10 of the paper's notes, the release time and the engine's cap on J: "
+                                       "the paper's words, each reading's values, why, and the published result a "
+                                       "choice was picked to match.")])
     flat = table.copy()
     flat.columns = [b if not a else f"{a}_{b}" for a, b in table.columns]
     flat.to_csv(out.csv, index=False)
@@ -79,7 +97,9 @@ def readings_headline(table, claims, summaries, out) -> None:
         T.heading("Which claims each reading reproduces"), *blocks,
         T.html_table(claims, table_id="readings-claims", border=1)]))
     with open(out.json, "w") as f:
-        json.dump(_json_safe({"summaries": list(summaries), "table": flat.to_dict("records")}), f, indent=1)
+        json.dump(_json_safe({"summaries": list(summaries), "table": flat.to_dict("records"),
+                              "readings": dict(readings or {}), "rows": dict(rows_by_reading or {}),
+                              "choices": list(choices), "paper_consistency": list(paper)}), f, indent=1)
 
 
 def parameter_table(rows: Sequence[Mapping[str, Any]], out) -> None:
@@ -279,7 +299,10 @@ def calibrated_reading(best_reading: str, overrides: Mapping[str, Any], threshol
 
     reading = {"label": "fitted to the paper's numbers", "base": best_reading,
                "overrides": {k: (six_digits(v) if isinstance(v, float) else v) for k, v in overrides.items()},
-               "analysis": {"release_threshold": six_digits(threshold)}}
+               "analysis": {"release_threshold": six_digits(threshold)},
+               # what was fitted: the registry's fit=True numbers, and these constants
+               "fitted": {"numbers": True, "options": [*(k for k in overrides if k != "max_volume_change"),
+                                                       "release_threshold"]}}
     return (f"# best fit of `snakemake calibrate` (reading {best_reading}): fitted to the paper's numbers;\n"
             "# config/calibrated.yaml holds it, with the grids the reading needs (tests/test_readings.py)\n"
             + yaml.safe_dump({"reading_options": {"calibrated": reading}}, sort_keys=False))

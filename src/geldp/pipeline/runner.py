@@ -181,6 +181,38 @@ def simulation_priorities(families: Mapping[str, Sequence[str]]) -> dict[str, in
     return {case: len(order) - k for k, case in enumerate(order)}
 
 
+# --- the counterfactual runs ------------------------------------------------------------------
+def counterfactual_sets(base_sets: Mapping[str, Sequence[str]], planned: Mapping[str, Any]) -> dict[str, list[str]]:
+    """The counterfactual runs of one reading (:data:`geldp.study.claims.COUNTERFACTUALS`):
+    ``"<case>@<name>"`` -> its ``KEY=VALUE`` options, the reading's simulation options of the
+    case (``base_sets``: case -> options) with the counterfactual's overrides on top. A
+    counterfactual whose overrides the case's resolved options already have (within 1e-3;
+    ``planned``: case -> its planned identity) does not run for it: the reading made that
+    choice already."""
+    from ..study.claims import COUNTERFACTUALS
+    from .integrity import planned_identity
+
+    def same(a, b) -> bool:
+        if isinstance(a, (int, float)) and isinstance(b, (int, float)) and not isinstance(a, bool):
+            return abs(float(a) - float(b)) <= 1e-3 * max(abs(float(a)), abs(float(b)), 1e-300)
+        return a == b
+
+    out = {}
+    for name, cf in COUNTERFACTUALS.items():
+        for case in () if cf.estimates else cf.cases:
+            if case not in base_sets:
+                continue
+            if all(same(planned[case]["params"].get(k), v) for k, v in cf.overrides.items()):
+                continue  # the reading has made this choice already
+            merged = dict(s.split("=", 1) for s in base_sets[case])
+            merged.update({k: ("true" if v is True else "false" if v is False else repr(v) if isinstance(v, float) else str(v))
+                           for k, v in cf.overrides.items()})
+            sets = [f"{k}={v}" for k, v in sorted(merged.items())]
+            if planned_identity(case, sets) != planned[case]:  # an override that resolves to the same run
+                out[f"{case}@{name}"] = sets
+    return out
+
+
 # --- running --------------------------------------------------------------------------------
 def run_case(case: str, out: str, sets: list[str], log: str | None = None, *, write: bool = True,
              provenance: dict | None = None, summary: bool = True) -> dict | None:
@@ -264,23 +296,28 @@ def watch_job_process(poll_s: float = 0.5) -> None:
     control.install_signal_handlers(chain=True)
     forwarding = threading.Event()
 
+    told: set[int] = set()
+
+    def tell() -> None:
+        for pid in set(_descendants(os.getpid())) - told:
+            told.add(pid)
+            try:
+                os.kill(pid, signal.SIGTERM)
+            except OSError:
+                pass
+
     def forward():
-        """SIGTERM to every process under this one, and to those started later (the job's
-        process may not exist yet when the signal comes), until this process ends."""
-        told = set()
+        """SIGTERM to the processes started after the signal too (the job's process may not
+        exist yet when it comes), until this process ends."""
         while True:
-            for pid in set(_descendants(os.getpid())) - told:
-                told.add(pid)
-                try:
-                    os.kill(pid, signal.SIGTERM)
-                except OSError:
-                    pass
             time.sleep(0.1)
+            tell()
 
     def stop(signum):
         control.request_stop(_JOB_SIGNALS[signum])
         if not forwarding.is_set():
             forwarding.set()
+            tell()  # at once: after a SIGINT this process may end before a thread runs
             threading.Thread(target=forward, name="geldp-job-forward", daemon=True).start()
 
     # SIGINT and SIGHUP: here, before the handler installed above (Snakemake's KeyboardInterrupt

@@ -2,7 +2,8 @@
 
 Left: every numeric claim of the headline as ours/paper on a log axis, one marker per
 reading, over the claim's tolerance band (green); a value outside the axis is drawn at its
-edge as a triangle. Right: every check as a cell per reading, coloured by its verdict.
+edge as a triangle; a number the reading was fitted to is drawn grey (no prediction). Right:
+every check as a cell per reading, coloured by its outcome.
 Reads each reading's ``headline.json`` rows (:func:`geldp.pipeline.render.headline`).
 """
 
@@ -16,8 +17,8 @@ from ..study import headline as H
 from .common import drawn_alone, subplots, tight_layout
 
 MARKERS = "osD^vP*X"
-CHECK_COLOURS = {H.PASSED: "#4caf50", H.FAILED: "#e53935", "differs": "#e53935", H.NOT_COMPUTED: "#bdbdbd",
-                 H.REPORTED: "#90caf9"}
+CHECK_COLOURS = {H.REPRODUCED: "#4caf50", H.DIFFERS: "#e53935", H.ABSENT: "#ff9800", H.NOT_COMPUTED: "#bdbdbd",
+                 H.REPORTED: "#90caf9", H.FITTED: "#9e9e9e"}
 RATIO_LIMITS = (1e-2, 1e2)
 
 
@@ -59,15 +60,16 @@ def make_figure(heads: Mapping[str, Mapping[str, Any]], dpi: float = 100.0):
             off = (k - (len(readings) - 1) / 2) * 0.22
             clipped = min(max(ratio, lo), hi)
             marker = MARKERS[k % len(MARKERS)] if clipped == ratio else (">" if ratio > hi else "<")
-            good = row["verdict"] in H.GOOD
-            ax.plot([clipped], [y + off], marker=marker, ls="none", ms=5, color=f"C{k}",
-                    markerfacecolor=f"C{k}" if good else "white", markeredgewidth=1.2)
+            good = row["verdict"] == H.REPRODUCED
+            colour = "0.6" if row["verdict"] == H.FITTED else f"C{k}"
+            ax.plot([clipped], [y + off], marker=marker, ls="none", ms=5, color=colour,
+                    markerfacecolor=colour if good else "white", markeredgewidth=1.2)
     ax.axvline(1.0, color="0.4", lw=0.8)
     ax.set_xscale("log")
     ax.set_xlim(lo, hi)
     ax.set_ylim(-0.7, len(numeric) - 0.3)
     ax.set_yticks(range(len(numeric)), [_short(numeric[k]) for k in reversed(list(numeric))], fontsize=6)
-    ax.set_xlabel("ours / paper (band: the claim's tolerance; filled: reproduced, open: differs)")
+    ax.set_xlabel("ours / paper (band: the claim's tolerance; filled: reproduced, open: differs; grey: fitted)")
     ax.set_title("Numeric claims")
     for k, r in enumerate(readings):
         ax.plot([], [], marker=MARKERS[k % len(MARKERS)], ls="none", color=f"C{k}", label=r)
@@ -100,8 +102,8 @@ def _cell(x, y, colour):
 
 
 def _mark(verdict: str) -> str:
-    return {H.PASSED: "pass", H.FAILED: "fail", "differs": "fail", H.NOT_COMPUTED: "n/c", H.REPORTED: "info"}.get(
-        verdict, verdict)
+    return {H.REPRODUCED: "yes", H.DIFFERS: "no", H.ABSENT: "absent", H.NOT_COMPUTED: "n/c", H.REPORTED: "info",
+            H.FITTED: "fit"}.get(verdict, verdict)
 
 
 @drawn_alone

@@ -191,14 +191,16 @@ def fig_diffusive_force_vs_diffusiophoretic_force(results, spec, analysis_cfg):
     styles = ["-", "--", ":", "-."]
     for (_c, r), ls in zip(ok, styles * 4, strict=False):
         fo = A.body_forces(r)
-        ax.plot(fo["t"], fo["f_dp"], color="tab:blue", ls=ls, label=rf"$f_{{DP}}/f_0$, {label(r)}")
-        ax.plot(fo["t"], fo["f_el"], color="k", ls=ls, label=rf"$f_{{el}}/f_0$, {label(r)}")
+        on = fo["t"] > 0  # a log axis: t = 0 is off it
+        ax.plot(fo["t"][on], fo["f_dp"][on], color="tab:blue", ls=ls, label=rf"$f_{{DP}}/f_0$, {label(r)}")
+        ax.plot(fo["t"][on], fo["f_el"][on], color="k", ls=ls, label=rf"$f_{{el}}/f_0$, {label(r)}")
     if not ok:
         empty(ax)
     ax.axhline(0, color="0.7", lw=0.5)
-    ax.set_xlabel(r"$t/\tau$")
+    ax.set_xlabel(r"$t/\tau$ (log)")
     ax.set_ylabel("height-averaged body force / f_0")
-    ax.set_xscale("symlog", linthresh=0.1)
+    ax.set_xscale("log")  # smooth at every time (a symlog axis put a kink in each curve at its linear threshold)
+    ax.set_xlim(left=1e-3)
     ax.legend(ncol=2)
     return finish(fig, bad)
 
@@ -265,10 +267,11 @@ def make_figure(name: str, results, spec, analysis_cfg, dpi: float = 100.0):
 @drawn_alone
 def draw(name: str, results, spec, analysis_cfg, dpi: float, png: str, pdf: str, png_meta=None, pdf_meta=None,
          label: str = "") -> None:
-    """Figure ``name`` written to ``png`` (at ``dpi``) and ``pdf``, with the provenance metadata
+    """Figure ``name`` written to ``png`` (at ``dpi``) and ``pdf`` (None: none), with the provenance metadata
     and, for a run that is not the physical reading, its ``label`` in the corner (as text)."""
     fig = make_figure(name, results, spec, analysis_cfg, dpi=dpi)
     if label:
         fig.text(0.995, 0.995, label, ha="right", va="top", fontsize=7, color="darkred", parse_math=False)
     fig.savefig(png, dpi=dpi, metadata=png_meta)
-    fig.savefig(pdf, metadata=pdf_meta)
+    if pdf:
+        fig.savefig(pdf, metadata=pdf_meta)

@@ -257,6 +257,62 @@ def relaxation_rate(t: np.ndarray, h: np.ndarray, t_start: float, upper: float =
     return float(-slope)
 
 
+def end_rate(t: np.ndarray, h: np.ndarray) -> tuple[float, float]:
+    """(|dh/dt| over the last 10 % of the window, a least-squares slope; the largest |dh/dt| of
+    the run, from differences of the stored heights). Their ratio says whether the run ends
+    steady: a window too short to tell has a large one."""
+    t, h = np.asarray(t, float), np.asarray(h, float)
+    last = t >= t[0] + 0.9 * (t[-1] - t[0])
+    if last.sum() < 2:
+        last = slice(-2, None)
+    end = abs(float(np.polyfit(t[last], h[last], 1)[0]))
+    peak_rate = float(np.max(np.abs(np.diff(h) / np.diff(t)))) if len(t) > 1 else 0.0
+    return end, peak_rate
+
+
+def rise_exponent(t: np.ndarray, h: np.ndarray, lower: float = 0.1, upper: float = 0.9) -> float:
+    """The exponent p of the swelling ``h - h0 ~ t^p``: a least-squares fit of log(h - h0)
+    against log t over the rise, where h - h0 lies between ``lower`` and ``upper`` times
+    h_max - h0 before t_max. Diffusive (poroelastic) swelling has p = 1/2 at early times;
+    p > 1/2 is superdiffusive. NaN with fewer than three samples there."""
+    t, h = np.asarray(t, float), np.asarray(h, float)
+    m = strain_rate(t, h)
+    rise = m["h_max"] - m["h0"]
+    if not rise > 0:
+        return float("nan")
+    x = (h - m["h0"]) / rise
+    sel = (t > t[0]) & (t <= m["t_max"]) & (x >= lower) & (x <= upper)
+    if sel.sum() < 3:
+        return float("nan")
+    return float(np.polyfit(np.log(t[sel]), np.log(h[sel] - m["h0"]), 1)[0])
+
+
+def leading_order_ratio(x: Sequence[float], y: Sequence[float]) -> float:
+    """How far ``y(x)`` is from linear to leading order: a cubic fit about the midpoint of the
+    range, y = a + b u + c u^2 + d u^3 with u = x - x_mid, and the size of the higher terms at
+    the ends of the range against the linear one, (|c| w^2 + |d| w^3) / (|b| w), w the half-range.
+    0 for a line (with any intercept); 0.25 for y = x^2 on [1, 3]. NaN with fewer than 5 points."""
+    x, y = np.asarray(x, float), np.asarray(y, float)
+    if len(x) < 5:
+        return float("nan")
+    mid, w = 0.5 * (x.max() + x.min()), 0.5 * (x.max() - x.min())
+    d, c, b, _a = np.polyfit(x - mid, y, 3)
+    if b == 0:
+        return float("inf")
+    return float((abs(c) * w**2 + abs(d) * w**3) / (abs(b) * w))
+
+
+def convexity(Z: np.ndarray, y: np.ndarray) -> tuple[float, float]:
+    """(how far ``y(Z)`` lies below its chord from the first to the last point, max over Z,
+    relative to |y| at the first point; the share of interior points where the second
+    difference is >= 0). A convex profile has both positive, a straight one (0, ...)."""
+    Z, y = np.asarray(Z, float), np.asarray(y, float)
+    chord = y[0] + (y[-1] - y[0]) * (Z - Z[0]) / (Z[-1] - Z[0])
+    below = float(np.max(chord - y)) / (abs(float(y[0])) or 1.0)
+    d2 = np.diff(y, 2) / (np.diff(Z)[1:] * np.diff(Z)[:-1])
+    return below, float(np.mean(d2 >= -1e-12 * np.max(np.abs(d2)))) if len(d2) else float("nan")
+
+
 def flow_speed(result: Mapping[str, Any]) -> np.ndarray:
     """Scenario 3 solvent flow speed U(t) (unitless; the engine's ``series/flow_speed``)."""
     return np.asarray(result["series"]["flow_speed"], float)
@@ -298,6 +354,8 @@ def case_metrics(result: Mapping[str, Any], analysis_cfg: Mapping[str, Any]) -> 
         row["stored_fraction"] = (float(h[-1]) - sr["h0"]) / (sr["h_max"] - sr["h0"]) if sr["h_max"] > sr["h0"] else float("nan")
     if "parabolicity_margin" in series:
         row["min_parabolicity_margin"] = float(np.nanmin(series["parabolicity_margin"]))
+    if "J" in result.get("profiles", {}):
+        row["J_max"] = float(np.max(result["profiles"]["J"]))  # the engine's default cap (max_volume_change) is 10
     row["n_gel"] = params.get("n_gel")
     return row
 

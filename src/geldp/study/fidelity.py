@@ -97,9 +97,89 @@ _READINGS = [
     Reading("supernatant_fixed", "fixed supernatant [1, 2]", "9", {"supernatant_domain": "fixed"},
             "the paper's approximation of the supernatant domain"),
     Reading("as_printed", "as printed (literal text everywhere)", "1-9", dict(AS_PRINTED),
-            "config/as_printed.yaml"),
+            "the literal text at every open point (AS_PRINTED above)"),
 ]
 READINGS: dict[str, Reading] = {r.name: r for r in _READINGS}
+
+
+# ------------------------------------------------------------------------- the open points
+@dataclass(frozen=True)
+class OpenPoint:
+    """A choice the paper leaves open (NOTES.md "Where the text is ambiguous"): the paper's words,
+    the engine options (and analysis keys) that make it, why the engine's default is what it is,
+    and ``matched``: the published result the default was picked to reproduce ("" when it was
+    picked on other grounds), so that a row it decides is not counted as predicted blindly."""
+
+    notes: str
+    title: str
+    paper: str
+    options: tuple[str, ...]
+    default_why: str
+    matched: str = ""
+
+
+OPEN_POINTS = [
+    OpenPoint("1", "bare permeability k_f0", "the Table says k_f0 = 1e-19 m^2; the appendix uses 4e-19 m^2 to get a and b",
+              ("bare_permeability_m2",),
+              "4e-19 m^2 for a and b, as the appendix computes them (tau = 10 s keeps the Table's 1e-19 elsewhere)",
+              "P3 (a, b as printed)"),
+    OpenPoint("2", "mixing-entropy stress kB T/(v_c pbar)", "the term carries kB T/(v_c pbar); no unitless value is given "
+              "(4000 from the Table's units)", ("mixing_prefactor",),
+              "0, no mixing stress: the fidelity study's best reading", "S1c 1 M (s = 0.444 against 0.44)"),
+    OpenPoint("3", "interface flux at Z = 1", "the supernatant is scaled by alpha H, yet Eq. ch2_dless_bc and the "
+              "advection are written without alpha", ("interface_flux_scaling",),
+              "physical: the factor alpha that conserves mass across the interface"),
+    OpenPoint("4", "Scenario 3 inlet and outlet", "the inlet acid flux Q+ = phi_f U with U ~ 0.1; zero solute flux at the top",
+              ("inlet_condition", "outlet_condition"),
+              "a fixed acid fraction at Z = 0 (no-flux top, as the text)", "S3a (a rapid transient swelling; the flux inlet gives none)"),
+    OpenPoint("5", "Stokes-Einstein scaling of xi_Cu with R_e", "the text says D ~ 1/R_e; whether xi_Cu was scaled is not stated",
+              ("scale_copper_diffusivity", "scaled_copper_diffusivities"),
+              "not scaled: the Table gives one xi_Cu (with scaling the sweep turns ill-posed from R_e = 2.5 R)"),
+    OpenPoint("6", "nu_DP with the local permeability", "eta_DP = R_e^2/(2 k_f(phi_s)) depends on the local permeability",
+              ("nu_dp_mode",), "local permeability, as the text after Eq. ch_2_eta_DP"),
+    OpenPoint("7", "'up to three times' and 'linear' against ~25x", "s(5 M)/s(1 M) is 'up to three times' (4.6 by the numbers; "
+              "the abstract: four); Scenario 2 'linear in R_e' yet 10.89 is ~25x", (),
+              "no option: the headline judges the printed numbers and says which of the paper's words they contradict"),
+    OpenPoint("8", "supernatant acid diffusivity", "xi^(a)_+ computes to 5.06e-3; the Table prints 5.2e-3",
+              ("supernatant_acid_diffusivity",), "3000 (D^(a)_+ = 3e-8 m^2/s, the Table's physical value)"),
+    OpenPoint("9", "the supernatant domain", "[1 + u(1)/alpha, 2] is approximated as [1, 2]", ("supernatant_domain",),
+              "moving: the true supernatant [h(t), 1 + alpha] (exact conservation)"),
+    OpenPoint("10", "time windows, grids, tolerances, the alphas of Fig. model1",
+              "not given", ("n_gel", "n_supernatant", "rtol"),
+              "32/96 cells and rtol 1e-5 (within 1e-3 of a 4x finer grid, snakemake accuracy); windows long enough to end "
+              "steady (src/geldp/engine/cases.py)"),
+    OpenPoint("-", "the release time tau_total", "tau_total/tau ~ 0.27, 0.18, 0.12, with no definition",
+              ("release_threshold",), "phi_b_total down to 1 % of its start (analysis.release_threshold)"),
+    OpenPoint("-", "the engine's cap on J (not a point of the paper)", "the paper's strains stay below 1.3",
+              ("max_volume_change",), "10: a gel with J > 10 somewhere is stopped as an unphysical state"),
+]
+
+
+def reading_choices(name: str, resolved: Mapping[str, Any], defaults: Mapping[str, Any], base: str,
+                    own: Sequence[str], fitted: Sequence[str], description: str = "") -> list[dict[str, Any]]:
+    """One reading's choice at every open point (:data:`OPEN_POINTS`): its values (``resolved``:
+    every option and analysis key of the reading; ``defaults``: the engine's), beside the
+    paper's words, and why: fitted, the engine default (with the result it was picked to
+    match), set by the reading's ``base`` (registry readings joined by "+") or by its ``own``
+    overrides."""
+    out = []
+    for point in OPEN_POINTS:
+        values = {k: resolved.get(k) for k in point.options}
+        shown = ", ".join(f"{k} = {v}" for k, v in values.items()) or "-"
+        changed = [k for k in point.options if resolved.get(k) != defaults.get(k)]
+        if any(k in fitted for k in point.options):
+            why, matched = "fitted to the paper's numbers (snakemake calibrate)", "the fitted numbers"
+        elif not point.options or not changed:
+            why, matched = f"the engine default: {point.default_why}", point.matched
+        elif any(k in own for k in changed):
+            why, matched = "this reading's own setting" + (f" ({description})" if description else ""), ""
+        else:
+            parts = [p for p in base.split("+") if p in READINGS and any(k in READINGS[p].overrides for k in changed)]
+            why = "its base " + (", ".join(f"{p} ({READINGS[p].description})" for p in parts) or base)
+            matched = ""
+        out.append({"reading": name, "notes": point.notes, "open point": point.title, "the paper": point.paper,
+                    "choice": shown, "why": why, "picked to match": matched})
+    return out
 
 
 def get_reading(name: str) -> Reading:
@@ -210,7 +290,7 @@ def reading_summary(name: str, results: Mapping[str, Mapping[str, Any]], estimat
         "drift": drift,
         "max_copper_drift": max(cop) if cop else float("nan"),
         "max_acid_drift": max(acid) if acid else float("nan"),
-        "n_reproduced": sum(v in H.GOOD for v in verdicts),
+        "n_reproduced": sum(v == H.REPRODUCED for v in verdicts),
         "n_rows": len(verdicts),
         "metrics": {c: {k: v for k, v in m.items() if isinstance(v, (int, float, str, type(None)))}
                     for c, m in ev.metrics.items()},
@@ -273,7 +353,7 @@ def _cell(n: Mapping[str, Any]) -> str:
 
 
 def _short(v: str) -> str:
-    return {H.PASSED: "pass", H.FAILED: "FAIL", H.NOT_COMPUTED: "n/c"}.get(v, v)
+    return {H.REPRODUCED: "yes", H.DIFFERS: "NO", H.ABSENT: "absent", H.NOT_COMPUTED: "n/c"}.get(v, v)
 
 
 def table_columns() -> list[str]:
@@ -308,18 +388,18 @@ def differences(headline_rows: Sequence[Mapping[str, Any]], summaries: Sequence[
                 accounts: Sequence[Mapping[str, Any]],
                 tol: float = CONSERVATION_TOL) -> list[dict[str, Any]]:
     """Every headline row not reproduced under the active configuration, with both numbers,
-    the readings (if any) that reproduce it, the closest scan account and the likely cause
-    (the claim's ``cause`` in the registry)."""
+    the readings (if any) that reproduce it, the closest scan account and the cause the
+    headline measured for it (:func:`geldp.study.headline.judge`)."""
     out = []
     for row in headline_rows:
-        if str(row["verdict"]) in H.GOOD or row["verdict"] == H.REPORTED:
+        if str(row["verdict"]) in (H.REPRODUCED, H.REPORTED, H.FITTED):
             continue
         key = study_key(row)
         reproducing, conserving_repro = [], []
         if key is not None:
             for s in summaries:
                 v = (s["numbers"].get(key) or {}).get("verdict") if key in s["numbers"] else s["checks"].get(key)
-                if v is not None and v in H.GOOD:
+                if v == H.REPRODUCED:
                     reproducing.append(s["reading"])
                     if conserves(s, tol):
                         conserving_repro.append(s["reading"])
@@ -337,13 +417,13 @@ def differences(headline_rows: Sequence[Mapping[str, Any]], summaries: Sequence[
             "id": row["id"], "quantity": row["quantity"], "paper": row["paper"], "ours": row["ours"],
             "rel_diff": row["rel_diff"], "verdict": row["verdict"],
             "readings that reproduce it": cause, "what it would take (scan)": acc_text or "not scanned",
-            "most likely cause": C.CLAIMS[row["id"]].cause,
+            "measured cause (headline)": row.get("cause", ""),
         })
     return out
 
 
 DIFF_COLUMNS = ["id", "quantity", "paper", "ours", "rel_diff", "verdict", "readings that reproduce it",
-                "what it would take (scan)", "most likely cause"]
+                "what it would take (scan)", "measured cause (headline)"]
 
 
 # ------------------------------------------------------------------------- the study's result

@@ -214,11 +214,11 @@ def predict_all(forward: Forward, reading: str | Mapping[str, Any], values: Mapp
             tol = float(targets.tolerance[entry.tolerance])
             r = (math.log10(val / entry.paper) / tol if entry.tolerance == "order_log10"
                  else math.log(val / entry.paper) / math.log1p(tol)) if val > 0 else float("nan")
-            rows[key] = {"ours": val, "paper": entry.paper, "tol": tol, "within": row["verdict"] in H.GOOD, "r": r,
+            rows[key] = {"ours": val, "paper": entry.paper, "tol": tol, "within": row["verdict"] == H.REPRODUCED, "r": r,
                          "fitted": False, "label": row["quantity"], "verdict": row["verdict"]}
         else:
             rows[key] = {"ours": row["ours"], "paper": row["paper"], "tol": row["tolerance"],
-                         "within": row["verdict"] in H.GOOD, "fitted": False, "label": row["quantity"],
+                         "within": row["verdict"] == H.REPRODUCED, "fitted": False, "label": row["quantity"],
                          "verdict": row["verdict"]}
     failed = sorted(c for c, x in summ.items() if not x["ok"])
     cases_info = {c: ({k: x.get(k) for k in ("s", "h0", "h_max", "t_max", "J_max", "steps")} if x["ok"]
