@@ -63,7 +63,13 @@ def _flat(h0=0.9057, t=T):
 
 
 # ------------------------------------------------------------------------------ Model I
-def _model1(alpha, strain_end, t_rise=1.0, t=np.linspace(0, 20, 201), still_rising=False, relax=False):
+T_MODEL1 = np.linspace(0, 20, 201)
+T_AGENT = np.linspace(0, 20, 101)
+T_NOMINAL = np.linspace(0, 5, 51)
+T_S3 = np.linspace(0, 10, 201)
+
+
+def _model1(alpha, strain_end, t_rise=1.0, t=T_MODEL1, still_rising=False, relax=False):
     grow = 1 - np.exp(-3 * t / t_rise)
     h = 1.0 + strain_end * (t / t[-1] if still_rising else grow)
     if relax:
@@ -90,7 +96,7 @@ def test_m1_limit_permanent_and_steady():
     assert _outcome("M1 limit", _ev(rising, {"model1": list(rising)}))[0] == C.NOT_COMPUTED
 
 
-def _agent(bump, where=0.9, alpha=20.0, n_sup=30, t=np.linspace(0, 20, 101), swell=0.0):
+def _agent(bump, where=0.9, alpha=20.0, n_sup=30, t=T_AGENT, swell=0.0):
     """Model I agent profiles: the line phi_in (1 - z/(1 + alpha)) plus ``bump(t)`` x a dip of unit
     depth centred at z = where (lab frame); the gel swells to 1 + swell."""
     Z = np.linspace(0.025, 0.975, 20)
@@ -130,7 +136,7 @@ def test_m2_dilution_near_the_interface():
     assert _outcome("M2 dilution", _ev(_agent(_slight, where=0.1)))[0] == C.DIFFERS  # deep in the gel
 
 
-def _nominal(curv, t=np.linspace(0, 5, 51)):
+def _nominal(curv, t=T_NOMINAL):
     """Phi0(Z) in the gel: the line plus curv(t) Z (1 - Z) below it (convex for curv > 0); J grows."""
     Z = np.linspace(0.025, 0.975, 20)
     base = 0.018 * (1 - 0.05 * Z)
@@ -263,7 +269,7 @@ def test_superdiffusive_swelling_subdiffusive_relaxation():
 
 
 # --------------------------------------------------------------------------- Scenario 3
-def _s3(ends, transient=0.1, t=np.linspace(0, 10, 201), zero_bound=None):
+def _s3(ends, transient=0.1, t=T_S3, zero_bound=None):
     out = {}
     for mol, end in zip((0, 1, 2, 5), ends, strict=True):
         settle = 1 - np.exp(-3 * t)
