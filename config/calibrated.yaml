@@ -16,14 +16,14 @@ reading_options:
     # the best discrete reading: Stokes-Einstein scaling of the gel's copper diffusivity only (NOTES 5)
     base: scale_copper_gel
     overrides:
-      mixing_prefactor: 3999.99           # fitted (box [0, 4000], at the bound; the Table's units give 4000)
-      perm_b: 2.03106e+8                  # fitted: c = 0.812425 times the appendix estimate b = 2.5e8 (k_f -> c k_f)
-      nu_dp: 3427.87                      # fitted (the Table prints 900)
+      mixing_prefactor: 3998.63           # fitted (box [0, 4000], at the bound; the Table's units give 4000)
+      perm_b: 2.03594e+8                  # fitted: c = 0.814376 times the appendix estimate b = 2.5e8 (k_f -> c k_f)
+      nu_dp: 3434.95                      # fitted (the Table prints 900)
       # the fit ran with the J cap raised: Scenario 2 at 3R reaches local J ~ 150 at these
       # constants; the engine's default cap of 10 would stop it
       max_volume_change: 1000.0
     analysis:
-      release_threshold: 0.0614225        # fitted: tau_total = phi_b_total down to 6.1 % of its initial value
+      release_threshold: 0.0614193        # fitted: tau_total = phi_b_total down to 6.1 % of its initial value
     # what was fitted: the claims registry's fit=True numbers (the headline marks them "fitted", not
     # reproduced) and these constants (P3 b is the fitted perm_b, not the appendix's estimate)
     fitted:

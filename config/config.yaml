@@ -3,12 +3,12 @@
 # passed through unchanged. No constant here is fitted to the paper's numbers; the readings
 # say which choices were made to match a published result (docs/readings.md).
 
-# Re-run the simulations when an engine source file (src/geldp/{model,solver,...}.py) is
+# Re-run the simulations when an engine source file (src/geldp/engine/*.py) is
 # newer than their results.
 track_engine_sources: true
 
 # A simulation that fails (ill-posed, step-size collapse, unphysical state, out of time):
-#   marker: record it (results/sims/{case}.h5 is a failure marker), go on; the tables,
+#   marker: record it (results/readings/<reading>/sims/{case}.h5 is a failure marker), go on; the tables,
 #           figures and report mark the case and the claims that need it "not computed"
 #   fail:   the same, and its check_simulation job fails naming the case, time and cause,
 #           so snakemake exits non-zero (use --keep-going to finish everything else)
@@ -96,7 +96,7 @@ analysis:
   # tau_total: first time phi_b_total(t) <= release_threshold * phi_b_total(0)
   # (linear interpolation between stored times). The paper gives no definition.
   release_threshold: 0.01
-  # tau_total at these thresholds too, in results/tables/metrics.csv (sensitivity only)
+  # tau_total at these thresholds too, in results/readings/<reading>/tables/metrics.csv
   release_thresholds_extra: [0.05, 0.1, 0.36787944117144233]
   # times (tau) of the F_DP and strain-rate profiles (Fig. app_figure2)
   profile_times: [0.1, 0.15, 0.25]
@@ -125,6 +125,10 @@ headline:
     s2e_share: 0.9            # S2e: "predominantly": |f_el| > |f_DP| (and f_el < 0) over this share of the relaxation
     s3b_equal_tol: 0.005      # S3b: spread of the four end heights, 0-5 M (units of H)
     s3b_bound_tol: 1.0e-6     # S3b: 0 M bound copper constant: max |phi_b_total - phi_b_total(0)| / phi_b_total(0)
+  # the counterfactual runs the headline tries for each row a reading misses (one open choice
+  # changed, src/geldp/study/claims.py COUNTERFACTUALS; a reading that made the choice runs none)
+  counterfactuals: [mixing_stress, no_mixing_stress, interface_physical, inlet_fixed, inlet_flux, no_copper_scaling,
+                    kf0_appendix, kf0_table]
   # the stated ranges of the analysis choices: a verdict that flips inside them is marked marginal
   # (with what flips it), and so is a number inside the last tenth of its band
   marginal:

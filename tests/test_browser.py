@@ -177,3 +177,38 @@ def test_report_in_chromium(report):
     finally:
         b.close()
     (report.parent / "browser-check.json").write_text(json.dumps({"figures": loaded, "headline_rows": len(rows)}))
+
+
+def test_reproduction_document_in_chromium(clean_run, tmp_path):
+    """results/reproduction.html, copied alone into another folder (it must need no other file),
+    opened from disk: every image decodes, every claim of the registry has its section with the
+    paper's sentences and a row per reading, every row not reproduced names an outcome and a
+    cause, and nothing on the page points outside it."""
+    from geldp.study import claims as C
+
+    page = tmp_path / "elsewhere" / "reproduction.html"
+    page.parent.mkdir()
+    shutil.copy(clean_run / "results" / "reproduction.html", page)
+    b = Chromium()
+    try:
+        b.call("Page.enable")
+        b.call("Page.navigate", url=page.resolve().as_uri())
+        b.wait_event("Page.loadEventFired")
+        images = b.until("(() => { const ims = [...document.images]; return ims.length && ims.every(i => i.complete) ? "
+                         "ims.map(i => [i.naturalWidth, i.naturalHeight, i.src.slice(0, 22)]) : null; })()")
+        assert images and all(w > 100 and h > 100 and src.startswith("data:image/png") for w, h, src in images), images
+        outside = b.js("[...document.querySelectorAll('[src],[href]')].map(e => e.getAttribute('src') || "
+                       "e.getAttribute('href')).filter(u => !u.startsWith('data:') && !u.startsWith('#'))")
+        assert outside == [], outside
+        sections = b.js("[...document.querySelectorAll('section.claim')].map(s => s.id)")
+        assert sections == [f"claim-{c}" for c in C.PAPER_ORDER], sections
+        quotes = b.js("document.querySelectorAll('section.claim blockquote').length")
+        assert quotes == sum(len(c.quotes) for c in C.CLAIMS.values())
+        rows = b.js("[...document.querySelectorAll('table.claim-rows tr[id]')].map(r => "
+                    "[...r.cells].map(c => c.innerText))")
+        assert rows and all(len(r) == 6 for r in rows)
+        misses = [r for r in rows if r[2] in ("differs", "absent")]
+        assert misses and all(r[4].strip() and r[4] != "-" for r in misses), misses  # every miss has a cause
+        assert all("from: results/readings/" in r[5] for r in rows)  # every number names its file
+    finally:
+        b.close()

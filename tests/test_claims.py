@@ -120,3 +120,34 @@ def test_a1_outside_the_simulated_window_is_not_computed():
     """overrides t_end = 1e-6: no stored time is 0.1; the row says so instead of judging t = 1e-6."""
     j = C.ENTRIES["A1"].evaluate(_a1_evidence(t_end=1e-6))
     assert j.outcome == C.NOT_COMPUTED and "t = 0.1 lies outside the simulated window [0, 1e-06]" in j.note, j
+
+
+def _paper_text():
+    for path in (wfutil.ROOT.parent / "shared" / "paper" / "hyperelastic-gel-diffusiophoresis.tex",
+                 wfutil.ROOT / "shared" / "paper" / "hyperelastic-gel-diffusiophoresis.tex"):
+        if path.exists():
+            return " ".join(path.read_text().split())
+    return None
+
+
+def test_every_claim_quotes_the_paper_verbatim():
+    """Each claim's sentences are the paper's own words (its LaTeX source, whitespace aside), each
+    criterion says why it judges them, and the document's order lists every claim once."""
+    text = _paper_text()
+    if text is None:
+        pytest.skip("../shared/paper/hyperelastic-gel-diffusiophoresis.tex not found next to the repository")
+    for claim in C.CLAIMS.values():
+        assert claim.quotes, claim.id
+        for quote in claim.quotes:
+            assert " ".join(quote.text.split()) in text, (claim.id, quote.text[:80])
+            assert quote.where
+    assert all(e.rationale for e in C.ROWS if not getattr(e, "reported", False)), [
+        e.key for e in C.ROWS if not e.rationale and not getattr(e, "reported", False)]
+    assert sorted(C.PAPER_ORDER) == sorted(C.CLAIMS)
+
+
+def test_the_paper_against_itself():
+    """S1a and S1c with t_max >= tau_total imply a 5 M spike >= 0.22 H, against S1b's ~0.1 H."""
+    rows = {r["molarity"]: r for r in C.paper_consistency()}
+    assert rows["1 M"]["lower_bound"] == pytest.approx(0.44 * 0.9057 * 0.27)
+    assert rows["5 M"]["lower_bound"] == pytest.approx(2.02 * 0.9057 * 0.12) and rows["5 M"]["lower_bound"] > 0.1 * 1.3

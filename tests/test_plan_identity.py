@@ -52,7 +52,8 @@ def test_results_of_another_configuration_are_remade_without_snakemake_metadata(
     assert [x for x in out.splitlines() if x.startswith("plan: ")] == [
         x for x in out.splitlines() if "rtol = 1e-05 (planned 1e-06)" in x], out
     # the case, and its counterfactual runs (the same case with one choice changed, for the headline)
-    assert [x for x in out.splitlines() if x.startswith("plan: ")][0].startswith("plan: 2 result(s)")
+    runs = 1 + len(list((d / "results/readings/physical" / "sims").glob("s1_1M@*.h5")))
+    assert [x for x in out.splitlines() if x.startswith("plan: ")][0].startswith(f"plan: {runs} result(s)")
     assert not [x for x in out.splitlines() if x.startswith("integrity:")], out
     assert attributes(d / "results/readings/physical" / "sims" / "s1_1M.h5")["params"]["rtol"] == 1e-6
     assert attributes(d / "results/readings/physical" / "sims" / "s1_5M.h5")["params"]["rtol"] == 1e-5  # the others are kept

@@ -41,7 +41,7 @@ def test_each_reading_has_its_own_results(two_readings):
     for reading in READINGS:
         sim = d / "results" / "readings" / reading / "sims" / "s1_1M.h5"
         params = attributes(sim)["params"]
-        assert params["mixing_prefactor"] == (3999.99 if reading == "calibrated" else 0.0), reading
+        assert params["mixing_prefactor"] == (3998.63 if reading == "calibrated" else 0.0), reading
         assert (d / "results" / "readings" / reading / "figures" / "ch2_figure1.png").stat().st_size > 5000
         head = json.loads((d / "results" / "readings" / reading / "tables" / "headline.json").read_text())
         assert head["reading"] == reading and head["rows"]
@@ -108,9 +108,9 @@ def test_a_reading_runs_on_top_of_the_registry_and_the_user_overrides():
     cal = from_config(cfg)["calibrated"]
     opts = cal.options("s2_R3.00", cfg)
     assert opts["scale_copper_diffusivity"] is True and opts["scaled_copper_diffusivities"] == "gel"  # base
-    assert opts["nu_dp"] == 3427.87 and opts["n_gel"] == 128  # its constants and its grid
+    assert opts["nu_dp"] == 3434.95 and opts["n_gel"] == 128  # its constants and its grid
     assert opts["solver"] == "scipy_bdf"  # the user's overrides apply to every reading
-    assert cal.analysis_config(cfg)["release_threshold"] == 0.0614225
+    assert cal.analysis_config(cfg)["release_threshold"] == 0.0614193
     assert from_config(cfg)["physical"].options("s2_R3.00", {"overrides": {}}) == {}
 
 

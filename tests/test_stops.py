@@ -10,9 +10,10 @@ Three targets, each with engine work in flight at the signal (tests/wfutil.py: `
 executor runs for one simulation: Snakemake's ``--mode remote``, whose job runs in a
 ``--mode subprocess`` process of its own).
 
-Every signal x {process, group} x target is a test. The default run takes four of them (each
-signal once, both ways of sending, every target; the first is the reported hang: SIGTERM to the
-group of ``all``, as ``timeout`` sends it); ``GELDP_STOP_TESTS=1`` (.ci/run) takes all 18.
+Every signal x {process, group} x target is a test. The default run takes two of them (both
+ways of sending: the reported hang, SIGTERM to the group of ``all`` as ``timeout`` sends it, and
+SIGHUP to a cluster job's process); ``GELDP_STOP_TESTS=1`` (.ci/run) takes all 18, every
+signal and the study target's among them.
 ``tools/stop_census.py`` loops the matrix under a CPU-bound process and reports the worst times.
 """
 
@@ -30,8 +31,7 @@ pytestmark = pytest.mark.skipif(not wfutil.HAVE_GELDP, reason="geldp CLI not ins
 # census measures the real figure: about a second)
 LIMIT_S = 20.0
 ALL = os.environ.get("GELDP_STOP_TESTS") == "1"
-DEFAULT = {("all", signal.SIGTERM, True), ("calibrate", signal.SIGHUP, False),
-           ("cluster job", signal.SIGINT, True), ("cluster job", signal.SIGTERM, False)}
+DEFAULT = {("all", signal.SIGTERM, True), ("cluster job", signal.SIGHUP, False)}
 MATRIX = [pytest.param(target, sig, group, id=f"{target.replace(' ', '_')}-{sig.name}-{'group' if group else 'process'}",
                        marks=() if ALL or (target, sig, group) in DEFAULT else pytest.mark.skip(
                            reason="the full matrix is opt-in: GELDP_STOP_TESTS=1"))
@@ -40,7 +40,7 @@ MATRIX = [pytest.param(target, sig, group, id=f"{target.replace(' ', '_')}-{sig.
 
 @pytest.mark.parametrize("target,sig,group", MATRIX)
 def test_a_signal_to_the_process_or_its_group_stops_the_run(tmp_path, target, sig, group):
-    d = wfutil.stop_workflows(tmp_path, 1)[0]
+    d = wfutil.stop_workflows(tmp_path, 1, planned=target == "cluster job")[0]
     o = wfutil.stop_once(d, target, sig, group)
     # the simulation in flight would run for hours: a run gone within the limit stopped it
     # inside its step instead of waiting for it

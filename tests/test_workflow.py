@@ -157,7 +157,7 @@ def test_lint_and_report(workdir, tmp_path):
     assert "Congratulations" in lint.stdout + lint.stderr, lint.stdout + lint.stderr
     smk(workdir, "--report", str(tmp_path / "report.html"))  # not into the shared run's results/
     html = (tmp_path / "report.html").read_text()
-    assert "Verdict:" in html and "check passed" in html
+    assert "Verdict:" in html and "reproduced" in html
 
 
 def test_the_report_refuses_outputs_that_are_not_current(workdir, tmp_path):
@@ -199,3 +199,32 @@ def test_a_figure_drawn_in_a_worker_is_the_one_drawn_in_a_thread(workdir, tmp_pa
             pool.shutdown()
     assert pixels["thread"].shape == pixels["worker"].shape
     assert (pixels["thread"] == pixels["worker"]).all()
+
+
+def test_every_cause_is_what_its_counterfactual_gives(workdir):
+    """Each cause the headline reports from a counterfactual run is re-run here from scratch (the
+    engine, with the options the run's file records) and judged by the same criterion: the
+    outcome is the one the cause states."""
+    import json
+
+    from geldp.engine.io import attributes, load
+    from geldp.study import claims as C
+    from geldp.study import headline as H
+    from geldp.study.runs import run
+
+    res = workdir / "results/readings/physical"
+    head = json.loads((res / "tables" / "headline.json").read_text())
+    cfg = yaml.safe_load((workdir / "config" / "config.yaml").read_text())
+    results = {p.stem: load(p) for p in (res / "sims").glob("*.h5") if "@" not in p.stem}
+    estimates = json.loads((res / "parameters.json").read_text())
+    tried = [(row, t) for row in head["rows"] for t in row.get("causes") or () if t.get("kind") == "counterfactual"]
+    assert tried, "no cause of the small configuration came from a counterfactual run"
+    rerun: dict[str, dict] = {}
+    for run_name in head["counterfactual_runs"]:
+        case, name = run_name.split("@")
+        params = attributes(res / "sims" / f"{run_name}.h5")["params"]
+        rerun.setdefault(name, {})[case] = run(case, params).as_dict()
+    evs = H.counterfactual_evidence(results, rerun, estimates, cfg["figures"], cfg["headline"], cfg["analysis"])
+    for row, t in tried:
+        again = H.row_of(C.entry(row["key"]), evs[t["counterfactual"]][1])
+        assert (again["verdict"], again["ours"]) == (t["verdict"], t["ours"]), (row["key"], t, again["verdict"])

@@ -61,6 +61,7 @@ def small_config(**case_overrides) -> dict:
         cfg["figures"][fig]["cases"] = list(cases)
     for fig in ("model1", "ap_Phi_model1"):
         cfg["figures"][fig]["profile_times"] = [0.0, 0.5, 5.0]
+    cfg["headline"]["counterfactuals"] = ["inlet_flux"]  # two short runs: the causes' machinery, not all of it
     return cfg
 
 
@@ -437,11 +438,12 @@ STOP_TARGETS = {
 STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
 
 
-def stop_workflows(parent: Path, n: int) -> list[Path]:
+def stop_workflows(parent: Path, n: int, planned: bool = True) -> list[Path]:
     """``n`` copies of the small configuration with one simulation that never ends by itself,
-    planned (the main process's parse writes the plan stamps a cluster job's input needs)."""
+    ``planned`` (the main process's parse writes the plan stamps a cluster job's input needs)."""
     first = copy_workflow(parent / "wf0", small_config(**{SLOW_CASE: dict(SLOW_OPTIONS)}))
-    smk(first, "-n", "--quiet", "all")
+    if planned:
+        smk(first, "-n", "--quiet", "all")
     others = [parent / f"wf{i}" for i in range(1, n)]
     for d in others:
         shutil.copytree(first, d, symlinks=True)

@@ -180,7 +180,10 @@ def plan_for(reading, cases):
 # the counterfactual runs of each reading (geldp.study.claims.COUNTERFACTUALS): "<case>@<name>" ->
 # its options and planned identity; the headline judges the rows a reading misses under them
 COUNTERFACTUAL_SETS = {
-    r: _runner.counterfactual_sets({c: simulation_options(r, c) for c in ALL_CASES}, PLAN[r]) for r in READINGS
+    r: _runner.counterfactual_sets(
+        {c: simulation_options(r, c) for c in ALL_CASES}, PLAN[r], config["headline"]["counterfactuals"]
+    )
+    for r in READINGS
 }
 COUNTERFACTUAL_PLAN = {
     r: {run: _integrity.planned_identity(run.split("@")[0], sets) for run, sets in COUNTERFACTUAL_SETS[r].items()}

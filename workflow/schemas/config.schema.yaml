@@ -130,7 +130,7 @@ definitions:
     minItems: 1
 properties:
   track_engine_sources:
-    description: re-run simulations when an engine source file (src/geldp/*.py) is newer than their results
+    description: re-run simulations when an engine source file (src/geldp/engine/*.py) is newer than their results
     type: boolean
     default: true
   readings:
@@ -235,7 +235,7 @@ properties:
     properties:
       release_threshold: {description: "tau_total is the first time the bound copper falls to this fraction of its initial value (linear interpolation; the paper gives no definition)", type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 0.01}
       release_thresholds_extra:
-        description: "tau_total at these thresholds too, in results/tables/metrics.csv"
+        description: "tau_total at these thresholds too, in results/readings/<reading>/tables/metrics.csv"
         type: array
         uniqueItems: true
         items: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
@@ -279,6 +279,11 @@ properties:
           s3b_bound_tol: {description: "S3b: the 0 M bound copper is constant when max |phi_b_total - phi_b_total(0)| / phi_b_total(0) is at most this", type: number, minimum: 0}
         required: [steady_rate, m1_kept, m2_disturbed_min, m2_slight_max, m2_linear_tol, m3_convex_min, s1d_slightly, s1e_back,
                    s2a_leading, s2b_max_spread, s2c_force_floor, s2e_share, s3b_equal_tol, s3b_bound_tol]
+      counterfactuals:
+        description: "the counterfactual runs (one open choice changed) the headline tries for the rows a reading misses; [] tries none (the causes then name the analysis choices and the other readings only)"
+        type: array
+        uniqueItems: true
+        items: {$ref: "#/definitions/counterfactual_name"}
       marginal:
         description: "the stated ranges of the analysis choices a verdict is tried under (a verdict that flips inside them is marked marginal) and the band's edge"
         type: object
@@ -288,7 +293,7 @@ properties:
           check_factors: {description: "every check threshold times each of these", type: array, items: {type: number, exclusiveMinimum: 0}, minItems: 1}
           band_edge: {description: "a number inside its band by less than this share of the band's half-width is marginal", type: number, minimum: 0, maximum: 1}
         required: [release_threshold_factors, check_factors, band_edge]
-    required: [tolerance, checks, marginal]
+    required: [tolerance, checks, counterfactuals, marginal]
   plot:
     description: "figure output"
     type: object

@@ -107,7 +107,7 @@ def _build_full_schema(path: Path) -> dict[str, Any]:
     defs["option_name"] = {"type": "string", "enum": list(OPTIONS), "x-allowed": "an engine option (see 'geldp options')"}
     defs["profile_name"] = {"type": "string", "enum": list(PROFILE_NAMES),
                             "x-allowed": "one of " + ", ".join(PROFILE_NAMES)}
-    from ..study.claims import scan_targets
+    from ..study.claims import COUNTERFACTUALS, scan_targets
     from ..study.fidelity import READINGS
 
     defs["reading_name"] = {"type": "string", "enum": list(READINGS),
@@ -118,6 +118,8 @@ def _build_full_schema(path: Path) -> dict[str, Any]:
                                                 + ", ".join(READINGS)}
     targets = scan_targets()
     defs["scan_target"] = {"type": "string", "enum": targets, "x-allowed": "one of " + ", ".join(targets)}
+    defs["counterfactual_name"] = {"type": "string", "enum": list(COUNTERFACTUALS),
+                                   "x-allowed": "one of geldp.study.claims.COUNTERFACTUALS: " + ", ".join(COUNTERFACTUALS)}
     window = _option_schema(OPTIONS["t_end"])
     window["description"] = "a time window t/tau (the range of the engine option t_end)"
     defs["window"] = window

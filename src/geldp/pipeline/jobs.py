@@ -187,20 +187,13 @@ def headline(job: Job) -> None:
 
 def counterfactual_evidence(results, estimates, figures, headline_cfg, analysis, paths, plan):
     """name -> (label, evidence): the reading's results with the counterfactual runs of that
-    name (``paths``: ``.../<case>@<name>.h5``) in place of their cases."""
-    from ..study.claims import COUNTERFACTUALS
-
+    name (``paths``: ``.../<case>@<name>.h5``, verified against ``plan``) in place of their cases
+    (:func:`geldp.study.headline.counterfactual_evidence`)."""
     runs: dict[str, dict[str, Any]] = {}
     for path in paths:
-        case, name = Path(path).stem.split("@")
+        _case, name = Path(path).stem.split("@")
         runs.setdefault(name, {}).update(load_results([path], {Path(path).stem: plan[Path(path).stem]} if plan else None))
-    out = {}
-    for name, swapped in runs.items():
-        # a figure the runs cover in part shows only their cases: a check never mixes runs of two choices
-        shown = {fig: ({**spec, "cases": [c for c in spec["cases"] if c in swapped]}
-                       if any(c in swapped for c in spec["cases"]) else spec) for fig, spec in figures.items()}
-        out[name] = (COUNTERFACTUALS[name].label, H.evidence({**results, **swapped}, estimates, shown, headline_cfg, analysis))
-    return out
+    return H.counterfactual_evidence(results, runs, estimates, figures, headline_cfg, analysis)
 
 
 def estimate_counterfactuals(results, estimates, figures, headline_cfg, analysis, sets):
@@ -213,7 +206,7 @@ def estimate_counterfactuals(results, estimates, figures, headline_cfg, analysis
     out = {}
     base = parse_assignments(list(sets))
     for name, cf in COUNTERFACTUALS.items():
-        if not cf.estimates:
+        if not cf.estimates or name not in headline_cfg.get("counterfactuals", COUNTERFACTUALS):
             continue
         changed = estimate({**base, **cf.overrides})
         if any(changed.get(k) != estimates.get(k) for k in changed):

@@ -182,13 +182,15 @@ def simulation_priorities(families: Mapping[str, Sequence[str]]) -> dict[str, in
 
 
 # --- the counterfactual runs ------------------------------------------------------------------
-def counterfactual_sets(base_sets: Mapping[str, Sequence[str]], planned: Mapping[str, Any]) -> dict[str, list[str]]:
+def counterfactual_sets(base_sets: Mapping[str, Sequence[str]], planned: Mapping[str, Any],
+                        names: Sequence[str] | None = None) -> dict[str, list[str]]:
     """The counterfactual runs of one reading (:data:`geldp.study.claims.COUNTERFACTUALS`):
     ``"<case>@<name>"`` -> its ``KEY=VALUE`` options, the reading's simulation options of the
     case (``base_sets``: case -> options) with the counterfactual's overrides on top. A
     counterfactual whose overrides the case's resolved options already have (within 1e-3;
     ``planned``: case -> its planned identity) does not run for it: the reading made that
-    choice already."""
+    choice already. ``names``: the counterfactuals to run (config ``headline.counterfactuals``;
+    None: all)."""
     from ..study.claims import COUNTERFACTUALS
     from .integrity import planned_identity
 
@@ -199,6 +201,8 @@ def counterfactual_sets(base_sets: Mapping[str, Sequence[str]], planned: Mapping
 
     out = {}
     for name, cf in COUNTERFACTUALS.items():
+        if names is not None and name not in names:
+            continue
         for case in () if cf.estimates else cf.cases:
             if case not in base_sets:
                 continue

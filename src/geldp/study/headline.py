@@ -177,6 +177,22 @@ def analysis_variants(results, estimates, figures, headline_cfg, analysis_cfg) -
     return out
 
 
+def counterfactual_evidence(results, runs: Mapping[str, Mapping[str, Any]], estimates, figures, headline_cfg,
+                            analysis_cfg) -> dict[str, tuple[str, Evidence]]:
+    """name -> (label, evidence) for the counterfactual runs (``runs``: name -> case -> result):
+    the reading's results with the runs in place of their cases, and every figure the runs cover
+    in part showing only their cases (a check never mixes runs of two choices)."""
+    from .claims import COUNTERFACTUALS
+
+    out = {}
+    for name, swapped in runs.items():
+        shown = {fig: ({**spec, "cases": [c for c in spec["cases"] if c in swapped]}
+                       if any(c in swapped for c in spec["cases"]) else spec) for fig, spec in figures.items()}
+        out[name] = (COUNTERFACTUALS[name].label,
+                     evidence({**results, **swapped}, estimates, shown, headline_cfg, analysis_cfg))
+    return out
+
+
 def _fitted(entry, fitted_numbers: bool, fitted_options: Sequence[str]) -> str:
     """Why ``entry`` is fitted under a reading (empty: it is a prediction)."""
     from . import claims
