@@ -70,7 +70,7 @@ def _quote(text: str) -> str:
     """A quote of the paper's LaTeX source made readable: math and commands as plain symbols."""
     import re
 
-    out = text
+    out = re.sub(r"\\textbf\{([^}]*)\}", r"\1", text)
     for cmd, sym in (("\\tau", "τ"), ("\\phi", "φ"), ("\\Phi", "Φ"), ("\\nu", "ν"), ("\\alpha", "α"), ("\\chi", "χ"),
                      ("\\gamma", "γ"), ("\\Delta", "Δ"), ("\\eta", "η"), ("\\varepsilon", "ε"), ("\\mu", "μ"),
                      ("\\approx", "≈"), ("\\sim", "~"), ("\\gg", "≫"), ("\\gtrsim", "≳"), ("\\partial", "∂"),
@@ -79,7 +79,6 @@ def _quote(text: str) -> str:
                      ("\\,", " "), ("\\;", " "), ("~", " "), ("\\'{e}", "é"), ("--", "–")):
         out = out.replace(cmd, sym)
     out = re.sub(r"\\(?:ref|cite)\{([^}]*)\}", r"[\1]", out)
-    out = re.sub(r"\\textbf\{([^}]*)\}", r"\1", out)
     out = out.replace("$", "").replace("{", "").replace("}", "").replace("\\", "")
     return " ".join(out.split())
 
