@@ -338,3 +338,19 @@ def test_marginal_verdicts_say_what_flips_them():
     variants = H.analysis_variants(results, {}, ev.figures, ev.headline, ev.analysis)
     rows = {r["key"]: r for r in H.judge(ev, variants, entries=[C.entry("S1b 1M"), C.entry("S1b 2M")])}
     assert "last 10% of its band" in rows["S1b 1M"]["marginal"] and rows["S1b 2M"]["marginal"] == ""
+
+
+def test_a_number_a_choice_was_picked_for_is_fitted():
+    """The physical reading keeps no mixing stress because s(1 M) then matches 0.44 (the open
+    point's matched_keys): under it S1c 1M and E1 are fitted, not predicted; a reading with the
+    mixing stress on predicts them."""
+    from geldp.engine.parameters import Parameters
+    from geldp.study import fidelity as F
+
+    good = _s1((0.3, 0.2, 0.13), (0.27, 0.18, 0.12))
+    default = Parameters().as_dict()
+    entries = [C.entry(k) for k in ("S1c 1M", "E1", "S1c 5M")]
+    rows = {r["key"]: r for r in H.judge(_ev(good), entries=entries, matched=F.matched_rows(default, default))}
+    assert rows["S1c 1M"]["verdict"] == rows["E1"]["verdict"] == H.FITTED and rows["S1c 5M"]["verdict"] != H.FITTED
+    mixing = Parameters({"mixing_prefactor": 4000.0}).as_dict()
+    assert F.matched_rows(mixing, default) == {}

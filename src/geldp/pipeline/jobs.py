@@ -214,6 +214,16 @@ def estimate_counterfactuals(results, estimates, figures, headline_cfg, analysis
     return out
 
 
+def _matched(sets) -> dict[str, str]:
+    """The rows the reading's choices (its estimation options ``sets``) were picked to reproduce."""
+    from ..engine.parameters import Parameters, parse_assignments
+    from ..study.fidelity import matched_rows
+
+    if not sets:
+        return {}
+    return matched_rows(Parameters(parse_assignments(list(sets))).as_dict(), Parameters().as_dict())
+
+
 def write_headline(sims, estimates, plan, figures, headline_cfg, analysis, reading, label, out,
                    counterfactuals=(), counterfactual_plan=None, fitted=None, estimate_sets=()) -> str:
     """The reading's headline: every row judged (:func:`geldp.study.headline.judge`), with its
@@ -232,7 +242,7 @@ def write_headline(sims, estimates, plan, figures, headline_cfg, analysis, readi
     cfs.update(estimate_counterfactuals(results, estimated, figures, headline_cfg, analysis, estimate_sets))
     fitted = fitted or {}
     rows = H.judge(ev, variants, cfs, fitted_numbers=bool(fitted.get("numbers")),
-                   fitted_options=list(fitted.get("options") or ()))
+                   fitted_options=list(fitted.get("options") or ()), matched=_matched(estimate_sets))
     failed = {c: r.get("reason") for c, r in results.items() if not A.is_ok(r)}
     runs = {run: {"file": str(path), "options": counterfactual_plan[Path(path).stem]["params"]}
             for path in counterfactuals for run in [Path(path).stem]} if counterfactual_plan else {}

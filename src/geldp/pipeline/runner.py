@@ -270,6 +270,26 @@ def _descendants(pid: int) -> list[int]:
     return out
 
 
+JOB_PARENT_ENV = "GELDP_JOB_PARENT"
+
+
+def _alive(pid: int) -> bool:
+    """Whether process ``pid`` runs (a zombie does not)."""
+    import os
+
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    try:
+        with open(f"/proc/{pid}/stat") as f:
+            return f.read().rsplit(")", 1)[1].split()[0] != "Z"
+    except (OSError, IndexError):
+        return True
+
+
 def watch_job_process(poll_s: float = 0.5) -> None:
     """In a job process of its own (a cluster job's Snakemake processes: the workflow calls this
     while the Snakefile is parsed, in the main thread, when it is not the main process), stop
@@ -288,8 +308,9 @@ def watch_job_process(poll_s: float = 0.5) -> None:
     * SIGTERM, on which Snakemake's scheduler later puts its own handler: every signal that
       reaches a Python handler is also written to a wake-up pipe (:func:`signal.set_wakeup_fd`),
       whatever handler is installed, and a daemon thread that reads it does the same;
-    * a daemon thread notices a new parent (``os.getppid``: the starting process was killed)
-      and requests the stop."""
+    * a daemon thread requests the stop once the job process that started this one is gone
+      (its pid passed down in ``GELDP_JOB_PARENT``, or the parent: killed, or stopped before the
+      shell between them started this process)."""
     if _JOB_WATCH["started"]:
         return
     import os
@@ -339,7 +360,12 @@ def watch_job_process(poll_s: float = 0.5) -> None:
     read_end, write_end = os.pipe()
     os.set_blocking(write_end, False)
     signal.set_wakeup_fd(write_end, warn_on_full_buffer=False)
-    parent = os.getppid()
+    # the process to outlive none of: the job process that started this one (its pid passed down
+    # in the environment: a --mode subprocess process's own parent is a shell, and when the job
+    # process was stopped before that shell started it, this process is an orphan from birth),
+    # else the parent
+    parent = int(os.environ.get(JOB_PARENT_ENV) or 0) or os.getppid()
+    os.environ[JOB_PARENT_ENV] = str(os.getpid())
 
     def on_signal():
         while True:
@@ -348,7 +374,7 @@ def watch_job_process(poll_s: float = 0.5) -> None:
                     stop(signum)
 
     def orphaned():
-        while os.getppid() == parent:
+        while _alive(parent):
             time.sleep(poll_s)
         control.request_stop(f"the job's parent process {parent} is gone (the cluster ended the job)")
 

@@ -116,6 +116,7 @@ class OpenPoint:
     options: tuple[str, ...]
     default_why: str
     matched: str = ""
+    matched_keys: tuple[str, ...] = ()  # the registry rows that default was picked to reproduce
 
 
 OPEN_POINTS = [
@@ -125,7 +126,8 @@ OPEN_POINTS = [
               "P3 (a, b as printed)"),
     OpenPoint("2", "mixing-entropy stress kB T/(v_c pbar)", "the term carries kB T/(v_c pbar); no unitless value is given "
               "(4000 from the Table's units)", ("mixing_prefactor",),
-              "0, no mixing stress: the fidelity study's best reading", "S1c 1 M (s = 0.444 against 0.44)"),
+              "0, no mixing stress: the fidelity study's best reading", "S1c 1 M (s = 0.444 against 0.44)",
+              ("S1c 1M", "E1")),
     OpenPoint("3", "interface flux at Z = 1", "the supernatant is scaled by alpha H, yet Eq. ch2_dless_bc and the "
               "advection are written without alpha", ("interface_flux_scaling",),
               "physical: the factor alpha that conserves mass across the interface"),
@@ -179,6 +181,20 @@ def reading_choices(name: str, resolved: Mapping[str, Any], defaults: Mapping[st
             matched = ""
         out.append({"reading": name, "notes": point.notes, "open point": point.title, "the paper": point.paper,
                     "choice": shown, "why": why, "picked to match": matched})
+    return out
+
+
+def matched_rows(resolved: Mapping[str, Any], defaults: Mapping[str, Any]) -> dict[str, str]:
+    """The registry rows a reading's choices were picked to reproduce: for every open point
+    where the reading keeps the engine default and that default was picked because a published
+    number then holds (``OpenPoint.matched_keys``), row key -> why (the headline counts them as
+    fitted, not predicted)."""
+    out = {}
+    for point in OPEN_POINTS:
+        if point.matched_keys and all(resolved.get(k) == defaults.get(k) for k in point.options):
+            for key in point.matched_keys:
+                out[key] = (f"the reading's {', '.join(f'{k} = {resolved.get(k)}' for k in point.options)} was picked "
+                            f"because this number then holds ({point.matched})")
     return out
 
 

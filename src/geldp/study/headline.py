@@ -209,12 +209,15 @@ def _fitted(entry, fitted_numbers: bool, fitted_options: Sequence[str]) -> str:
 
 def judge(ev: Evidence, variants: Sequence[tuple[str, Evidence]] = (),
           counterfactuals: Mapping[str, tuple[str, Evidence]] | None = None, fitted_numbers: bool = False,
-          fitted_options: Sequence[str] = (), entries=None) -> list[dict[str, Any]]:
+          fitted_options: Sequence[str] = (), entries=None, matched: Mapping[str, str] | None = None
+          ) -> list[dict[str, Any]]:
     """Every row (:func:`evaluate`) with what a referee asks next:
 
     * ``fitted``: a number the reading was fitted to (``fitted_numbers``: the registry's
-      ``fit=True`` numbers, and ratios of them) or that is a fitted constant (``fitted_options``)
-      gets the outcome ``fitted``, its comparison kept in the note;
+      ``fit=True`` numbers, and ratios of them), that is a fitted constant (``fitted_options``)
+      or that a choice of the reading was picked to reproduce (``matched``: key -> why,
+      :func:`geldp.study.fidelity.matched_rows`) gets the outcome ``fitted``, its comparison kept
+      in the note;
     * ``marginal``: what flips the outcome among ``variants`` (analysis choices within their
       stated range, :func:`analysis_variants`), or that a number lies inside the last
       ``headline.marginal.band_edge`` of its band;
@@ -252,7 +255,7 @@ def judge(ev: Evidence, variants: Sequence[tuple[str, Evidence]] = (),
         row["marginal"] = "; ".join(marks)
         row["cases"] = claims.row_cases(entry, ev)
         row["caveat"] = _unphysical(row["cases"], ev)
-        why_fitted = _fitted(entry, fitted_numbers, fitted_options)
+        why_fitted = _fitted(entry, fitted_numbers, fitted_options) or (matched or {}).get(entry.key, "")
         if why_fitted and row["verdict"] in (REPRODUCED, DIFFERS):
             row["note"] = (f"{why_fitted}: ours {row['ours']} against {row['paper']} ({row['verdict']} within "
                            f"{row['tolerance']}) is no prediction" + (f"; {row['note']}" if row["note"] else ""))
