@@ -120,13 +120,15 @@ def test_slurm_run_matches_local_run(tmp_path, clean_run, slurm_cluster):
     out = proc.stdout + proc.stderr
     assert proc.returncode == 0, out[-6000:]
     # a handful of SLURM jobs, all seen by squeue as completed: the sims, figures and tables groups
-    # packed into a few jobs each, the side-by-side headline and the captions one job each
+    # packed into a few jobs each (a reading's counterfactual runs one member of sims), the
+    # side-by-side headline, the captions and the reproduction document one job each
     jobs = _submitted(out)
     assert 3 <= len(jobs) <= 8, jobs
     assert _squeue(_run_id(out)) == {j: "COMPLETED" for j in jobs}
     ran = wfutil.finished_jobs(out)
     assert {"simulate_s1", "check_s1", "parameters", "headline", "plot_ch2_figure1"} <= set(ran), ran
     assert "simulate" not in ran  # one job per family of cases, not per case
+    assert "counterfactual" not in ran and f"counterfactuals_{wfutil.READING}" in ran
     local, slurm = _products(clean_run / wfutil.RESULTS), _products(remote / wfutil.RESULTS)
     assert sorted(local) == sorted(slurm)
     assert [name for name in local if local[name] != slurm[name]] == []

@@ -30,15 +30,17 @@ slurm-init-seconds-before-status-checks: 2
 # command line replaces this list: add cluster="{simulation_jobs: family}" to it.
 config:
   - "cluster={simulation_jobs: family}"
-# The rules carry group: sims (parameters, simulate + check), figures, tables; these
-# numbers put the groups' connected components into SLURM jobs: a full run is 5 SLURM
-# jobs (2 sims, 2 figures, 1 tables). Members of a group job run one after another (the
+# The rules carry group: sims (parameters, simulate + check, a reading's counterfactual
+# runs), figures, tables; these numbers put the groups' connected components into SLURM
+# jobs: a run of one reading is 8 SLURM jobs (2 sims, 2 figures, 1 tables, then the
+# side-by-side headline, the captions and the reproduction document), the default three
+# readings 17 (6 sims, 5 figures, 3 tables and those 3). Members of a group job run one after another (the
 # slurm-jobstep executor is serial), each as its own srun + Snakemake process. A
 # component must be a chain: inside the job Snakemake plans a component's parallel
 # members side by side again and asks srun for more CPUs than the job has.
 group-components:
-  sims: 3              # parameters + 4 families (simulate_X -> check_X) -> 2 jobs, side by side
-  figures: 4           # 8 figures -> 2 jobs
+  sims: 3              # per reading: parameters, 4 families (simulate_X -> check_X), counterfactuals_<reading> -> 2 jobs
+  figures: 5           # 8 figures and the dashboard -> 2 jobs (three readings: 25 -> 5)
   tables: 4            # parameter_table, headline -> captions, tables, provenance -> 1 job
   # the calibration's parts, by stage (geldp.study.calibration.study): 18 fits -> 5 jobs;
   # 8 components (a flux fit with its reading's part is one) -> 2 jobs; 34 parts at the optima

@@ -124,25 +124,54 @@ for _family, _members in FAMILIES.items():
             jobs.check(Job(input, output, params, wildcards, log, threads, config))
 
 
-rule counterfactual:
-    """One case under one reading with one open choice changed (geldp.study.claims
-    COUNTERFACTUALS): what the headline tries for the rows the reading does not reproduce."""
-    input:
-        ENGINE_SOURCES,
-        plan=lambda wc: plan_stamp(f"{wc.case}@{wc.counterfactual}", wc.reading),
-    output:
-        sim("{case}@{counterfactual}"),
-    log:
-        simulation_log("{case}@{counterfactual}"),
-    group:
-        "sims"
-    threads: THREADS
-    resources:
-        **RESOURCES["simulate"],
-    params:
-        cases=lambda wc: [f"{wc.case}@{wc.counterfactual}"],
-        sets=lambda wc: {
-            f"{wc.case}@{wc.counterfactual}": COUNTERFACTUAL_SETS[wc.reading][f"{wc.case}@{wc.counterfactual}"]
-        },
-    run:
-        jobs.simulate(Job(input, output, params, wildcards, log, threads, config))
+if not FAMILIES:
+
+    rule counterfactual:
+        """One case under one reading with one open choice changed (geldp.study.claims
+        COUNTERFACTUALS): what the headline tries for the rows the reading does not reproduce."""
+        input:
+            ENGINE_SOURCES,
+            plan=lambda wc: plan_stamp(f"{wc.case}@{wc.counterfactual}", wc.reading),
+        output:
+            sim("{case}@{counterfactual}"),
+        log:
+            simulation_log("{case}@{counterfactual}"),
+        group:
+            "sims"
+        threads: THREADS
+        resources:
+            **RESOURCES["simulate"],
+        params:
+            cases=lambda wc: [f"{wc.case}@{wc.counterfactual}"],
+            sets=lambda wc: {
+                f"{wc.case}@{wc.counterfactual}": COUNTERFACTUAL_SETS[wc.reading][f"{wc.case}@{wc.counterfactual}"]
+            },
+        run:
+            jobs.simulate(Job(input, output, params, wildcards, log, threads, config))
+
+
+# in family mode (cluster runs) one job per reading makes all its counterfactual runs
+for _reading in [r for r in READINGS if FAMILIES and COUNTERFACTUAL_SETS[r]]:
+
+    rule:
+        """The counterfactual runs of one reading in one job (a cluster job imports the engine
+        once; see counterfactual)."""
+        name:
+            f"counterfactuals_{_reading}"
+        input:
+            ENGINE_SOURCES,
+            plans=[plan_stamp(run, _reading) for run in COUNTERFACTUAL_SETS[_reading]],
+        output:
+            [sim(run, _reading) for run in COUNTERFACTUAL_SETS[_reading]],
+        log:
+            [simulation_log(run, _reading) for run in COUNTERFACTUAL_SETS[_reading]],
+        group:
+            "sims"
+        resources:
+            runtime=RESOURCES["simulate"]["runtime"] * max(1, len(COUNTERFACTUAL_SETS[_reading])),
+            mem_mb=RESOURCES["simulate"]["mem_mb"],
+        params:
+            cases=list(COUNTERFACTUAL_SETS[_reading]),
+            sets=COUNTERFACTUAL_SETS[_reading],
+        run:
+            jobs.simulate(Job(input, output, params, wildcards, log, threads, config))
