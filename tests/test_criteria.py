@@ -354,3 +354,13 @@ def test_a_number_a_choice_was_picked_for_is_fitted():
     assert rows["S1c 1M"]["verdict"] == rows["E1"]["verdict"] == H.FITTED and rows["S1c 5M"]["verdict"] != H.FITTED
     mixing = Parameters({"mixing_prefactor": 4000.0}).as_dict()
     assert F.matched_rows(mixing, default) == {}
+
+
+def test_the_physical_reading_counts_its_matched_numbers_as_fitted():
+    """The pipeline's headline job with the physical reading's estimation options (none: every
+    default) and with the calibrated reading's mixing stress: the first marks S1c 1M and E1
+    fitted, the second does not."""
+    from geldp.pipeline import jobs
+
+    assert {"S1c 1M", "E1"} <= set(jobs._matched([]))
+    assert jobs._matched(["mixing_prefactor=3998.63"]) == {}

@@ -215,12 +215,11 @@ def estimate_counterfactuals(results, estimates, figures, headline_cfg, analysis
 
 
 def _matched(sets) -> dict[str, str]:
-    """The rows the reading's choices (its estimation options ``sets``) were picked to reproduce."""
+    """The rows the reading's choices (its estimation options ``sets``; none: every default) were
+    picked to reproduce."""
     from ..engine.parameters import Parameters, parse_assignments
     from ..study.fidelity import matched_rows
 
-    if not sets:
-        return {}
     return matched_rows(Parameters(parse_assignments(list(sets))).as_dict(), Parameters().as_dict())
 
 
