@@ -97,6 +97,9 @@ BAD = [
      ["stress.blocks.s1.axes", "bogus", "geldp options"]),
     ("stress-value-out-of-range", lambda c: _set(c, "stress.blocks.s1.axes.n_gel", [20, 2]),
      ["stress.blocks.s1", "n_gel=2 is outside its range", ">= 4"]),
+    # an empty sweep has no map to draw (the stress report failed with a KeyError traceback)
+    ("stress-no-axes", lambda c: _set(c, "stress.blocks.s1.axes", {}), ["stress.blocks.s1.axes", "non-empty"]),
+    ("stress-no-blocks", lambda c: _set(c, "stress.blocks", {}), ["stress.blocks", "non-empty"]),
     ("unknown-reading", lambda c: _set(c, "sensitivity.readings", ["default", "nonsense"]),
      ["sensitivity.readings[1]", "nonsense", "as_printed"]),
     ("unknown-scan-target", lambda c: _set(c, "sensitivity.scans.mixing.targets", ["S9z"]),

@@ -482,8 +482,9 @@ properties:
     properties:
       max_wall_time: {description: "seconds per run (engine option max_wall_time)", type: number, exclusiveMinimum: 0}
       blocks:
-        description: "block name -> option sweep: the cartesian product of `axes` on top of `set`, from the base `case`"
+        description: "block name -> option sweep: the cartesian product of `axes` on top of `set`, from the base `case` (at least one block)"
         type: object
+        minProperties: 1
         propertyNames: {$ref: "#/definitions/safe_name"}
         additionalProperties:
           type: object
@@ -492,7 +493,9 @@ properties:
             case: {$ref: "#/definitions/case_name"}
             set: {$ref: "#/definitions/option_values"}
             axes:
+              description: "option -> the values it sweeps (at least one option: a map needs an axis)"
               type: object
+              minProperties: 1
               propertyNames: {$ref: "#/definitions/option_name"}
               additionalProperties:
                 type: array
