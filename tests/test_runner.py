@@ -76,3 +76,32 @@ def test_simulations_start_family_by_family_the_smallest_first():
     started = sorted(priority, key=priority.get, reverse=True)
     assert started == ["y_1", "z_1", "z_2", "x_1", "x_2", "x_3"]
     assert len(set(priority.values())) == len(priority)  # one order, no ties
+
+
+WORKER_RUN = """
+import sys
+from geldp.pipeline import pool, runner
+pool.configure(2)  # a pool (>= 2 workers), as with --cores 2
+pool.call(runner.run_case, case="s1_1M", out=sys.argv[1], log=sys.argv[2], summary=False,
+          sets=["mixing_prefactor=1e300", "max_wall_time=5", "n_gel=16"])  # as jobs.simulate does
+pool.shutdown()
+"""
+
+
+def test_integrator_messages_of_a_worker_run_go_to_its_log(tmp_path):
+    """A step-size collapse at t = 0 in a pool worker (as in `snakemake --cores 2`): SUNDIALS' and
+    scikit-sundae's messages ('[cvHandleFailure, Error: -4] ...') go to the case's log, not to
+    the terminal the workflow runs in (they reached it before)."""
+    import os
+    import subprocess
+    import sys
+
+    env = {k: v for k, v in os.environ.items() if k != "GELDP_DEBUG"}
+    log = tmp_path / "s1_1M.log"
+    proc = subprocess.run([sys.executable, "-c", WORKER_RUN, str(tmp_path / "s1_1M.h5"), str(log)],
+                          capture_output=True, text=True, env=env, timeout=300)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    text = log.read_text()
+    assert "FAILED (marker written)" in text
+    assert "cvHandleFailure" not in proc.stdout + proc.stderr, (proc.stdout + proc.stderr)[-2000:]
+    assert "integrator messages:" in text and "cvHandleFailure" in text

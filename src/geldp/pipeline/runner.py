@@ -25,8 +25,12 @@ line ``timing {json}``: import, set-up, integrator, controller and write seconds
 
 from __future__ import annotations
 
+import contextlib
 import json
+import os
 import shlex
+import sys
+import tempfile
 import threading
 import time
 from collections.abc import Mapping, Sequence
@@ -394,7 +398,8 @@ def _run_case(case, out, sets, log, *, write, provenance) -> dict:
     command = "geldp simulate " + shlex.quote(case) + " --out " + shlex.quote(out) + "".join(
         f" --set {shlex.quote(s)}" for s in sets)
     overrides = parse_assignments(list(sets))  # bad input raises ParameterError: the job fails
-    outcome = run(case, overrides)
+    with integrator_messages() as printed:
+        outcome = run(case, overrides)
     timing = {"import_s": t_import, **outcome.timing}
     summary = {"case": case, "status": "ok", "category": "ok", "cause": "", "t_fail": float("nan"), "reason": "",
                "stats": {}}
@@ -422,11 +427,49 @@ def _run_case(case, out, sets, log, *, write, provenance) -> dict:
     timing["total_s"] = time.perf_counter() - t_start
     summary["timing"] = timing
     if log:
-        _write_log(log, command, case, out, summary)
+        _write_log(log, command, case, out, summary, printed)
     return summary
 
 
-def _write_log(log, command, case, out, summary) -> None:
+@contextlib.contextmanager
+def integrator_messages():
+    """What the integrators print while a run lasts, in a worker process of its own
+    (:mod:`geldp.pipeline.pool`, one run at a time): SUNDIALS writes from C to file descriptors 1
+    and 2, scikit-sundae's error handler to ``sys.stdout``, and both would reach the terminal
+    Snakemake runs in. Collected instead (the case's log gets them); elsewhere (a job thread of
+    the Snakemake process, where other jobs share the descriptors) and with GELDP_DEBUG=1 they
+    pass. Yields a list that holds the text once the block has ended."""
+    from . import pool
+
+    printed: list[str] = []
+    if not pool.in_worker() or os.environ.get("GELDP_DEBUG"):
+        yield printed
+        return
+    import ctypes
+
+    with tempfile.TemporaryFile() as aside:
+        for stream in (sys.stdout, sys.stderr):
+            with contextlib.suppress(OSError, ValueError, AttributeError):
+                stream.flush()
+        saved = {fd: os.dup(fd) for fd in (1, 2)}
+        for fd in saved:
+            os.dup2(aside.fileno(), fd)
+        try:
+            yield printed
+        finally:
+            for stream in (sys.stdout, sys.stderr):
+                with contextlib.suppress(OSError, ValueError, AttributeError):
+                    stream.flush()
+            with contextlib.suppress(OSError, AttributeError):
+                ctypes.CDLL(None).fflush(None)  # C stdio buffers, flushed to a file only at exit otherwise
+            for fd, copy in saved.items():
+                os.dup2(copy, fd)
+                os.close(copy)
+            aside.seek(0)
+            printed.append(aside.read(1 << 20).decode("utf-8", "replace"))
+
+
+def _write_log(log, command, case, out, summary, printed=()) -> None:
     timing = summary["timing"]
     Path(log).parent.mkdir(parents=True, exist_ok=True)
     with open(log, "w") as f:
@@ -439,3 +482,6 @@ def _write_log(log, command, case, out, summary) -> None:
             f.write(f"geldp: simulation failed ({summary['category']}): {case}: {summary['reason']}\n")
             f.write(f"FAILED (marker written): {summary['reason']}\n")
         f.write("timing " + json.dumps({k: round(v, 5) for k, v in timing.items()}) + "\n")
+        text = "".join(printed).strip()
+        if text:
+            f.write("integrator messages:\n" + text + "\n")
