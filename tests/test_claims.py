@@ -91,9 +91,10 @@ def test_paper_values_are_defined_once():
     assert C.entry("S1c ratio").paper == pytest.approx(C.entry("S1c 5M").paper / C.entry("S1c 1M").paper)
 
 
-def _a1_evidence(t_end=1.0, order_at=None):
+def _a1_evidence(t_end=1.0, order_at=None, released=True):
     """Scenario 1 at 1, 2, 5 M with force and strain-rate profiles stored at 0.1, 0.15, 0.25 (and
-    more); the profiles grow with molarity, except at the time ``order_at`` (2 M > 1 M > 5 M)."""
+    more); the profiles grow with molarity, except at the time ``order_at`` (2 M > 1 M > 5 M);
+    the bound copper decays (``released``) or stays."""
     t = np.unique(np.concatenate([np.linspace(0.0, t_end, 11), [x for x in (0.1, 0.15, 0.25) if x <= t_end]]))
     Z = np.linspace(0.05, 0.95, 10)
     results = {}
@@ -102,7 +103,8 @@ def _a1_evidence(t_end=1.0, order_at=None):
         if order_at is not None:
             amp[np.isclose(t, order_at)] = {1: 2.0, 2: 3.0, 5: 1.0}[mol]
         prof = amp[:, None] * np.ones((len(t), len(Z)))
-        r = _result(f"s1_{mol}M", np.full(len(t), 0.9), np.exp(-10 * t / max(t_end, 1e-9)), {"acid_fraction": 0.006 * mol})
+        bound = np.exp(-10 * t / max(t_end, 1e-9)) if released else np.ones(len(t))
+        r = _result(f"s1_{mol}M", np.full(len(t), 0.9), bound, {"acid_fraction": 0.006 * mol})
         r["t"] = t
         r["profiles"] = {"Z": Z, "diffusiophoretic_force": prof, "strain_rate": prof}
         results[f"s1_{mol}M"] = r
@@ -118,8 +120,9 @@ def test_a1_judges_every_time_the_paper_names():
 
 def test_a1_outside_the_simulated_window_is_not_computed():
     """overrides t_end = 1e-6: no stored time is 0.1; the row says so instead of judging t = 1e-6."""
-    j = C.ENTRIES["A1"].evaluate(_a1_evidence(t_end=1e-6))
-    assert j.outcome == C.NOT_COMPUTED and "t = 0.1 lies outside the simulated window [0, 1e-06]" in j.note, j
+    for released in (True, False):  # a window that short shows no release either: not "absent"
+        j = C.ENTRIES["A1"].evaluate(_a1_evidence(t_end=1e-6, released=released))
+        assert j.outcome == C.NOT_COMPUTED and "t = 0.1 lies outside the simulated window [0, 1e-06]" in j.note, j
 
 
 def _paper_text():

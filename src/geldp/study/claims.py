@@ -911,6 +911,13 @@ def _check_a1(ev):
         return _missing(label, "; ".join(bad) or "fewer than 2 molarities")
     criterion = ("at every t of " + ", ".join(f"{x:g}" for x in times) + ": max_Z F_DP and the gel average of d eps/dt "
                  "(= dh/dt) increase with molarity")
+    # first the window: a run that ends before a named time shows neither a release nor its absence
+    for when in times:
+        for mol, c in by_m.items():
+            if A.stored_index(ok[c]["t"], when) is None:
+                t = np.asarray(ok[c]["t"], float)
+                return _missing(label, f"{mol:g} M: t = {when:g} lies outside the simulated window [{t[0]:g}, {t[-1]:g}]; "
+                                       "not judged at another time")
     for c in by_m.values():
         gone = _release(ev, c)
         if gone:
@@ -918,13 +925,9 @@ def _check_a1(ev):
     parts, passed = [], True
     for when in times:
         fmax, rmax, used = [], [], set()
-        for mol, c in by_m.items():
+        for c in by_m.values():
             r = ok[c]
             k = A.stored_index(r["t"], when)
-            if k is None:
-                t = np.asarray(r["t"], float)
-                return _missing(label, f"{mol:g} M: t = {when:g} lies outside the simulated window [{t[0]:g}, {t[-1]:g}]; "
-                                       "not judged at another time")
             used.add(float(r["t"][k]))
             fmax.append(float(np.max(r["profiles"]["diffusiophoretic_force"][k])))
             rmax.append(float(A.gel_integral(r["profiles"]["Z"], r["profiles"]["strain_rate"][k])))  # = dh/dt
