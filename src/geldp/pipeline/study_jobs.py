@@ -39,6 +39,16 @@ def _work(work, job: Job, kwargs) -> Any:
     return work(job, **kwargs)
 
 
+def _quiet(func, **kwargs) -> tuple[Any, str]:
+    """``func(**kwargs)`` and what the integrators printed meanwhile, kept out of the terminal in
+    a worker process (:func:`geldp.pipeline.runner.integrator_messages`)."""
+    from .runner import integrator_messages
+
+    with integrator_messages() as printed:
+        out = func(**kwargs)
+    return out, "".join(printed)
+
+
 def _read_json(path) -> Any:
     with open(path) as f:
         return json.load(f)
@@ -197,12 +207,14 @@ def accuracy_case(job: Job) -> None:
     from ..study import accuracy as AC
 
     p = job.params
-    row = pool.call(AC.case_error, reading=job.wildcards.reading, case=job.wildcards.case,
-                    options=parse_assignments(list(p.sets)), factor=int(p.cfg["factor"]),
-                    max_relative_error=float(p.cfg["max_relative_error"]))
+    row, printed = pool.call(_quiet, func=AC.case_error, reading=job.wildcards.reading, case=job.wildcards.case,
+                             options=parse_assignments(list(p.sets)), factor=int(p.cfg["factor"]),
+                             max_relative_error=float(p.cfg["max_relative_error"]))
     with job_log(job) as log:
         print(f"{row['reading']} {row['case']}: grid {row['grid']} against {row['ref_grid']}: "
               f"{row.get('rel_error', 'nan')} ({row['status']})", file=log)
+        if printed.strip():
+            print("integrator messages:\n" + printed.strip(), file=log)
     write_bytes_atomic(job.output[0], json.dumps(row, indent=1, default=str).encode())
 
 
