@@ -64,8 +64,12 @@ def test_dry_run_plans_full_dag(name, tmp_path):
     families = {"model1": 5, "s1": 3, "s2": 9, "s3": 4}
     assert {r: n for r, n in stats.items() if r.startswith(("simulate", "check"))} == {
         **{f"simulate_{f}": readings for f in families}, **{f"check_{f}": readings for f in families}}
-    assert {r: n for r, n in stats.items() if not r.startswith(("simulate", "check"))} == {
-        r: n for r, n in local.items() if r not in ("simulate", "check_simulation")}
+    # and one job per reading for its counterfactual runs
+    assert {r: stats.get(f"counterfactuals_{r}") for r in wfutil.base_config()["readings"]} == {
+        r: 1 for r in wfutil.base_config()["readings"]}
+    assert local["counterfactual"] > readings
+    assert {r: n for r, n in stats.items() if not r.startswith(("simulate", "check", "counterfactual"))} == {
+        r: n for r, n in local.items() if r not in ("simulate", "check_simulation", "counterfactual")}
     # the config's per-kind resources reach the jobs; a family asks for its cases' runtime
     for family, n in families.items():
         res = re.search(rf"rule simulate_{family}:.*?resources: ([^\n]*)", out, re.S).group(1)
