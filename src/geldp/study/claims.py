@@ -752,29 +752,35 @@ def _check_s2b(ev):
                    criterion, "; ".join(bad))
 
 
-def _forces_after_peak(ev, figure):
-    """Per case of ``figure`` (in R_e order): (case, result, forces, mask t > t_max)."""
+def _forces_after_peak(ev, quantity, criterion, figure="diffusive_force_vs_diffusiophoretic_force"):
+    """Per case of ``figure`` (in R_e order): (case, result, forces, mask t > t_max), and the
+    cases that failed; or the row's judgement in place of the rows when no case ran or a gel
+    did not swell (there is no relaxation to judge)."""
     ok, bad = ev.select(figure)
-    out = []
-    for c, r in sorted(ok.items(), key=lambda kv: float(kv[1]["params"]["exclusion_radius_ratio"])):
+    if not ok:
+        return None, bad, _missing(quantity, "; ".join(bad))
+    ordered = sorted(ok.items(), key=lambda kv: float(kv[1]["params"]["exclusion_radius_ratio"]))
+    for c, _r in ordered:
+        gone = _swelling(ev, c)
+        if gone:
+            return None, bad, _gone(quantity, gone, criterion)
+    rows = []
+    for c, r in ordered:
         fo = A.body_forces(r)
-        out.append((c, r, fo, fo["t"] > ev.metrics[c]["t_max"]))
-    return out, bad
+        rows.append((c, r, fo, fo["t"] > ev.metrics[c]["t_max"]))
+    return rows, bad, None
 
 
 def _check_s2c(ev):
     chk = ev.headline["checks"]
     quantity = "f_DP vs f_el after t_max"
-    rows, bad = _forces_after_peak(ev, "diffusive_force_vs_diffusiophoretic_force")
-    if not rows:
-        return _missing(quantity, "; ".join(bad))
     criterion = (f"for t > t_max, f_DP > -{chk['s2c_force_floor']:g} max|f_DP| (damping, > 0) and f_el < 0 where "
                  "significant (restoring): f_DP opposes the elastic restoring force")
+    rows, bad, ended = _forces_after_peak(ev, quantity, criterion)
+    if ended:
+        return ended
     parts, passed = [], True
-    for c, r, fo, after in rows:
-        gone = _swelling(ev, c)
-        if gone:
-            return _gone(quantity, gone, criterion)
+    for _c, r, fo, after in rows:
         scale = float(np.max(np.abs(fo["f_dp"])))
         fdp_pos = bool(np.all(fo["f_dp"][after] > -chk["s2c_force_floor"] * scale))
         sig = after & (np.abs(fo["f_el"]) > chk["s2c_force_floor"] * np.max(np.abs(fo["f_el"])))
@@ -789,16 +795,13 @@ def _check_s2c(ev):
 def _check_s2e(ev):
     chk = ev.headline["checks"]
     quantity = "f_el drives the relaxation after t_max"
-    rows, bad = _forces_after_peak(ev, "diffusive_force_vs_diffusiophoretic_force")
-    if not rows:
-        return _missing(quantity, "; ".join(bad))
     criterion = (f"for t > t_max, |f_el| > |f_DP| at >= {chk['s2e_share']:g} of the times where the forces are significant "
                  "(the elastic force predominates) and f_el < 0 there (it restores)")
+    rows, bad, ended = _forces_after_peak(ev, quantity, criterion)
+    if ended:
+        return ended
     parts, passed = [], True
     for c, r, fo, after in rows:
-        gone = _swelling(ev, c)
-        if gone:
-            return _gone(quantity, gone, criterion)
         big = max(float(np.max(np.abs(fo["f_el"]))), float(np.max(np.abs(fo["f_dp"]))))
         sig = after & ((np.abs(fo["f_el"]) + np.abs(fo["f_dp"])) > chk["s2c_force_floor"] * big)
         if not sig.any():
