@@ -71,13 +71,31 @@ def pytest_xdist_auto_num_workers(config):
     return min(MAX_WORKERS, usable_cores())
 
 
-def shared_run_group(fixturenames) -> str | None:
-    groups = sorted({SHARED_RUNS[name] for name in fixturenames if name in SHARED_RUNS})
-    return "+".join(groups) or None
+def shared_run_groups(items) -> dict[str, str]:
+    """Each shared run's xdist group: the runs one test uses together share one group (and so
+    one worker), and so do the runs linked through such tests (a test that uses clean_run and
+    resumed_run puts every test of either on one worker: each run is made once)."""
+    parent = {group: group for group in SHARED_RUNS.values()}
+
+    def root(group):
+        while parent[group] != group:
+            group = parent[group]
+        return group
+
+    for item in items:
+        used = sorted({root(SHARED_RUNS[name]) for name in item.fixturenames if name in SHARED_RUNS})
+        for other in used[1:]:
+            parent[other] = used[0]
+    members: dict[str, list[str]] = {}
+    for group in parent:
+        members.setdefault(root(group), []).append(group)
+    return {group: "+".join(sorted(members[root(group)])) for group in parent}
 
 
 def pytest_collection_modifyitems(config, items):
+    groups = shared_run_groups(items)
     for item in items:
-        group = shared_run_group(item.fixturenames)
-        if group:
+        used = {groups[SHARED_RUNS[name]] for name in item.fixturenames if name in SHARED_RUNS}
+        if used:
+            (group,) = used
             item.add_marker(pytest.mark.xdist_group(group))
