@@ -1,6 +1,6 @@
 """Where a pipeline run's time goes: the per-job `timing` lines of the simulate logs.
 
-    python tools/pipeline_timing.py [results/logs/simulate] [--wall SECONDS]
+    python tools/pipeline_timing.py [results/readings/physical/logs/simulate] [--wall SECONDS]
 
 Sums, over the simulate jobs, the engine import (paid once per Snakemake process when the
 jobs run in-process), the integrator (result.stats wall_time_s), the py-pde Controller
@@ -17,7 +17,7 @@ import os
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__)
-    ap.add_argument("logs", nargs="?", default="results/logs/simulate")
+    ap.add_argument("logs", nargs="?", default="results/readings/physical/logs/simulate")
     ap.add_argument("--wall", type=float, default=None)
     args = ap.parse_args(argv)
     tot, n = {}, 0

@@ -179,7 +179,7 @@ properties:
           simulate: {description: "one simulation (a family job asks for this times its cases)", $ref: "#/definitions/job_resources", default: {runtime: 15, mem_mb: 2000}}
           check: {description: "one check of a simulation result", $ref: "#/definitions/job_resources", default: {runtime: 5, mem_mb: 1000}}
           figure: {description: "one figure", $ref: "#/definitions/job_resources", default: {runtime: 10, mem_mb: 3000}}
-          table: {description: "one table, report or study job", $ref: "#/definitions/job_resources", default: {runtime: 15, mem_mb: 4000}}
+          table: {description: "one table or report job (a study job asks for the profile's default-resources)", $ref: "#/definitions/job_resources", default: {runtime: 15, mem_mb: 4000}}
   overrides:
     description: "engine options applied to every simulation and to the parameter estimation (empty: the engine defaults, its choices for the paper's ambiguous points)"
     $ref: "#/definitions/option_values"

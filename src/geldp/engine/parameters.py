@@ -291,7 +291,7 @@ class Parameters:
         self._check_consistency()
 
     def estimates(self) -> dict[str, float]:
-        """P1-P3 and the mixing prefactor as used (``geldp estimate``, results/parameters.json)."""
+        """P1-P3 and the mixing prefactor as used (``geldp estimate``, results/readings/<reading>/parameters.json)."""
         return {"gamma": self.gamma, "chi": self.chi, "perm_a": self.perm_a, "perm_b": self.perm_b,
                 "mixing_prefactor": self.mixing_prefactor,
                 "mixing_prefactor_table_units": self.mixing_prefactor_table_units,

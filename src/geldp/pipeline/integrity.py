@@ -11,7 +11,7 @@ Two questions are asked of every result file before anything reads it:
   (:func:`planned_identity`). A file of another case, or of the same case under other options,
   is valid and still wrong: it is never read as if it were planned.
 
-Each planned identity has a *plan stamp*, ``results/plans/<case>.<hash>.json``, an input of
+Each planned identity has a *plan stamp*, ``results/readings/<reading>/plans/<case>.<hash>.json``, an input of
 the case's simulation: a new plan is a new stamp, newer than the result, so Snakemake re-makes
 the result and, by modification time, everything made from it, for any target and with or
 without its own metadata in ``.snakemake/``. :func:`startup_pass`, before the workflow plans
@@ -360,9 +360,9 @@ def check_writable(folder="results") -> None:
                           f"(make it writable, or run in another directory with --directory)") from None
 
 
-def startup_pass(sims="results/sims", quarantine_dir="results/quarantine", locks=".snakemake/locks", out=None,
-                 checks="results/checks", plan: dict[str, dict[str, Any]] | None = None,
-                 stamps="results/plans") -> dict[str, Path]:
+def startup_pass(sims="results/readings/physical/sims", quarantine_dir="results/quarantine/physical",
+                 locks=".snakemake/locks", out=None, checks="results/readings/physical/checks",
+                 plan: dict[str, dict[str, Any]] | None = None, stamps="results/readings/physical/plans") -> dict[str, Path]:
     """Before the workflow plans anything (the main process only):
 
     * corrupt result files go to ``quarantine_dir`` and their check records

@@ -104,7 +104,7 @@ def check(job: Job) -> None:
 
 
 def estimates(job: Job) -> None:
-    """results/parameters.json: gamma, chi, a, b, the mixing prefactor (P1-P3) under the
+    """results/readings/<reading>/parameters.json: gamma, chi, a, b, the mixing prefactor (P1-P3) under the
     configuration's overrides (the values ``geldp estimate --json`` prints)."""
     from ..engine.parameters import parse_assignments
     from ..study.runs import estimates as estimate
@@ -116,7 +116,7 @@ def estimates(job: Job) -> None:
 
 
 def parameter_table(job: Job) -> None:
-    """results/tables/parameters.{csv,md,html}: the paper's Table next to our values."""
+    """results/readings/<reading>/tables/parameters.{csv,md,html}: the paper's Table next to our values."""
     from ..engine.parameters import Parameters, parse_assignments
     from . import render
 

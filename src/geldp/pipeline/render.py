@@ -103,7 +103,7 @@ def readings_headline(table, claims, summaries, out, choices=(), rows_by_reading
 
 
 def parameter_table(rows: Sequence[Mapping[str, Any]], out) -> None:
-    """results/tables/parameters.{csv,md,html}: the paper's Table next to our values."""
+    """results/readings/<reading>/tables/parameters.{csv,md,html}: the paper's Table next to our values."""
     import pandas as pd
 
     T.write(pd.DataFrame(list(rows)), csv=out.csv, md=out.md, md_rows=list(rows),
@@ -112,7 +112,7 @@ def parameter_table(rows: Sequence[Mapping[str, Any]], out) -> None:
 
 
 def provenance(rows: Sequence[Mapping[str, Any]], head: Sequence[tuple[str, str]], out) -> int:
-    """results/tables/provenance.{csv,html}; returns the number of cases not computed."""
+    """results/readings/<reading>/tables/provenance.{csv,html}; returns the number of cases not computed."""
     import pandas as pd
 
     table = pd.DataFrame(list(rows))

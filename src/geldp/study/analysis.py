@@ -1,6 +1,6 @@
 """Post-processing of simulation results: pure functions on arrays and result dicts.
 
-Used by the reproduction pipeline (``workflow/scripts``) and unit-tested on synthetic
+Used by the reproduction pipeline (the jobs of ``workflow/rules``) and unit-tested on synthetic
 data (``tests/test_analysis.py``). Nothing here knows about Snakemake, and nothing
 here adds physics: every quantity is a definition from the paper applied to the
 engine's output (``geldp.engine.io``).

@@ -120,7 +120,7 @@ def evidence(results: Mapping[str, Mapping[str, Any]], estimates: Mapping[str, A
 
     Args:
         results: case -> loaded result or failure marker (:func:`geldp.engine.io.load`).
-        estimates: the P1-P3 estimates (``results/parameters.json``).
+        estimates: the P1-P3 estimates (``results/readings/<reading>/parameters.json``).
         figures, headline_cfg, analysis_cfg: the configuration's sections of those names.
         metrics: case -> :func:`geldp.study.analysis.case_metrics` (computed when omitted).
     """
