@@ -66,10 +66,19 @@ def named_paths() -> list[tuple[str, str]]:
 
 
 @lru_cache(maxsize=1)
+def workflow_copy() -> Path:
+    """A copy of the workflow with the repository's own configuration (its dry runs leave the
+    checkout's results/ alone)."""
+    import tempfile
+
+    return wfutil.copy_workflow(Path(tempfile.mkdtemp(prefix="geldp-docs-")))
+
+
+@lru_cache(maxsize=1)
 def job_files() -> tuple[str, ...]:
     """Every output and log of every job of :data:`TARGETS` (a forced dry run of the repository's
     own configuration)."""
-    proc = wfutil.smk(ROOT, "-n", "-F", *TARGETS)
+    proc = wfutil.smk(workflow_copy(), "-n", "-F", *TARGETS)
     files = []
     for line in proc.stdout.splitlines():
         line = line.strip()
@@ -208,7 +217,7 @@ def test_every_target_the_docs_name_is_planned():
         elif "<" not in t:
             targets.add(t)
     assert {"all", "calibrate", "accuracy"} <= targets, named
-    proc = wfutil.smk(ROOT, "-n", *sorted(targets), check=False)
+    proc = wfutil.smk(workflow_copy(), "-n", *sorted(targets), check=False)
     assert proc.returncode == 0, proc.stderr[-2000:]
 
 
