@@ -61,7 +61,11 @@ def test_a_reading_option_is_resolved_by_the_engine():
 
 
 def test_the_shipped_labels_pass():
-    check_config(copy.deepcopy(BASE), SCHEMA)
+    cfg = copy.deepcopy(BASE)
+    labels = {name: opts.get("label") for name, opts in cfg["reading_options"].items()}
+    assert labels and all(labels.values()), labels  # every shipped reading has its label ...
+    assert check_config(cfg, SCHEMA) is None  # ... and the configuration is accepted as it is
+    assert {name: opts.get("label") for name, opts in cfg["reading_options"].items()} == labels  # unchanged
 
 
 @pytest.mark.parametrize("name", ["../../../../evil", "a/b", ".hidden", "-x", "", "x" * 65])

@@ -144,7 +144,9 @@ def test_duplicate_yaml_keys_and_non_mapping_files(tmp_path):
 
 
 def test_default_config_is_valid():
-    check_config(wfutil.base_config(), SCHEMA)
+    cfg = wfutil.base_config()
+    assert cfg["readings"] and cfg["figures"]  # the shipped files, merged
+    assert check_config(cfg, SCHEMA) is None  # accepted: no ConfigError
 
 
 @pytest.mark.parametrize("name,mutate,expected", BAD, ids=[b[0] for b in BAD])

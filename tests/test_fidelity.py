@@ -10,6 +10,7 @@ import pytest
 import yaml
 
 from geldp.engine.parameters import Parameters
+from geldp.study import analysis as A
 from geldp.study import claims as C
 from geldp.study import fidelity as F
 from geldp.study import headline as R
@@ -23,7 +24,9 @@ ANALYSIS = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())["analys
 
 def test_every_reading_is_valid_engine_input():
     for reading in F.READINGS.values():
-        Parameters(dict(reading.overrides))  # raises on an unknown key or a value out of range
+        resolved = Parameters(dict(reading.overrides)).as_dict()  # raises on an unknown key or a value out of range
+        for key, value in reading.overrides.items():  # each override is what the engine then runs with
+            assert resolved[key] == value, (reading.name, key, resolved[key], value)
 
 
 def test_config_readings_and_scans_exist():
@@ -60,14 +63,14 @@ def _series_result(copper, acid=None, inflow=None, **params):
 
 
 def test_mass_drift_definitions():
-    d = F.mass_drift(_series_result([1.0, 1.0, 1.1], acid=[2.0, 3.0, 4.0], inflow=[0.0, 1.0, 2.0]))
+    d = A.mass_drift(_series_result([1.0, 1.0, 1.1], acid=[2.0, 3.0, 4.0], inflow=[0.0, 1.0, 2.0]))
     assert d["copper"] == pytest.approx(0.1)
     assert d["acid"] == pytest.approx(0.0)
-    d = F.mass_drift(_series_result([1.0, 1.0], acid=[0.0, 0.0]))  # 0 M: nothing to conserve
+    d = A.mass_drift(_series_result([1.0, 1.0], acid=[0.0, 0.0]))  # 0 M: nothing to conserve
     assert math.isnan(d["acid"])
     # open systems: Model I, Scenario 3 with outflow at the top
-    assert math.isnan(F.mass_drift({**_series_result([1.0, 2.0]), "params": {"model": "I"}})["copper"])
-    assert math.isnan(F.mass_drift(_series_result([1.0, 0.5], scenario=3, outlet_condition="outflow"))["copper"])
+    assert math.isnan(A.mass_drift({**_series_result([1.0, 2.0]), "params": {"model": "I"}})["copper"])
+    assert math.isnan(A.mass_drift(_series_result([1.0, 0.5], scenario=3, outlet_condition="outflow"))["copper"])
 
 
 def test_crossing_and_account():
@@ -95,8 +98,8 @@ def test_failed_run_is_a_marker_with_the_engine_class():
 def test_literal_interface_does_not_conserve_copper():
     ok = run("s1_1M", {**COARSE, "t_end": 0.3}).as_dict()
     bad = run("s1_1M", {**COARSE, "t_end": 0.3, "interface_flux_scaling": "literal"}).as_dict()
-    assert F.mass_drift(ok)["copper"] < 1e-8
-    assert F.mass_drift(bad)["copper"] > 1e-3
+    assert A.mass_drift(ok)["copper"] < 1e-8
+    assert A.mass_drift(bad)["copper"] > 1e-3
 
 
 def test_reading_summary_uses_the_headline_logic():

@@ -407,3 +407,32 @@ def finite(x: Any) -> bool:
         return x is not None and math.isfinite(float(x))
     except (TypeError, ValueError):
         return False
+
+
+def mass_drift(result: Mapping[str, Any]) -> dict[str, float]:
+    """Largest relative drift of total copper and of acid (total minus net inflow).
+
+    ``copper``: max_t |C(t) - C(0)| / C(0) with C = ``series/copper_total``, only where
+    copper is closed in (Model II, and not Scenario 3 with the ``outflow`` top, where
+    copper leaves untracked; Model I has fixed fractions at both ends, so it is open);
+    ``acid``: the same for ``acid_total - acid_net_inflow``, relative to the largest
+    acid amount present or delivered. NaN where the check does not apply.
+    """
+    out = {"copper": float("nan"), "acid": float("nan")}
+    if not is_ok(result):
+        return out
+    s = result["series"]
+    p = result.get("params", {})
+    closed = p.get("model") == "II" and not (int(p.get("scenario", 1)) == 3 and p.get("outlet_condition") == "outflow")
+    if closed and "copper_total" in s:
+        c = np.asarray(s["copper_total"], float)
+        if c[0] > 0:
+            out["copper"] = float(np.max(np.abs(c - c[0])) / c[0])
+    if "acid_total" in s:
+        a = np.asarray(s["acid_total"], float)
+        inflow = np.asarray(s.get("acid_net_inflow", np.zeros_like(a)), float)
+        net = a - inflow
+        scale = max(float(np.max(np.abs(a))), float(np.max(np.abs(inflow))))
+        if scale > 1e-9:  # no acid at all (Scenario 3, 0 M): nothing to conserve
+            out["acid"] = float(np.max(np.abs(net - net[0])) / scale)
+    return out

@@ -9,7 +9,7 @@ engine defaults. This module holds
 * :func:`run_reading`: every case of the study under one reading, in this process
   (:func:`geldp.study.runs.run`; a fresh ``geldp`` process costs ~0.9 s of imports, a
   solve 0.05-0.3 s), failures kept as markers with the engine's failure class;
-* :func:`mass_drift`: the conservation check (``series/copper_total``,
+* :func:`geldp.study.analysis.mass_drift`: the conservation check (``series/copper_total``,
   ``series/acid_total`` minus ``series/acid_net_inflow``);
 * :func:`reading_summary`: the headline rows of one reading, judged by the same claims
   registry (:mod:`geldp.study.claims`) as the default headline table, and the study's
@@ -28,12 +28,11 @@ from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
-import numpy as np
-
 from . import analysis as A
 from . import claims as C
 from . import headline as H
 from .runs import run
+from .scans import closest_account
 
 
 # ---------------------------------------------------------------------------- readings
@@ -237,35 +236,6 @@ def run_reading(overrides: Mapping[str, Any], cases: Iterable[str],
     return {c: run(c, overrides, limits).as_dict() for c in cases}
 
 
-def mass_drift(result: Mapping[str, Any]) -> dict[str, float]:
-    """Largest relative drift of total copper and of acid (total minus net inflow).
-
-    ``copper``: max_t |C(t) - C(0)| / C(0) with C = ``series/copper_total``, only where
-    copper is closed in (Model II, and not Scenario 3 with the ``outflow`` top, where
-    copper leaves untracked; Model I has fixed fractions at both ends, so it is open);
-    ``acid``: the same for ``acid_total - acid_net_inflow``, relative to the largest
-    acid amount present or delivered. NaN where the check does not apply.
-    """
-    out = {"copper": float("nan"), "acid": float("nan")}
-    if not A.is_ok(result):
-        return out
-    s = result["series"]
-    p = result.get("params", {})
-    closed = p.get("model") == "II" and not (int(p.get("scenario", 1)) == 3 and p.get("outlet_condition") == "outflow")
-    if closed and "copper_total" in s:
-        c = np.asarray(s["copper_total"], float)
-        if c[0] > 0:
-            out["copper"] = float(np.max(np.abs(c - c[0])) / c[0])
-    if "acid_total" in s:
-        a = np.asarray(s["acid_total"], float)
-        inflow = np.asarray(s.get("acid_net_inflow", np.zeros_like(a)), float)
-        net = a - inflow
-        scale = max(float(np.max(np.abs(a))), float(np.max(np.abs(inflow))))
-        if scale > 1e-9:  # no acid at all (Scenario 3, 0 M): nothing to conserve
-            out["acid"] = float(np.max(np.abs(net - net[0])) / scale)
-    return out
-
-
 # ------------------------------------------------------------------------------ summary
 def _by_notes_order(entries):
     order = list(C.CLAIMS)
@@ -297,7 +267,7 @@ def reading_summary(name: str, results: Mapping[str, Mapping[str, Any]], estimat
     checks = {key: by_key[key]["verdict"] if key in by_key else H.NOT_COMPUTED for key in study_checks()}
     failures = {c: {"category": r.get("category", ""), "reason": r.get("reason", ""), "t_fail": r.get("t_fail")}
                 for c, r in results.items() if not A.is_ok(r)}
-    drift = {c: mass_drift(r) for c, r in results.items() if A.is_ok(r)}
+    drift = {c: A.mass_drift(r) for c, r in results.items() if A.is_ok(r)}
     cop = [d["copper"] for d in drift.values() if A.finite(d["copper"])]
     acid = [d["acid"] for d in drift.values() if A.finite(d["acid"])]
     verdicts = [r["verdict"] for r in rows]
@@ -470,7 +440,6 @@ def study(summaries: Sequence[Mapping[str, Any]], scan_rows: Sequence[Mapping[st
     rows (:func:`geldp.study.scans.scan`) and the headline's rows, for the active ``overrides``."""
     import json
 
-    from .scans import closest_account
 
     active = matching_reading(overrides)
     best = recommend(summaries, conservation_tol)

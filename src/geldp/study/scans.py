@@ -18,7 +18,6 @@ import numpy as np
 
 from . import analysis as A
 from . import claims as C
-from .fidelity import mass_drift
 from .runs import run
 
 
@@ -71,7 +70,7 @@ def scan(option: str, values: Sequence[Any], targets: Sequence[str], base: Mappi
                            copper_drift=float("nan"))
             else:
                 row.update(metric=target_value(t, res, cfg), status="ok", reason="",
-                           copper_drift=max(mass_drift(res[c])["copper"] for c in need))
+                           copper_drift=max(A.mass_drift(res[c])["copper"] for c in need))
             rows.append(row)
     return rows
 

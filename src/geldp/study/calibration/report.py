@@ -14,32 +14,8 @@ from typing import Any
 
 from . import targets as C
 from .problem import within
-
-
-def study_targets(res: Mapping[str, Any]) -> list[C.Target]:
-    """The study's fitted numbers, in their order."""
-    return [C.Target(**t) for t in res["targets"]]
-
-
-def fitted_ids(rows: Mapping[str, Mapping[str, Any]]) -> list[str]:
-    """The fitted numbers of a prediction's rows (they come first, in the targets' order)."""
-    return [k for k, r in rows.items() if r.get("fitted")]
-
-
-def fmt(x: Any, d: int = 3) -> str:
-    if x is None:
-        return ""
-    if isinstance(x, bool):
-        return "yes" if x else "**no**"
-    if isinstance(x, str):
-        return x
-    try:
-        x = float(x)
-    except (TypeError, ValueError):
-        return str(x)
-    if not math.isfinite(x):
-        return "inf" if x == math.inf else ("-inf" if x == -math.inf else "nan")
-    return f"{x:.{d}g}"
+from .targets import fitted_ids, fmt, study_targets, within_list
+from .verdict import identifiability, verdict
 
 
 def _table(header: Sequence[str], rows: Sequence[Sequence[Any]]) -> str:
@@ -216,7 +192,6 @@ def timing_table(res: Mapping[str, Any]) -> str:
 
 
 def markdown(res: Mapping[str, Any]) -> str:
-    from .verdict import identifiability, verdict
 
     ids = [t.id for t in study_targets(res)]
     by_id = {t.id: t for t in study_targets(res)}
@@ -269,19 +244,6 @@ def markdown(res: Mapping[str, Any]) -> str:
 
 
 # ----------------------------------------------------------------- the report's tables
-def within_list(pred: Mapping[str, Any]) -> tuple[list[str], list[str]]:
-    """(fitted numbers within tolerance, those outside, with their relative difference)."""
-    good, bad = [], []
-    for tid in fitted_ids(pred["rows"]):
-        row = pred["rows"][tid]
-        if row["within"]:
-            good.append(tid)
-        else:
-            rel = row["ours"] / row["paper"] - 1.0 if math.isfinite(row["ours"]) else float("nan")
-            bad.append(f"{tid} {fmt(row['ours'])} vs {fmt(row['paper'])} ({rel:+.1%})")
-    return good, bad
-
-
 def readings_rows(res: Mapping[str, Any]) -> list[dict[str, Any]]:
     """One row per discrete reading: chi², numbers within tolerance, the constants, best or not."""
     rows = []

@@ -215,3 +215,43 @@ def time_unit_equivalent(perm_scale: float, nu_dp_time_unit: float) -> dict[str,
     """The time-unit reading (rates xi, r, D^(a) divided by c, times in the paper's tau)
     at (c, nu) is the k_f-scale reading at (c, c nu): returns the latter's constants."""
     return {"perm_scale": perm_scale, "nu_dp": perm_scale * nu_dp_time_unit}
+
+
+# ------------------------------------------------------------- the rows of a prediction
+def study_targets(res: Mapping[str, Any]) -> list[Target]:
+    """The study's fitted numbers, in their order."""
+    return [Target(**t) for t in res["targets"]]
+
+
+def fitted_ids(rows: Mapping[str, Mapping[str, Any]]) -> list[str]:
+    """The fitted numbers of a prediction's rows (they come first, in the targets' order)."""
+    return [k for k, r in rows.items() if r.get("fitted")]
+
+
+def fmt(x: Any, d: int = 3) -> str:
+    if x is None:
+        return ""
+    if isinstance(x, bool):
+        return "yes" if x else "**no**"
+    if isinstance(x, str):
+        return x
+    try:
+        x = float(x)
+    except (TypeError, ValueError):
+        return str(x)
+    if not math.isfinite(x):
+        return "inf" if x == math.inf else ("-inf" if x == -math.inf else "nan")
+    return f"{x:.{d}g}"
+
+
+def within_list(pred: Mapping[str, Any]) -> tuple[list[str], list[str]]:
+    """(fitted numbers within tolerance, those outside, with their relative difference)."""
+    good, bad = [], []
+    for tid in fitted_ids(pred["rows"]):
+        row = pred["rows"][tid]
+        if row["within"]:
+            good.append(tid)
+        else:
+            rel = row["ours"] / row["paper"] - 1.0 if math.isfinite(row["ours"]) else float("nan")
+            bad.append(f"{tid} {fmt(row['ours'])} vs {fmt(row['paper'])} ({rel:+.1%})")
+    return good, bad

@@ -10,7 +10,7 @@ from typing import Any
 import numpy as np
 
 from . import targets as C
-from .report import fmt, study_targets, within_list
+from .targets import fmt, study_targets, within_list
 
 
 def _n(x: float) -> str:
