@@ -40,7 +40,7 @@ cluster:
 readings: [physical, calibrated, as_printed]
 
 # What each reading is (docs/readings.md): `base`, registry readings of the fidelity study
-# (src/geldp/study/fidelity.py READINGS, "+" composes) on top of the engine defaults; then its
+# (src/geldp/study/fidelity.py CHOICES, "+" composes) on top of the engine defaults; then its
 # `overrides` and `case_overrides`; its `analysis` keys replace those below. `overrides` and
 # `case_overrides` below apply to every reading, on top of its own. The calibrated reading is
 # defined in config/calibrated.yaml (what `snakemake calibrate` writes, plus its grids).
@@ -141,7 +141,7 @@ plot:
   dpi_other_readings: 100  # PNG resolution of every other reading's figures (PNG only: the reproduction document's)
 
 # Fidelity study (`snakemake --cores 2 sensitivity`, docs/fidelity.md): every headline case
-# under each reading of the paper (registry: src/geldp/study/fidelity.py READINGS, overrides
+# under each reading of the paper (registry: src/geldp/study/fidelity.py CHOICES, overrides
 # on top of the engine defaults, independent of `overrides` above), and one-parameter scans
 # that say what it would take to reach the numbers no reading reproduces.
 sensitivity:

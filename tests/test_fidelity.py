@@ -23,7 +23,7 @@ ANALYSIS = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())["analys
 
 
 def test_every_reading_is_valid_engine_input():
-    for reading in F.READINGS.values():
+    for reading in F.CHOICES.values():
         resolved = Parameters(dict(reading.overrides)).as_dict()  # raises on an unknown key or a value out of range
         for key, value in reading.overrides.items():  # each override is what the engine then runs with
             assert resolved[key] == value, (reading.name, key, resolved[key], value)
@@ -32,12 +32,12 @@ def test_every_reading_is_valid_engine_input():
 def test_config_readings_and_scans_exist():
     cfg = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())["sensitivity"]
     for name in cfg["readings"]:
-        assert name in F.READINGS
+        assert name in F.CHOICES
     from geldp.engine.cases import CASES
 
     assert set(cfg["cases"]) <= set(CASES)
     for spec in cfg["scans"].values():
-        assert spec.get("base", "default") in F.READINGS
+        assert spec.get("base", "default") in F.CHOICES
         for target in spec["targets"]:
             assert target in C.scan_targets()
 

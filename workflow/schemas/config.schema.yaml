@@ -22,10 +22,10 @@ definitions:
     # Placeholder: replaced by an enum of geldp.engine.parameters.PROFILE_NAMES.
     type: string
   reading_name:
-    # Placeholder: replaced by an enum of the fidelity study's readings (geldp.study.fidelity.READINGS).
+    # Placeholder: replaced by an enum of the fidelity study's readings (geldp.study.fidelity.CHOICES).
     type: string
   reading_combination:
-    # Placeholder: replaced by a pattern of fidelity reading names joined by "+" (geldp.study.fidelity.READINGS).
+    # Placeholder: replaced by a pattern of fidelity reading names joined by "+" (geldp.study.fidelity.CHOICES).
     type: string
   scan_target:
     # Placeholder: replaced by an enum of the scan targets (geldp.study.claims.scan_targets()).
@@ -61,7 +61,7 @@ definitions:
         description: one sentence on what the reading is (the readings table)
         $ref: "#/definitions/text"
       base:
-        description: fidelity registry readings (src/geldp/study/fidelity.py READINGS) joined by "+"
+        description: fidelity registry readings (src/geldp/study/fidelity.py CHOICES) joined by "+"
         $ref: "#/definitions/reading_combination"
         default: default
       overrides:
@@ -303,7 +303,7 @@ properties:
       dpi: {description: "PNG resolution of the default reading's figures (written as PNG and PDF)", type: integer, minimum: 30, maximum: 1200, default: 150}
       dpi_other_readings: {description: "PNG resolution of every other reading's figures (PNG only, shown side by side in results/reproduction.html)", type: integer, minimum: 30, maximum: 1200, default: 100}
   sensitivity:
-    description: the fidelity study (docs/fidelity.md); readings are names from geldp.study.fidelity.READINGS
+    description: the fidelity study (docs/fidelity.md); readings are names from geldp.study.fidelity.CHOICES
     type: object
     additionalProperties: false
     properties:
@@ -351,7 +351,7 @@ properties:
     properties:
       readings:
         description: >-
-          the discrete readings fitted: names of geldp.study.fidelity.READINGS, composed with "+"
+          the discrete readings fitted: names of geldp.study.fidelity.CHOICES, composed with "+"
           (overrides merged left to right)
         type: array
         uniqueItems: true

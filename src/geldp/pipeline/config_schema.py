@@ -108,14 +108,14 @@ def _build_full_schema(path: Path) -> dict[str, Any]:
     defs["profile_name"] = {"type": "string", "enum": list(PROFILE_NAMES),
                             "x-allowed": "one of " + ", ".join(PROFILE_NAMES)}
     from ..study.claims import COUNTERFACTUALS, scan_targets
-    from ..study.fidelity import READINGS
+    from ..study.fidelity import CHOICES
 
-    defs["reading_name"] = {"type": "string", "enum": list(READINGS),
-                            "x-allowed": "a reading of geldp.study.fidelity.READINGS: " + ", ".join(READINGS)}
-    names = "|".join(re.escape(r) for r in READINGS)
+    defs["reading_name"] = {"type": "string", "enum": list(CHOICES),
+                            "x-allowed": "a reading of geldp.study.fidelity.CHOICES: " + ", ".join(CHOICES)}
+    names = "|".join(re.escape(r) for r in CHOICES)
     defs["reading_combination"] = {"type": "string", "pattern": f"^({names})(\\+({names}))*$",
-                                   "x-allowed": "reading names of geldp.study.fidelity.READINGS joined by '+': "
-                                                + ", ".join(READINGS)}
+                                   "x-allowed": "reading names of geldp.study.fidelity.CHOICES joined by '+': "
+                                                + ", ".join(CHOICES)}
     targets = scan_targets()
     defs["scan_target"] = {"type": "string", "enum": targets, "x-allowed": "one of " + ", ".join(targets)}
     defs["counterfactual_name"] = {"type": "string", "enum": list(COUNTERFACTUALS),

@@ -73,7 +73,7 @@ def _fidelity_reading(job: Job) -> None:
     name = job.wildcards.fidelity_reading
     with job_log(job, c_level=True) as log:
         start = time.perf_counter()
-        reading = F.get_reading(name)
+        reading = F.get_choice(name)
         results = F.run_reading(reading.overrides, job.params.cases, dict(job.params.limits))
         summary = F.reading_summary(name, results, estimates(reading.overrides), job.params.figures,
                                     job.params.headline, job.params.analysis)
@@ -100,7 +100,7 @@ def _fidelity_scan(job: Job) -> None:
 
     spec = dict(job.params.spec)
     with job_log(job, c_level=True) as log:
-        base = F.get_reading(spec.get("base", "default")).overrides
+        base = F.get_choice(spec.get("base", "default")).overrides
         rows = S.scan(spec["option"], list(spec["values"]), list(spec["targets"]), base, job.params.analysis,
                       dict(job.params.limits))
         for r in rows:

@@ -217,13 +217,13 @@ def check_studies(config: Mapping[str, Any]) -> None:
                 _resolve(f"calibration.m_max_relaxed (reading {reading}, case {case})", case, relaxed)
     sens = config.get("sensitivity")
     if sens:
-        from ..study.fidelity import READINGS
+        from ..study.fidelity import CHOICES
         from ..study.scans import scan_cases
 
         limits = dict(sens.get("limits") or {})
         for reading in sens.get("readings") or []:
             for case in sens.get("cases") or used_cases(config):
-                _resolve(f"sensitivity (reading {reading}, case {case})", case, {**READINGS[reading].overrides, **limits})
+                _resolve(f"sensitivity (reading {reading}, case {case})", case, {**CHOICES[reading].overrides, **limits})
         for name, scan in (sens.get("scans") or {}).items():
             if str(scan["option"]).startswith("analysis."):
                 bad = [v for v in scan["values"] if not 0 < v < 1]
@@ -231,7 +231,7 @@ def check_studies(config: Mapping[str, Any]) -> None:
                     raise ConfigError(f"config sensitivity.scans.{name}.values: {bad[0]!r} is out of range "
                                       "(allowed: a release threshold between 0 and 1, exclusive)")
                 continue
-            base = dict(READINGS[scan.get("base", "default")].overrides)
+            base = dict(CHOICES[scan.get("base", "default")].overrides)
             cases = sorted({c for t in scan["targets"] for c in scan_cases(t)})
             for value in scan["values"]:
                 for case in cases:

@@ -1,11 +1,13 @@
 """Reproduction fidelity: which reading of the paper reproduces its numbers.
 
 The paper leaves several modelling choices open (NOTES.md, ambiguities 1-9). Each
-is an engine option; a *reading* is a named set of option overrides on top of the
-engine defaults. This module holds
+is an engine option; a :class:`Choice` is a named set of option overrides on top of the
+engine defaults (the study runs the cases under each and calls it a reading of the paper; a
+reading the whole pipeline runs as a dimension, with its label and analysis, is
+:class:`geldp.pipeline.readings.Reading`, built on one of these). This module holds
 
-* the registry of readings (:data:`READINGS`): the engine default, one alternative per
-  ambiguity, and the reading "as printed" (the literal text everywhere);
+* the registry of choices (:data:`CHOICES`): the engine default, one alternative per
+  ambiguity, and "as printed" (the literal text everywhere);
 * :func:`run_reading`: every case of the study under one reading, in this process
   (:func:`geldp.study.runs.run`; a fresh ``geldp`` process costs ~0.9 s of imports, a
   solve 0.05-0.3 s), failures kept as markers with the engine's failure class;
@@ -35,9 +37,11 @@ from .runs import run
 from .scans import closest_account
 
 
-# ---------------------------------------------------------------------------- readings
+# ---------------------------------------------------------------------------- choices
 @dataclass(frozen=True)
-class Reading:
+class Choice:
+    """One named set of engine overrides at the paper's open points (NOTES items ``notes``)."""
+
     name: str
     label: str
     notes: str  # NOTES.md ambiguity number(s)
@@ -65,40 +69,40 @@ AS_PRINTED = {
     "supernatant_domain": "fixed",          # NOTES 9: [1, 2] as printed
 }
 
-_READINGS = [
-    Reading("default", "engine defaults", "-", {},
+_CHOICES = [
+    Choice("default", "engine defaults", "-", {},
             "k_f0 = 4e-19 for a, b only; no mixing-entropy stress (mixing_prefactor 0); physical interface flux; "
             "fixed-fraction inlet, no-flux outlet; unscaled xi_Cu; local-permeability nu_DP; "
             "D^(a)_+/D = 3000; moving supernatant"),
-    Reading("kf0_table", "k_f0 = 1e-19 (Table) for a, b", "1", {"bare_permeability_m2": 1e-19},
+    Choice("kf0_table", "k_f0 = 1e-19 (Table) for a, b", "1", {"bare_permeability_m2": 1e-19},
             "alternative A: the Table's bare permeability in the estimation of a, b"),
-    Reading("kf0_4e-19_everywhere", "k_f0 = 4e-19 everywhere (tau = 2.5 s)", "1", dict(_KF0_EVERYWHERE),
+    Choice("kf0_4e-19_everywhere", "k_f0 = 4e-19 everywhere (tau = 2.5 s)", "1", dict(_KF0_EVERYWHERE),
             "alternative B: every unitless rate of the Table divided by 4 (nu_DP = 900 unchanged)"),
-    Reading("mixing_1000", "mixing prefactor 1000", "2", {"mixing_prefactor": 1000.0},
+    Choice("mixing_1000", "mixing prefactor 1000", "2", {"mixing_prefactor": 1000.0},
             "nu_DP/eta_DP with the caption's eta_DP = 0.9"),
-    Reading("mixing_table_units", "mixing prefactor 4000 (Table units)", "2", {"mixing_prefactor": 4000.0},
+    Choice("mixing_table_units", "mixing prefactor 4000 (Table units)", "2", {"mixing_prefactor": 4000.0},
             "kB T/(v_c pbar) from the Table's real units"),
-    Reading("interface_literal", "interface flux literal", "3", {"interface_flux_scaling": "literal"},
+    Choice("interface_literal", "interface flux literal", "3", {"interface_flux_scaling": "literal"},
             "Eq. ch2_dless_bc as printed (no factor alpha)"),
-    Reading("inlet_flux", "S3 inlet: flux Q = phi_f U", "4", {"inlet_condition": "flux"},
+    Choice("inlet_flux", "S3 inlet: flux Q = phi_f U", "4", {"inlet_condition": "flux"},
             "the text's inlet condition"),
-    Reading("outlet_outflow", "S3 top: outflow", "4", {"outlet_condition": "outflow"},
+    Choice("outlet_outflow", "S3 top: outflow", "4", {"outlet_condition": "outflow"},
             "solute leaves with the solvent at the top"),
-    Reading("scale_copper", "S2: xi_Cu scaled by R/R_e", "5", {"scale_copper_diffusivity": True},
+    Choice("scale_copper", "S2: xi_Cu scaled by R/R_e", "5", {"scale_copper_diffusivity": True},
             "Stokes-Einstein scaling of the copper diffusivities"),
-    Reading("scale_copper_gel", "S2: gel xi_Cu scaled by R/R_e", "5",
+    Choice("scale_copper_gel", "S2: gel xi_Cu scaled by R/R_e", "5",
             {"scale_copper_diffusivity": True, "scaled_copper_diffusivities": "gel"},
             "Stokes-Einstein scaling of the gel's copper diffusivity only (D^(a)_Cu kept)"),
-    Reading("nu_dp_constant", "nu_DP constant", "6", {"nu_dp_mode": "constant"},
+    Choice("nu_dp_constant", "nu_DP constant", "6", {"nu_dp_mode": "constant"},
             "nu_DP without its permeability dependence"),
-    Reading("acid_3083", "D^(a)_+/D = 3083 (Table 5.2e-3)", "8", {"supernatant_acid_diffusivity": 3083.0},
+    Choice("acid_3083", "D^(a)_+/D = 3083 (Table 5.2e-3)", "8", {"supernatant_acid_diffusivity": 3083.0},
             "the Table's rounded xi^(a)_+"),
-    Reading("supernatant_fixed", "fixed supernatant [1, 2]", "9", {"supernatant_domain": "fixed"},
+    Choice("supernatant_fixed", "fixed supernatant [1, 2]", "9", {"supernatant_domain": "fixed"},
             "the paper's approximation of the supernatant domain"),
-    Reading("as_printed", "as printed (literal text everywhere)", "1-9", dict(AS_PRINTED),
+    Choice("as_printed", "as printed (literal text everywhere)", "1-9", dict(AS_PRINTED),
             "the literal text at every open point (AS_PRINTED above)"),
 ]
-READINGS: dict[str, Reading] = {r.name: r for r in _READINGS}
+CHOICES: dict[str, Choice] = {r.name: r for r in _CHOICES}
 
 
 # ------------------------------------------------------------------------- the open points
@@ -175,8 +179,8 @@ def reading_choices(name: str, resolved: Mapping[str, Any], defaults: Mapping[st
         elif any(k in own for k in changed):
             why, matched = "this reading's own setting" + (f" ({description})" if description else ""), ""
         else:
-            parts = [p for p in base.split("+") if p in READINGS and any(k in READINGS[p].overrides for k in changed)]
-            why = "its base " + (", ".join(f"{p} ({READINGS[p].description})" for p in parts) or base)
+            parts = [p for p in base.split("+") if p in CHOICES and any(k in CHOICES[p].overrides for k in changed)]
+            why = "its base " + (", ".join(f"{p} ({CHOICES[p].description})" for p in parts) or base)
             matched = ""
         out.append({"reading": name, "notes": point.notes, "open point": point.title, "the paper": point.paper,
                     "choice": shown, "why": why, "picked to match": matched})
@@ -197,18 +201,18 @@ def matched_rows(resolved: Mapping[str, Any], defaults: Mapping[str, Any]) -> di
     return out
 
 
-def get_reading(name: str) -> Reading:
+def get_choice(name: str) -> Choice:
     try:
-        return READINGS[name]
+        return CHOICES[name]
     except KeyError:
-        raise KeyError(f"unknown reading {name!r}; known: {', '.join(READINGS)}") from None
+        raise KeyError(f"unknown reading {name!r}; known: {', '.join(CHOICES)}") from None
 
 
 def composed_overrides(name: str) -> dict[str, Any]:
     """The engine options of registry readings joined by ``+`` (merged left to right)."""
     out: dict[str, Any] = {}
     for part in name.split("+"):
-        out.update(get_reading(part).overrides)
+        out.update(get_choice(part).overrides)
     return out
 
 
@@ -217,7 +221,7 @@ def matching_reading(overrides: Mapping[str, Any]) -> str | None:
     from ..engine.parameters import Parameters
 
     target = Parameters(dict(overrides or {})).as_dict()
-    for name, reading in READINGS.items():
+    for name, reading in CHOICES.items():
         if Parameters(dict(reading.overrides)).as_dict() == target:
             return name
     return None
@@ -301,7 +305,7 @@ def table_rows(summaries: Sequence[Mapping[str, Any]], active: str | None = None
     """One row per reading: the headline numbers, checks, failures, conservation."""
     out = []
     for s in summaries:
-        reading = READINGS.get(s["reading"])
+        reading = CHOICES.get(s["reading"])
         row: dict[str, Any] = {
             "reading": s["reading"] + (" (active config)" if s["reading"] == active else ""),
             "label": reading.label if reading else "", "notes": reading.notes if reading else "",
@@ -358,7 +362,7 @@ def recommend(summaries: Sequence[Mapping[str, Any]], tol: float = CONSERVATION_
     ok = [s for s in summaries if conserves(s, tol) and not s["failures"]]
     if not ok:
         return None
-    order = list(READINGS)
+    order = list(CHOICES)
     ok.sort(key=lambda s: (-s["n_reproduced"], order.index(s["reading"]) if s["reading"] in order else 999))
     return ok[0]["reading"]
 
@@ -455,8 +459,8 @@ def study(summaries: Sequence[Mapping[str, Any]], scan_rows: Sequence[Mapping[st
     head = (f"Active configuration (config `overrides` = {json.dumps(dict(overrides))}): reading "
             f"**{active or 'none of the registry'}**. Best supported reading (most rows reproduced among the "
             f"mass-conserving readings without failed runs): **{best}**.")
-    readings = [f"`{s['reading']}` (NOTES {READINGS[s['reading']].notes if s['reading'] in READINGS else '?'}): "
-                f"{READINGS[s['reading']].description if s['reading'] in READINGS else ''}; "
+    readings = [f"`{s['reading']}` (NOTES {CHOICES[s['reading']].notes if s['reading'] in CHOICES else '?'}): "
+                f"{CHOICES[s['reading']].description if s['reading'] in CHOICES else ''}; "
                 f"overrides `{json.dumps(s.get('overrides', {}))}`" for s in summaries]
     failures = [f"{name} / {case}: {info['reason']}" for name, fl in failed.items() for case, info in fl.items()]
     intro = (f"Every headline claim (P1-E1) that the active configuration (reading {active or 'custom'}) does "

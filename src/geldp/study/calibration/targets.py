@@ -22,7 +22,7 @@ Free constants (:data:`VARIABLES`; fitted in transformed coordinates ``x``):
 * ``release_threshold`` in [1e-3, 0.5] (defines tau_total, claim S1a; the paper gives none;
   config default 0.01), ``x = log thr``. Analysis only: it never re-runs a simulation.
 
-Discrete readings: names of :data:`geldp.study.fidelity.READINGS`, composed with ``+``
+Discrete readings: names of :data:`geldp.study.fidelity.CHOICES`, composed with ``+``
 (``inlet_flux+scale_copper``); the list is config ``calibration.readings``.
 """
 
@@ -163,7 +163,7 @@ SIM_VARS = ("mixing_prefactor", "perm_scale", "nu_dp")
 THR = "release_threshold"
 
 # ----------------------------------------------------------------------------- readings
-# The discrete readings: names of the fidelity registry (geldp.study.fidelity.READINGS),
+# The discrete readings: names of the fidelity registry (geldp.study.fidelity.CHOICES),
 # composed with "+" (overrides merged left to right); config calibration.readings lists
 # them (these are the schema's default: the readings that conserve mass; the fixed
 # supernatant leaks copper, docs/fidelity.md, and is only evaluated at the best constants).

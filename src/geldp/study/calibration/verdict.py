@@ -125,9 +125,9 @@ def verdict(res: Mapping[str, Any]) -> str:
                       "not the default 0.01")
     if v["mixing_prefactor"] > 1000:
         causes.append(f"the mixing stress acts with a prefactor near the Table's units ({_n(v['mixing_prefactor'])})")
-    from ..fidelity import READINGS
+    from ..fidelity import CHOICES
 
-    desc = "; ".join(READINGS[p].description for p in best.split("+") if p in READINGS and p != "default")
+    desc = "; ".join(CHOICES[p].description for p in best.split("+") if p in CHOICES and p != "default")
     if desc:
         causes.append(f"the best reading, `{best}`: {desc}")
     parts.append("Most likely causes, from the fit: " + "; ".join(causes) + ".")
