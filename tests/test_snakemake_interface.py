@@ -79,3 +79,36 @@ def test_every_rule_calls_the_package_one_way():
                 assert RUN_CALL.match(body[0]), f"{path.name}:{k + 2}: {body[0].strip()}"
                 indent = len(body[0]) - len(body[0].lstrip())
                 assert len(body) < 2 or len(body[1]) - len(body[1].lstrip()) < indent, f"{path.name}:{k + 3}"
+
+
+# the one exception to `threads: THREADS`: it times whole Snakemake runs with every core held
+WHOLE_MACHINE = {"study_cost": "workflow.cores"}
+RULE = re.compile(r"^(?P<indent> *)rule(?: (?P<name>\w+))?:\n(?P<body>.*?)(?=^ *rule(?: \w+)?:\n|\Z)", re.S | re.M)
+
+
+def rule_threads() -> dict[str, str | None]:
+    """Every rule with a ``run:`` (its name, or its ``name:`` expression) -> its ``threads:``."""
+    out = {}
+    for path in workflow_files():
+        for m in RULE.finditer(path.read_text()):
+            body = m.group("body")
+            if "    run:\n" not in body:
+                continue
+            name = m.group("name") or re.search(r"name:\s*\n\s*(\S+)", body).group(1)
+            threads = re.search(r"^\s+threads: (.+)$", body, re.M)
+            out[name] = threads.group(1).strip() if threads else None
+    return out
+
+
+def test_every_job_takes_the_same_threads():
+    """One rule for every job (docs/pipeline.md): ``threads: THREADS`` (0 while the pool's
+    workers bound the CPU work, else 1), the study-cost benchmark apart."""
+    threads = rule_threads()
+    assert len(threads) >= 30, sorted(threads)
+    assert {n: t for n, t in threads.items() if t != "THREADS"} == WHOLE_MACHINE
+
+
+def test_a_rule_without_threads_is_found():
+    text = "rule a:\n    output:\n        'x'\n    run:\n        jobs.a(Job(input, output, params, wildcards, log, threads, config))\n"
+    found = {m.group("name"): re.search(r"^\s+threads: (.+)$", m.group("body"), re.M) for m in RULE.finditer(text)}
+    assert found == {"a": None}

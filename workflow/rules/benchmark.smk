@@ -134,6 +134,7 @@ rule benchmark_report:
         ),
     log:
         f"{BENCH_DIR}/logs/benchmark.log",
+    threads: THREADS
     params:
         cfg=BENCH,
     run:
@@ -224,6 +225,7 @@ rule accuracy_table:
         ),
     log:
         "results/logs/accuracy.log",
+    threads: THREADS
     params:
         cfg=BENCH["accuracy"],
     run:

@@ -109,6 +109,7 @@ rule calibrate:
         reading="results/calibration/calibrated_reading.yaml",
     log:
         "results/logs/calibration.log",
+    threads: THREADS
     params:
         parts=CALIBRATION_PARTS,
         cfg=config["calibration"],

@@ -100,6 +100,7 @@ rule fidelity_table:
         ),
     log:
         "results/logs/sensitivity/table.log",
+    threads: THREADS
     params:
         # the default reading's options: the study marks the registry reading it corresponds to
         overrides=READINGS[DEFAULT_READING].options(None, config),

@@ -93,6 +93,7 @@ for _family, _members in FAMILIES.items():
             [simulation_log(c) for c in _members],
         group:
             "sims"
+        threads: THREADS
         resources:
             runtime=RESOURCES["simulate"]["runtime"] * len(_members),
             mem_mb=RESOURCES["simulate"]["mem_mb"],
@@ -114,6 +115,7 @@ for _family, _members in FAMILIES.items():
             [in_reading(f"logs/check/{c}.log") for c in _members],
         group:
             "sims"
+        threads: THREADS
         resources:
             **RESOURCES["check"],
         params:
@@ -167,6 +169,7 @@ for _reading in [r for r in READINGS if FAMILIES and COUNTERFACTUAL_SETS[r]]:
             [simulation_log(run, _reading) for run in COUNTERFACTUAL_SETS[_reading]],
         group:
             "sims"
+        threads: THREADS
         resources:
             runtime=RESOURCES["simulate"]["runtime"] * max(1, len(COUNTERFACTUAL_SETS[_reading])),
             mem_mb=RESOURCES["simulate"]["mem_mb"],

@@ -24,6 +24,7 @@ rule stress_run:
         f"{STRESS_DIR}/logs/{{srun}}.log",
     group:
         "stress"
+    threads: THREADS
     params:
         spec=lambda wc: STRESS_RUNS[wc.srun],
         max_wall_time=STRESS["max_wall_time"],
@@ -50,6 +51,7 @@ rule stress_report:
         ),
     log:
         f"{STRESS_DIR}/logs/stress.log",
+    threads: THREADS
     params:
         cfg=STRESS,
     run:

@@ -234,13 +234,14 @@ def accuracy_table(job: Job) -> None:
 
 # ------------------------------------------------------------------------------- stress
 def stress_run(job: Job) -> None:
-    """One run of the stress map -> its class and evidence (JSON), in this process (a run is
-    bounded by its wall-clock budget, and classified, not timed)."""
+    """One run of the stress map -> its class and evidence (JSON) (a run is bounded by its
+    wall-clock budget, and classified, not timed)."""
     from ..engine.io import write_bytes_atomic
     from ..study import stress as ST
 
     with job_log(job) as log:
-        row = ST.run_one(job.wildcards.srun, job.params.spec, job.params.max_wall_time)
+        # in a worker process where the run has them (geldp.pipeline.pool), as the other runs
+        row = pool.call(ST.run_one, run_id=job.wildcards.srun, spec=job.params.spec, max_wall_time=job.params.max_wall_time)
         print(f"{row['id']}: {row['class']} {row['evidence']}".rstrip(), file=log)
     write_bytes_atomic(job.output[0], json.dumps(row, indent=1, default=str).encode())
 
