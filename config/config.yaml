@@ -69,28 +69,10 @@ overrides: {}
 case_overrides: {}
 
 # Which cases each figure shows; a figure target runs only these simulations.
-figures:
-  model1:
-    cases: [model1_alpha10, model1_alpha20, model1_alpha80, model1_alpha200, model1_alpha770]
-    profile_case: model1_alpha20
-    profile_times: [0.0, 0.05, 0.2, 0.5, 1.0, 2.0, 5.0]
-  ap_Phi_model1:
-    cases: [model1_alpha20]
-    profile_case: model1_alpha20
-    profile_times: [0.0, 0.05, 0.2, 0.5, 1.0, 2.0, 5.0]
-  ch2_figure1:
-    cases: [s1_1M, s1_2M, s1_5M]
-  app_figure2:
-    cases: [s1_1M, s1_2M, s1_5M]
-  ch2_figure5:
-    cases: [s2_R1.00, s2_R1.25, s2_R1.50, s2_R1.75, s2_R2.00, s2_R2.25, s2_R2.50, s2_R2.75, s2_R3.00]
-  ap_phi_varying_R:
-    cases: [s2_R1.00, s2_R1.25, s2_R1.50, s2_R1.75, s2_R2.00, s2_R2.25, s2_R2.50, s2_R2.75, s2_R3.00]
-  diffusive_force_vs_diffusiophoretic_force:
-    cases: [s2_R1.00, s2_R2.00, s2_R3.00]
-  ch2_figure3:
-    cases: [s3_0M, s3_1M, s3_2M, s3_5M]
-    inset_t_max: 0.5        # right end of the semilog insets (b), (d), in tau
+# figures: which cases each figure shows, and its settings: by default its declaration's
+# (src/geldp/report.py FIGURES; docs/config.md lists them); override any of them here, e.g.
+#   figures:
+#     ch2_figure1: {cases: [s1_1M, s1_5M]}
 
 analysis:
   # tau_total: first time phi_b_total(t) <= release_threshold * phi_b_total(0)

@@ -35,6 +35,11 @@ BAD = [
     ("unknown-top-key", lambda c: _set(c, "foo", 1), ["config foo:", "unknown key", "allowed"]),
     ("unknown-analysis-key", lambda c: _set(c, "analysis.bogus", 1), ["analysis.bogus", "unknown key"]),
     ("unknown-figure", lambda c: _set(c, "figures.fig99", {"cases": ["s1_1M"]}), ["figures.fig99", "unknown key", "model1"]),
+    # a case of another kind than the figure draws: refused before any simulation runs for it
+    ("figure-case-of-another-kind", lambda c: _set(c, "figures.ch2_figure1.cases", ["s1_1M", "s3_5M"]),
+     ["config figures.ch2_figure1.cases: 's3_5M' is a Model II, Scenario 3 case", "draws Model II, Scenario 1 cases"]),
+    ("figure-profile-case-of-another-kind", lambda c: _set(c, "figures.model1.profile_case", "s1_1M"),
+     ["config figures.model1.profile_case: 's1_1M' is a Model II, Scenario 1 case", "draws Model I cases"]),
     ("unknown-engine-option", lambda c: _set(c, "overrides.nonsense", 1), ["overrides.nonsense", "unknown key", "geldp options"]),
     ("negative-diffusivity", lambda c: _set(c, "overrides.xi_copper", -1), ["overrides.xi_copper", "-1", "> 0"]),
     ("negative-diffusivity-case", lambda c: _set(c, "case_overrides", {"s1_1M": {"supernatant_acid_diffusivity": -3.0}}),

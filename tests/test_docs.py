@@ -106,7 +106,10 @@ def missing_paths(paths, files) -> list[str]:
 
 
 def _schema():
-    return yaml.safe_load((ROOT / "workflow" / "schemas" / "config.schema.yaml").read_text())
+    """The configuration's full schema (the static file with the generated parts: the figures)."""
+    from geldp.pipeline.config_schema import full_schema
+
+    return full_schema(ROOT / "workflow" / "schemas" / "config.schema.yaml")
 
 
 def _key_exists(schema: dict, parts: list[str]) -> bool:

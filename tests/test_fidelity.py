@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import wfutil
 import yaml
 
 from geldp.engine.parameters import Parameters
@@ -103,7 +104,7 @@ def test_literal_interface_does_not_conserve_copper():
 
 
 def test_reading_summary_uses_the_headline_logic():
-    cfg = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
+    cfg = wfutil.base_config()
     cases = ["s1_1M", "s1_5M"]
     results = {c: run(c, {**COARSE, "mixing_prefactor": 0.0}).as_dict() for c in cases}
     summ = F.reading_summary("mixing_table_units", results, estimates({}), cfg["figures"], cfg["headline"], cfg["analysis"])

@@ -8,7 +8,6 @@ import json
 from pathlib import Path
 
 import wfutil
-import yaml
 
 from geldp.engine.errors import SimulationError
 from geldp.engine.io import save_marker
@@ -17,7 +16,7 @@ from geldp.pipeline import jobs
 from geldp.pipeline import tables as T
 from geldp.pipeline.job import Job, named
 
-CONFIG = yaml.safe_load((wfutil.ROOT / "config" / "config.yaml").read_text())
+CONFIG = wfutil.base_config()
 HOSTILE = "<img src=x onerror=alert(1)><script>alert(2)</script>"
 
 

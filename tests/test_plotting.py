@@ -3,7 +3,6 @@ a PDF draws the figure twice, with the same bytes as matplotlib's extra layout p
 drawn in threads of one process, one at a time (geldp.plotting.common.LOCK)."""
 
 import io
-from pathlib import Path
 
 from geldp.plotting import common, paper
 
@@ -52,14 +51,14 @@ def test_a_figure_is_laid_out_once_and_saved_in_two_draws(tmp_path, monkeypatch)
     """A pipeline figure (one of its cases simulated, the others listed as missing) has no layout
     engine once made, so its PNG and PDF take one draw each; with matplotlib's placeholder engine
     (what Figure.tight_layout leaves) they take two each, for the same bytes."""
-    import yaml
+    import wfutil
     from matplotlib.figure import Figure
 
     from geldp.engine.cases import case_parameters
     from geldp.engine.io import load, save_result
     from geldp.engine.simulation import simulate
 
-    cfg = yaml.safe_load((Path(__file__).resolve().parents[1] / "config" / "config.yaml").read_text())
+    cfg = wfutil.base_config()
     name = "ch2_figure1"
     spec = cfg["figures"][name]
     case = spec["cases"][0]

@@ -45,10 +45,11 @@ RESULTS = f"results/readings/{READING}"
 
 
 def base_config() -> dict:
-    """The configuration the Snakefile reads: config/config.yaml, then config/calibrated.yaml."""
-    from geldp.pipeline.validation import WORKFLOW_FILES, merged_files
+    """The configuration the Snakefile reads: config/config.yaml, then config/calibrated.yaml,
+    with the schema's defaults (the figures' from their declarations, geldp.report.FIGURES)."""
+    from geldp.pipeline.validation import SCHEMA, WORKFLOW_FILES, apply_defaults, merged_files
 
-    return merged_files([ROOT / f for f in WORKFLOW_FILES])
+    return apply_defaults(merged_files([ROOT / f for f in WORKFLOW_FILES]), SCHEMA)
 
 
 def small_config(**case_overrides) -> dict:

@@ -110,12 +110,6 @@ definitions:
     uniqueItems: true
     items: {$ref: "#/definitions/case_name"}
     minItems: 1
-  figure:
-    type: object
-    additionalProperties: false
-    properties:
-      cases: {description: "the cases drawn", $ref: "#/definitions/case_list"}
-    required: [cases]
   job_resources:
     type: object
     additionalProperties: false
@@ -192,42 +186,9 @@ properties:
       $ref: "#/definitions/option_values"
     default: {}
   figures:
+    # Placeholder: replaced by one entry per figure of geldp.report.FIGURES, each with that
+    # figure's keys and their defaults (geldp.pipeline.config_schema.figures_schema).
     description: "which cases each figure shows; a figure target runs only these simulations"
-    type: object
-    additionalProperties: false
-    properties:
-      model1:
-        description: "Model I heights and profiles (Fig. model1)"
-        type: object
-        additionalProperties: false
-        properties:
-          cases: {description: "the cases drawn", $ref: "#/definitions/case_list"}
-          profile_case: {description: "the case whose profiles are drawn", $ref: "#/definitions/case_name"}
-          profile_times: {description: "the times (tau) of the profiles", $ref: "#/definitions/times"}
-        required: [cases, profile_case, profile_times]
-      ap_Phi_model1:
-        description: "Model I solvent fraction profiles"
-        type: object
-        additionalProperties: false
-        properties:
-          cases: {description: "the cases drawn", $ref: "#/definitions/case_list"}
-          profile_case: {description: "the case whose profiles are drawn", $ref: "#/definitions/case_name"}
-          profile_times: {description: "the times (tau) of the profiles", $ref: "#/definitions/times"}
-        required: [cases, profile_case, profile_times]
-      ch2_figure1: {$ref: "#/definitions/figure"}
-      app_figure2: {$ref: "#/definitions/figure"}
-      ch2_figure5: {$ref: "#/definitions/figure"}
-      ap_phi_varying_R: {$ref: "#/definitions/figure"}
-      diffusive_force_vs_diffusiophoretic_force: {$ref: "#/definitions/figure"}
-      ch2_figure3:
-        type: object
-        additionalProperties: false
-        properties:
-          cases: {description: "the cases drawn", $ref: "#/definitions/case_list"}
-          inset_t_max: {description: "right end (tau) of the semilog insets (b), (d)", type: number, exclusiveMinimum: 0, maximum: 1.0e+6}
-        required: [cases]
-    required: [model1, ap_Phi_model1, ch2_figure1, app_figure2, ch2_figure5, ap_phi_varying_R,
-               diffusive_force_vs_diffusiophoretic_force, ch2_figure3]
   analysis:
     description: "post-processing definitions the paper leaves open"
     type: object
@@ -505,4 +466,4 @@ properties:
           required: [case, axes]
     required: [max_wall_time, blocks]
 # the sections whose values live only in config/config.yaml (the others have schema defaults)
-required: [figures, analysis, headline, sensitivity, benchmark, stress]
+required: [analysis, headline, sensitivity, benchmark, stress]

@@ -28,6 +28,13 @@ class Case:
     overrides: dict[str, Any] = field(default_factory=dict)
     group: str = "paper"
 
+    @property
+    def kind(self) -> str:
+        """Its model and scenario: what a figure of that kind draws (geldp.report.Figure.kind)."""
+        if self.overrides.get("model") == "I":
+            return "Model I"
+        return f"Model II, Scenario {int(self.overrides.get('scenario', 1))}"
+
 
 def _build() -> dict[str, Case]:
     cases: list[Case] = []

@@ -120,10 +120,28 @@ def _build_full_schema(path: Path) -> dict[str, Any]:
     defs["scan_target"] = {"type": "string", "enum": targets, "x-allowed": "one of " + ", ".join(targets)}
     defs["counterfactual_name"] = {"type": "string", "enum": list(COUNTERFACTUALS),
                                    "x-allowed": "one of geldp.study.claims.COUNTERFACTUALS: " + ", ".join(COUNTERFACTUALS)}
+    schema["properties"]["figures"] = figures_schema(schema["properties"]["figures"]["description"])
     window = _option_schema(OPTIONS["t_end"])
     window["description"] = "a time window t/tau (the range of the engine option t_end)"
     defs["window"] = window
     return schema
+
+
+def figures_schema(description: str) -> dict[str, Any]:
+    """The ``figures`` section: one entry per figure of :data:`geldp.report.FIGURES`, each with
+    the keys its declaration has (:data:`geldp.report.SETTINGS`) and their defaults."""
+    import copy
+
+    from ..report import FIGURES, SETTINGS
+
+    entries = {}
+    for label, figure in FIGURES.items():
+        keys = {key: {"description": SETTINGS[key].description, **copy.deepcopy(dict(SETTINGS[key].schema)),
+                      "default": copy.deepcopy(default)} for key, default in figure.settings.items()}
+        entries[label] = {"description": f"{figure.title}; it draws {figure.kind} cases", "type": "object",
+                          "additionalProperties": False, "properties": keys, "default": {}}
+    return {"description": description, "type": "object", "additionalProperties": False, "properties": entries,
+            "default": {}}
 
 
 # ----------------------------------------------------------------------------- messages

@@ -40,6 +40,7 @@ from typing import Any
 
 from ..engine.cases import CASES
 from ..engine.parameters import OPTIONS, PROFILE_NAMES
+from ..report import FIGURES
 
 _IMPORT = {"done": False}
 _IMPORT_LOCK = threading.Lock()
@@ -75,26 +76,22 @@ class Consumer:
     trajectory: bool = False
 
 
-_PROFILE_M2 = ("J", "free_copper", "z_supernatant", "supernatant_copper")
 # The one declaration of what every consumer reads (a simulation stores the union of the
-# profiles its consumers read, and no raw trajectory unless one asks): a code fact, next to the
-# code that reads them (geldp.study.analysis, geldp.study.claims, geldp.plotting.paper)
+# profiles its consumers read, and no raw trajectory unless one asks): the tables and the
+# headline here, next to the code that reads them (geldp.study.analysis, geldp.study.claims);
+# each figure's from its declaration (geldp.report.FIGURES: ``reads`` for its cases,
+# ``profile_reads`` for its profile case)
 CONSUMERS: dict[str, Consumer] = {
     # tidy_series (f_DP, f_el) and tidy_profiles of every case
     "tables": Consumer("all", ("J", "free_copper", "bound_copper", "strain_rate", "diffusiophoretic_force",
                                "elastic_force")),
     "headline": Consumer("all", ("strain_rate", "diffusiophoretic_force", "elastic_force")),  # A1, S2c
-    "headline_m2": Consumer("figures.model1.profile_case", _PROFILE_M2),  # M2: phi0 in gel and supernatant
-    "model1": Consumer("figures.model1.cases"),
-    "model1_profile": Consumer("figures.model1.profile_case", _PROFILE_M2),
-    "ap_Phi_model1": Consumer(profiles=("free_copper",)),
-    "ch2_figure1": Consumer(),
-    "app_figure2": Consumer(profiles=("strain_rate", "diffusiophoretic_force")),
-    "ch2_figure5": Consumer(),
-    "ap_phi_varying_R": Consumer(),
-    "diffusive_force_vs_diffusiophoretic_force": Consumer(profiles=("diffusiophoretic_force", "elastic_force")),
-    "ch2_figure3": Consumer(),
+    "headline_m2": Consumer("figures.model1.profile_case", FIGURES["model1"].profile_reads),  # M2: phi0 in gel and supernatant
 }
+for _figure in FIGURES.values():
+    CONSUMERS[_figure.label] = Consumer(profiles=_figure.reads)
+    if _figure.profile_reads:
+        CONSUMERS[f"{_figure.label}_profile"] = Consumer(f"figures.{_figure.label}.profile_case", _figure.profile_reads)
 
 
 def consumer_cases(figures: Mapping[str, Any], name: str, consumer: Consumer, figure_cases: Mapping[str, list],

@@ -342,6 +342,23 @@ def check_workflow_config(config: dict, files, schema_path: str | Path = SCHEMA)
     return apply_defaults(config, schema_path)
 
 
+def check_figure_cases(config: Mapping[str, Any]) -> None:
+    """Every case a figure is given is of the kind it draws (geldp.report.Figure.kind): one
+    line before any job, not a simulation run for a figure that cannot draw it."""
+    from ..engine.cases import CASES
+    from ..report import FIGURES
+
+    for label, spec in (config.get("figures") or {}).items():
+        figure = FIGURES[label]
+        for key in ("cases", "profile_case"):
+            given = spec.get(key)
+            given = [given] if isinstance(given, str) else list(given or [])
+            bad = [c for c in given if c in CASES and CASES[c].kind != figure.kind]
+            if bad:
+                raise ConfigError(f"config figures.{label}.{key}: {bad[0]!r} is a {CASES[bad[0]].kind} case; "
+                                  f"{label} draws {figure.kind} cases")
+
+
 def check_config(config: Mapping[str, Any], schema_path: str | Path = SCHEMA) -> None:
     """Raise :class:`ConfigError` (one line) for the first problem in ``config``."""
     if not isinstance(config, Mapping):
@@ -353,6 +370,7 @@ def check_config(config: Mapping[str, Any], schema_path: str | Path = SCHEMA) ->
 
     filled = apply_defaults(copy.deepcopy(_coerced(config)), schema_path)
     check_readings(filled)
+    check_figure_cases(filled)
     check_engine_options(filled, used_cases(filled))
     check_studies(config)
 

@@ -239,24 +239,12 @@ def fig_ch2_figure3(results, spec, analysis_cfg):
     return finish(fig, bad)
 
 
-FIGURE_FUNCTIONS = {
-    "model1": fig_model1,
-    "ap_Phi_model1": fig_ap_Phi_model1,
-    "ch2_figure1": fig_ch2_figure1,
-    "app_figure2": fig_app_figure2,
-    "ch2_figure5": fig_ch2_figure5,
-    "ap_phi_varying_R": fig_ap_phi_varying_R,
-    "diffusive_force_vs_diffusiophoretic_force": fig_diffusive_force_vs_diffusiophoretic_force,
-    "ch2_figure3": fig_ch2_figure3,
-}
-
-
 def make_figure(name: str, results, spec, analysis_cfg, dpi: float = 100.0):
     """Figure ``name``, laid out at ``dpi`` (pass the PNG's, so the PNG reuses the layout's text)."""
-    try:
-        func = FIGURE_FUNCTIONS[name]
-    except KeyError:
-        raise ValueError(f"unknown figure {name!r}; known: {', '.join(FIGURE_FUNCTIONS)}") from None
+    func = globals().get(f"fig_{name}")  # each figure of geldp.report.FIGURES is drawn by fig_<label>
+    if not callable(func):
+        known = sorted(k[len("fig_"):] for k, v in globals().items() if k.startswith("fig_") and callable(v))
+        raise ValueError(f"unknown figure {name!r}: no function fig_{name} draws it; known: {', '.join(known)}")
     token = FIGURE_DPI.set(float(dpi))
     try:
         return func(results, spec, analysis_cfg)
