@@ -18,9 +18,30 @@ OUTPUTS = {
 }
 
 
+# the study jobs that compute (their input: the study library, not the plotting code)
+RUNS = {"fidelity_reading", "fidelity_scan", "benchmark_reference", "benchmark_sweep", "benchmark_explicit",
+        "benchmark_gci", "stress_run"}
+
+
+def _edited(d, rel):
+    """Edit ``d/rel`` (a comment appended: Snakemake compares a small input's checksum, not
+    only its time), newer than every output."""
+    import os
+    import time
+
+    path = d / rel
+    path.write_text(path.read_text() + "\n# an edit\n")
+    os.utime(path, (time.time() + 5, time.time() + 5))
+
+
 def test_every_study_target_runs_and_writes_its_results(tmp_path):
     d = wfutil.copy_workflow(tmp_path / "w", wfutil.small_study_config())
     wfutil.smk(d, *OUTPUTS, timeout=600)
+    # docs/pipeline.md, "Which edits re-run what": a plotting edit re-runs the studies' reports, never their runs
+    _edited(d, "src/geldp/plotting/common.py")
+    planned = wfutil.dry_run_jobs(wfutil.smk(d, "-n", *OUTPUTS).stdout)
+    assert planned and not RUNS & set(planned), planned
+    assert {"fidelity_table", "benchmark_report", "stress_report"} <= set(planned), planned
     for target, files in OUTPUTS.items():
         for name in files:
             path = d / "results" / name

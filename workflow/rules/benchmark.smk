@@ -110,7 +110,7 @@ rule benchmark_report:
         sweeps=expand(BENCH_RUN["sweep"], bcase=BENCH["cases"], bsolver=BENCH["solvers"]),
         explicit=expand(BENCH_RUN["explicit"], bcase=BENCH["cases"]),
         gci=expand(BENCH_RUN["gci"], bcase=BENCH["cases"]),
-        lib=LIB["study"],
+        lib=LIB["study_reports"],
     output:
         rows=f"{BENCH_DIR}/work_precision.csv",
         summary=f"{BENCH_DIR}/summary.csv",
@@ -155,7 +155,7 @@ rule benchmark_scaling:
     """Cost against grid N and time window, per solver (config benchmark.scaling)."""
     input:
         ENGINE_SOURCES,
-        lib=LIB["study"],
+        lib=LIB["study_reports"],
     output:
         rows=f"{BENCH_DIR}/scaling/rows.csv",
         summary=f"{BENCH_DIR}/scaling/summary.csv",
@@ -197,7 +197,7 @@ rule accuracy_case:
     """One case of one reading against the finer grid."""
     input:
         ENGINE_SOURCES,
-        lib=LIB["study"],
+        lib=LIB["study_runs"],
     output:
         ACCURACY,
     log:
@@ -214,7 +214,7 @@ rule accuracy_table:
     """Every reading's cases against the finer grid; the worst relative error per reading."""
     input:
         rows=expand(ACCURACY, reading=list(READINGS), case=ALL_CASES),
-        lib=LIB["study"],
+        lib=LIB["study_reports"],
     output:
         csv="results/tables/accuracy.csv",
         md="results/tables/accuracy.md",
@@ -246,7 +246,7 @@ rule study_cost:
     """A study's wall time from empty against its forward runs and the local cores."""
     input:
         ENGINE_SOURCES,
-        lib=LIB["study"],
+        lib=LIB["study_reports"],
     output:
         csv=f"{BENCH_DIR}/studies/cost.csv",
         png=report(

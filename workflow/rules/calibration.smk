@@ -28,7 +28,7 @@ rule calibration_part:
     """One part of the joint calibration, from the parts it needs."""
     input:
         ENGINE_SOURCES,
-        lib=LIB["study"],
+        lib=LIB["study_runs"],
         parts=lambda wc: expand(
             CALIBRATION_PART,
             calibration_part=_calibration.needs(wc.calibration_part, CALIBRATION),
@@ -54,7 +54,7 @@ rule calibrate:
     profiles, held-out, leave-one-out, verdict)."""
     input:
         parts=expand(CALIBRATION_PART, calibration_part=CALIBRATION_PARTS),
-        lib=LIB["study"],
+        lib=LIB["study_reports"],
     output:
         json="results/calibration/calibration.json",
         md="results/calibration/calibration.md",

@@ -55,7 +55,10 @@ LIB = {
         "pipeline/render.py",
     ),
     "captions": sources("report.py", "study/claims.py", "pipeline/jobs.py"),
-    "study": sources(
+    # a study's runs (calibration parts, fidelity readings and scans, accuracy cases) read the
+    # study library; its reports (tables and plots) the plotting and rendering code too
+    "study_runs": sources("study/*.py", "study/calibration/*.py", "pipeline/study_jobs.py"),
+    "study_reports": sources(
         "study/*.py",
         "study/calibration/*.py",
         "plotting/*.py",

@@ -32,7 +32,7 @@ rule fidelity_reading:
     """Every headline case under one reading (engine API, one process): headline rows, drift, failures."""
     input:
         ENGINE_SOURCES,
-        lib=LIB["study"],
+        lib=LIB["study_runs"],
     output:
         READING,
     log:
@@ -54,7 +54,7 @@ rule fidelity_scan:
     """One-parameter scan (config sensitivity.scans.<scan>) of the registry numbers it targets."""
     input:
         ENGINE_SOURCES,
-        lib=LIB["study"],
+        lib=LIB["study_runs"],
     output:
         SCAN,
     log:
@@ -76,7 +76,7 @@ rule fidelity_table:
         readings=expand(READING, fidelity_reading=SENS_READINGS),
         scans=expand(SCAN, scan=list(SENS_SCANS)),
         headline=HEADLINE["csv"].format(reading=DEFAULT_READING),
-        lib=LIB["study"],
+        lib=LIB["study_reports"],
     output:
         csv="results/tables/sensitivity.csv",
         md="results/tables/sensitivity.md",

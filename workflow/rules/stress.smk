@@ -36,7 +36,7 @@ rule stress_report:
     """The stress map: table (CSV, HTML) and figure (report category 5 Performance)."""
     input:
         runs=expand(STRESS_RUN, srun=list(STRESS_RUNS)),
-        lib=LIB["study"],
+        lib=LIB["study_reports"],
     output:
         csv=f"{STRESS_DIR}/stress_map.csv",
         html=report(
