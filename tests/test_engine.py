@@ -297,3 +297,17 @@ for name in ("rhs_kernel", "banded_jacobian_kernel", "margin_kernel", "monitor_k
     counts = {name: rest for name, *rest in map(str.split, out.stdout.splitlines())}
     assert counts == {k: ["1", "Array"] for k in ("rhs_kernel", "banded_jacobian_kernel", "margin_kernel",
                                                    "monitor_kernel")}, out.stdout
+
+
+def test_every_solver_choice_is_a_registered_solver():
+    """The option's choices are the registry's names (geldp.engine.solver.SOLVERS), each making a
+    py-pde solver: adding a solver is one entry there."""
+    from pde.solvers.base import SolverBase
+
+    from geldp.engine.model import GelDiffusiophoresisPDE
+    from geldp.engine.solver import SOLVERS
+
+    assert tuple(OPTIONS["solver"].choices) == tuple(SOLVERS)
+    params = case_parameters("s1_1M", {"n_gel": 8, "n_supernatant": 8})
+    for name, make in SOLVERS.items():
+        assert isinstance(make(GelDiffusiophoresisPDE(params), params), SolverBase), name

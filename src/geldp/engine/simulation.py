@@ -12,7 +12,7 @@ from pde.trackers.interrupts import FixedInterrupts
 from .control import RunGuard, RunInterrupted, stop_reason
 from .model import GelDiffusiophoresisPDE
 from .parameters import Parameters, output_times
-from .solver import CompactEulerSolver, CVODESolver, ScipyBDFSolver, SimulationError, WellPosednessMonitor
+from .solver import SOLVERS, CVODESolver, ScipyBDFSolver, SimulationError, WellPosednessMonitor
 
 
 @dataclass
@@ -32,15 +32,8 @@ class Result:
 
 
 def make_solver(model: GelDiffusiophoresisPDE, params: Parameters):
-    kw = dict(rtol=params.rtol, atol=params.atol, max_steps=params.max_steps,
-              check_parabolicity=params.check_parabolicity)
-    if params.solver == "cvode":
-        return CVODESolver(model, max_order=params.bdf_max_order, **kw)
-    if params.solver == "scipy_bdf":
-        return ScipyBDFSolver(model, sparse=True, **kw)
-    if params.solver == "scipy_bdf_dense":
-        return ScipyBDFSolver(model, sparse=False, **kw)
-    return CompactEulerSolver(model)
+    """The py-pde solver of the run's ``solver`` option (:data:`geldp.engine.solver.SOLVERS`)."""
+    return SOLVERS[params.solver](model, params)
 
 
 def simulate(

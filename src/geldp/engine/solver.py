@@ -373,3 +373,19 @@ class CompactEulerSolver(EulerSolver):
             return state_data
 
         return single_step
+
+
+def _compact_options(params) -> dict:
+    return dict(rtol=params.rtol, atol=params.atol, max_steps=params.max_steps,
+                check_parabolicity=params.check_parabolicity)
+
+
+# The engine option ``solver`` (geldp.engine.parameters: its choices are these names): each
+# value's py-pde solver, made for a model under the run's options; the one place a solver is
+# added (tests/test_engine.py checks the option's choices against it)
+SOLVERS = {
+    "cvode": lambda model, params: CVODESolver(model, max_order=params.bdf_max_order, **_compact_options(params)),
+    "scipy_bdf": lambda model, params: ScipyBDFSolver(model, sparse=True, **_compact_options(params)),
+    "scipy_bdf_dense": lambda model, params: ScipyBDFSolver(model, sparse=False, **_compact_options(params)),
+    "explicit": lambda model, params: CompactEulerSolver(model),
+}
