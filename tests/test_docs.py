@@ -8,13 +8,13 @@ from __future__ import annotations
 
 import fnmatch
 import re
-from functools import lru_cache
 from pathlib import Path
 
 import pytest
 import wfutil
 import yaml
 
+pytestmark = pytest.mark.xdist_group("docs")  # one worker makes the dry runs
 ROOT = Path(__file__).resolve().parents[1]
 DOCS = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
 # the package's and the workflow's docstrings and comments name paths too (not the names of the
@@ -65,20 +65,18 @@ def named_paths() -> list[tuple[str, str]]:
     return out
 
 
-@lru_cache(maxsize=1)
-def workflow_copy() -> Path:
+@pytest.fixture(scope="module")
+def workflow_copy(tmp_path_factory) -> Path:
     """A copy of the workflow with the repository's own configuration (its dry runs leave the
     checkout's results/ alone)."""
-    import tempfile
-
-    return wfutil.copy_workflow(Path(tempfile.mkdtemp(prefix="geldp-docs-")))
+    return wfutil.copy_workflow(tmp_path_factory.mktemp("docs"))
 
 
-@lru_cache(maxsize=1)
-def job_files() -> tuple[str, ...]:
+@pytest.fixture(scope="module")
+def job_files(workflow_copy) -> tuple[str, ...]:
     """Every output and log of every job of :data:`TARGETS` (a forced dry run of the repository's
     own configuration)."""
-    proc = wfutil.smk(workflow_copy(), "-n", "-F", *TARGETS)
+    proc = wfutil.smk(workflow_copy, "-n", "-F", *TARGETS)
     files = []
     for line in proc.stdout.splitlines():
         line = line.strip()
@@ -191,10 +189,10 @@ def named_targets() -> list[tuple[str, str]]:
     return out
 
 
-def test_every_repository_path_the_docs_name_exists():
+def test_every_repository_path_the_docs_name_exists(job_files):
     paths = named_paths()
     assert len(paths) > 100, len(paths)  # the scan finds the docs' paths
-    bad = missing_paths(paths, job_files())
+    bad = missing_paths(paths, job_files)
     assert bad == [], "\n".join(bad)
 
 
@@ -206,7 +204,7 @@ def test_every_config_key_the_docs_name_is_in_the_schema():
     assert bad == [], "\n".join(bad)
 
 
-def test_every_target_the_docs_name_is_planned():
+def test_every_target_the_docs_name_is_planned(workflow_copy):
     from geldp.report import FIGURES
 
     readings = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())["readings"]
@@ -220,21 +218,21 @@ def test_every_target_the_docs_name_is_planned():
         elif "<" not in t:
             targets.add(t)
     assert {"all", "calibrate", "accuracy"} <= targets, named
-    proc = wfutil.smk(workflow_copy(), "-n", *sorted(targets), check=False)
+    proc = wfutil.smk(workflow_copy, "-n", *sorted(targets), check=False)
     assert proc.returncode == 0, proc.stderr[-2000:]
 
 
 # the checks can fail: a path, a key and a target that do not exist are found
 @pytest.mark.parametrize("path", ["src/geldp/model.py", "results/sims/{case}.h5", "results/tables/metrics.csv",
                                   "config/as_printed.yaml"])
-def test_a_path_that_does_not_exist_is_found(path):
-    assert missing_paths([("x", path)], job_files()) == [f"x: {path}"]
+def test_a_path_that_does_not_exist_is_found(path, job_files):
+    assert missing_paths([("x", path)], job_files) == [f"x: {path}"]
 
 
-def test_paths_that_exist_are_not_found():
+def test_paths_that_exist_are_not_found(job_files):
     ok = ["src/geldp/engine/model.py", "results/readings/<reading>/sims/{case}.h5",
           "results/readings/physical/tables/metrics.csv", "src/geldp/{engine,study}/", "results/quarantine/physical/x"]
-    assert missing_paths([("x", p) for p in ok], job_files()) == []
+    assert missing_paths([("x", p) for p in ok], job_files) == []
 
 
 def test_a_key_that_does_not_exist_is_found():
