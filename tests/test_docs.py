@@ -76,14 +76,7 @@ def workflow_copy(tmp_path_factory) -> Path:
 def job_files(workflow_copy) -> tuple[str, ...]:
     """Every output and log of every job of :data:`TARGETS` (a forced dry run of the repository's
     own configuration)."""
-    proc = wfutil.smk(workflow_copy, "-n", "-F", *TARGETS)
-    files = []
-    for line in proc.stdout.splitlines():
-        line = line.strip()
-        for key in ("output:", "log:"):
-            if line.startswith(key):
-                files += [f.strip() for f in line[len(key):].split(",")]
-    return tuple(files)
+    return tuple(f for job in wfutil.jobs_of_dag(workflow_copy, *TARGETS, keys=("output:", "log:")) for f in job)
 
 
 def missing_paths(paths, files) -> list[str]:

@@ -289,15 +289,16 @@ def faults_run(factory):
 
 
 # --- an interrupted run, resumed (tests/test_resume.py, tests/test_determinism.py) ------
-def jobs_of_dag(d: Path) -> list[frozenset[str]]:
-    """The outputs of every job of the full DAG (from a forced dry run's job listing)."""
-    out = smk(d, "-n", "-F", "--quiet", "progress").stdout
+def jobs_of_dag(d: Path, *targets: str, keys=("output:",)) -> list[frozenset[str]]:
+    """The outputs (``keys``: also ``log:``) of every job of the DAG of ``targets`` (default:
+    the default target), from a forced dry run's job listing."""
+    out = smk(d, "-n", "-F", "--quiet", "progress", "--", *targets).stdout
     jobs = []
-    for block in out.split("\n\n"):
-        for line in block.splitlines():
-            line = line.strip()
-            if line.startswith("output:"):
-                jobs.append(frozenset(x.strip() for x in line[len("output:"):].split(",")))
+    for line in out.splitlines():
+        line = line.strip()
+        for key in keys:
+            if line.startswith(key):
+                jobs.append(frozenset(x.strip() for x in line[len(key):].split(",")))
     return jobs
 
 

@@ -360,9 +360,8 @@ def check_writable(folder="results") -> None:
                           f"(make it writable, or run in another directory with --directory)") from None
 
 
-def startup_pass(sims="results/readings/physical/sims", quarantine_dir="results/quarantine/physical",
-                 locks=".snakemake/locks", out=None, checks="results/readings/physical/checks",
-                 plan: dict[str, dict[str, Any]] | None = None, stamps="results/readings/physical/plans") -> dict[str, Path]:
+def startup_pass(sims, quarantine_dir, locks=".snakemake/locks", out=None, checks=None,
+                 plan: dict[str, dict[str, Any]] | None = None, stamps=None) -> dict[str, Path]:
     """Before the workflow plans anything (the main process only):
 
     * corrupt result files go to ``quarantine_dir`` and their check records

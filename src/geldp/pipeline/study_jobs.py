@@ -239,10 +239,14 @@ def stress_run(job: Job) -> None:
     from ..engine.io import write_bytes_atomic
     from ..study import stress as ST
 
+    # in a worker process where the run has them (geldp.pipeline.pool), as the other runs, its
+    # integrators' messages kept for the log
+    row, printed = pool.call(_quiet, func=ST.run_one, run_id=job.wildcards.srun, spec=job.params.spec,
+                             max_wall_time=job.params.max_wall_time)
     with job_log(job) as log:
-        # in a worker process where the run has them (geldp.pipeline.pool), as the other runs
-        row = pool.call(ST.run_one, run_id=job.wildcards.srun, spec=job.params.spec, max_wall_time=job.params.max_wall_time)
         print(f"{row['id']}: {row['class']} {row['evidence']}".rstrip(), file=log)
+        if printed.strip():
+            print("integrator messages:\n" + printed.strip(), file=log)
     write_bytes_atomic(job.output[0], json.dumps(row, indent=1, default=str).encode())
 
 
