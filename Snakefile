@@ -46,12 +46,19 @@ onstart:
     # the worker processes of the simulation, figure and study jobs (geldp.pipeline.pool),
     # started here, in the main thread; they ignore the signals, which this process handles
     _pool.start()
+    # temporary files that killed runs left behind (geldp.pipeline.integrity.remove_stale_parts);
+    # a run's work, not its plan's: a dry run, --lint or --report writes nothing
+    for _folder in STALE_PART_FOLDERS:
+        for _tmp in _integrity.remove_stale_parts(_folder):
+            print(f"integrity: removed stale temporary file {_tmp}", file=_sys.stderr)
 
 
 rule all:
     default_target: True
     input:
-        ALL_SIMS,
+        with_set_aside(ALL_SIMS),
+        # the counterfactual runs' records (the headline asks for the runs themselves)
+        set_aside_of([sim(run, r) for r in READINGS for run in COUNTERFACTUAL_PLAN[r]]),
         ALL_CHECKS,
         EVERY_READINGS_FIGURES,
         every_reading([ESTIMATES]),

@@ -25,9 +25,12 @@ HDF5_GROUPS = ("profiles/", "series/")
 CONFIGS = sorted((ROOT / "config").glob("*.yaml"))
 TOP = ("src", "workflow", "config", "docs", "tests", "tools", "profiles", "envs", "benchmarks", "results", ".ci")
 PATH = re.compile(r"(?<![\w./@-])((?:%s)/[\w./{}<>*@,|-]*)" % "|".join(re.escape(t) for t in TOP))
-# results/ that no job writes: Snakemake's --report, what is set aside or stamped before planning,
-OUTSIDE_JOBS = ("results/report.html", "results/report.zip", "results/quarantine/", "results/readings/*/plans/",
-                "results/benchmarks/", "results/benchmark/goals.md")  # (the last two: the benchmarks/ scripts write them)
+# results/ that no planned job of a clean run declares: Snakemake's --report, what the set_aside
+# jobs write (planned only for a file that cannot be used), the simulations' records of what they
+# made (beside their results), what the benchmarks/ scripts write
+OUTSIDE_JOBS = ("results/report.html", "results/report.zip", "results/quarantine/", "results/set_aside",
+                "results/logs/set_aside/", "results/readings/*/plans/", "results/benchmarks/",
+                "results/benchmark/goals.md")
 # every target the docs name, made in one forced dry run (the listing gives every output and log)
 TARGETS = ("all", "calibrate", "fidelity", "benchmark", "accuracy", "scaling", "stress", "study_cost")
 FILE_SUFFIXES = {"py", "yaml", "md", "smk", "h5", "json", "csv", "html", "png", "pdf", "log", "txt", "zip", "rst"}

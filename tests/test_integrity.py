@@ -9,7 +9,7 @@ import pytest
 import wfutil
 
 from geldp.engine.io import CorruptResultError, load
-from geldp.pipeline.integrity import classify, startup_pass
+from geldp.pipeline.integrity import classify, planning_pass, set_aside, untrusted_results
 
 pytestmark = pytest.mark.skipif(not wfutil.HAVE_GELDP, reason="geldp CLI not installed")
 
@@ -30,7 +30,7 @@ def test_loaders_refuse_truncated_files(clean_run, tmp_path):
 
 
 def test_results_that_cannot_be_trusted_are_remade(clean_run, tmp_path):
-    """Every kind of result file the start-up pass sets aside, planted at once in a finished run
+    """Every kind of result file the planning pass sets aside, planted at once in a finished run
     (in place on the shared clean run: a copy elsewhere would change the absolute paths of its
     library inputs and re-run everything): a truncated file, garbage with an HDF5 magic, an
     altered value (not even newer than its products), two stale temporary files, a valid
@@ -69,36 +69,45 @@ def test_results_that_cannot_be_trusted_are_remade(clean_run, tmp_path):
                                                  "acid_fraction": 0.012}))
     save_result(sims / "s3_0M.h5", by_hand, "s3_0M")
 
+    hour_ago = stamp / 1e9 - 3600  # a temporary file nobody writes any more
+    for tmp in (sims / ".s3_0M.h5.abc123.part", check_part):
+        os.utime(tmp, (hour_ago, hour_ago))
+    before = wfutil.tree_state(d / "results")
+
     proc = wfutil.smk(d, "-n")
     err = proc.stderr
     lines = [x for x in err.splitlines() if x.startswith("integrity:")]
-    assert len(lines) == 7, err
-    assert "s1_5M.h5" in err and "s3_5M.h5" in err and err.count("stale temporary") == 2
-    assert not check_part.exists()
+    assert len(lines) == 5, err
+    assert "s1_5M.h5" in err and "s3_5M.h5" in err
     assert "s1_1M.h5: content does not match its digest" in err
     assert "results/readings/physical/sims/s2_R1.00.h5 holds case 's2_R2.00', planned 's2_R1.00'; it will be re-made" in err
     by_hand_line = next(x for x in lines if "s3_0M.h5 was made" in x)
     assert "acid_fraction = 0.012 (planned 0.0)" in by_hand_line and "a copy is kept" in by_hand_line
-    assert len(list(quarantine.iterdir())) == 4  # three corrupt files moved, a copy of the one made by hand
+    assert wfutil.tree_state(d / "results") == before  # the plan moved, copied and removed nothing
     stats = wfutil.dry_run_jobs(proc.stdout)
-    assert stats["simulate"] == 5 and stats["check_simulation"] == 5
+    assert stats["set_aside"] == 5 and stats["simulate"] == 5 and stats["check_simulation"] == 5
     # exactly the figures that show the five cases (and the tables), nothing else
     remade = {"s1_5M", "s3_5M", "s1_1M", "s2_R1.00", "s3_0M"}
     figs = {r for r in stats if r.startswith("plot_")}
     assert figs == {f"plot_{f}" for f, cases in wfutil.SMALL_FIGURES.items() if remade & set(cases)}, stats
-    wfutil.smk(d)  # (it names the two valid files again: they are still there, to be re-made)
-    assert len(list(quarantine.iterdir())) == 4  # the copy is kept once
+    proc = wfutil.smk(d)
+    assert (proc.stdout + proc.stderr).count("removed stale temporary file") == 2 and not check_part.exists()
+    assert len(list(quarantine.iterdir())) == 4  # three corrupt files moved, a copy of the one made by hand
     for name in wfutil.TABLES:
         assert wfutil.table_differences(d / wfutil.RESULTS / name, clean / wfutil.RESULTS / name) == [], name
     assert attributes(sims / "s3_0M.h5")["params"] == planned and attributes(sims / "s2_R1.00.h5")["case"] == "s2_R1.00"
     assert "Nothing to be done" in wfutil.smk(d, "-n").stdout
 
 
-def test_startup_pass_keeps_markers_and_results(faults_run, tmp_path):
+def test_the_planning_pass_keeps_markers_and_results(faults_run, tmp_path):
+    from geldp.engine.io import attributes
+
     faults, _ = faults_run
     sims = tmp_path / "sims"
     shutil.copytree(faults / "results/readings/physical" / "sims", sims)
-    assert startup_pass(sims, tmp_path / "q", tmp_path / "locks", checks=tmp_path / "checks") == {}
+    plan = {p.stem: {"case": attributes(p)["case"], "params": attributes(p)["params"]} for p in sims.glob("*.h5")}
+    assert any(classify(p) == "marker" for p in sims.glob("*.h5"))
+    assert untrusted_results(sims, plan, tmp_path / "plans", tmp_path / "q") == []
     assert not (tmp_path / "q").exists()
     assert sorted(p.name for p in sims.glob("*.h5")) == sorted(p.name for p in (faults / "results/readings/physical" / "sims").glob("*.h5"))
 
@@ -126,7 +135,7 @@ def _peak_rss_mb() -> float:
 def test_a_crafted_dataset_shape_is_refused_before_anything_is_allocated(small_result, tmp_path, shape):
     """A dataset added with a huge shape and few chunks written (a file of a few hundred KB
     claiming up to 72 TiB) is refused by its layout and sizes, in one line, before any
-    allocation; the start-up pass quarantines it and the process does not grow."""
+    allocation; the set_aside job quarantines it and the process does not grow."""
     import h5py
 
     bad = tmp_path / "sims" / "s1_1M.h5"
@@ -140,8 +149,10 @@ def test_a_crafted_dataset_shape_is_refused_before_anything_is_allocated(small_r
     with pytest.raises(CorruptResultError) as err:
         classify(bad)
     assert "claims shape" in str(err.value) and "\n" not in str(err.value)
-    moved = startup_pass(tmp_path / "sims", tmp_path / "quarantine", checks=None, stamps=tmp_path / "plans", plan={})
-    assert not bad.exists() and len(list((tmp_path / "quarantine").iterdir())) == 1, moved
+    (item,) = untrusted_results(tmp_path / "sims", {"s1_1M": {}}, tmp_path / "plans", tmp_path / "quarantine")
+    assert item["action"] == "move" and bad.exists()  # found while planning, read only
+    set_aside(item, tmp_path / "record.json")  # the set_aside job
+    assert not bad.exists() and len(list((tmp_path / "quarantine").iterdir())) == 1, item
     assert _peak_rss_mb() - before < 100
 
 
@@ -160,7 +171,7 @@ def test_a_dataset_stored_elsewhere_is_refused(small_result, tmp_path):
 @pytest.mark.parametrize("kind", ["fifo", "directory"])
 def test_a_special_file_in_place_of_a_result_never_blocks_and_is_set_aside(tmp_path, kind):
     """A FIFO (opening it would block for ever) or a directory where a result belongs: one line,
-    at once, and set aside by the start-up pass."""
+    at once, while the workflow plans, and set aside by its set_aside job."""
     import os
     import threading
 
@@ -178,8 +189,10 @@ def test_a_special_file_in_place_of_a_result_never_blocks_and_is_set_aside(tmp_p
         except CorruptResultError as err:
             seen["error"] = str(err)
         out = io.StringIO()
-        startup_pass(sims, tmp_path / "quarantine", checks=None, stamps=tmp_path / "plans", plan={}, out=out)
+        seen["items"] = planning_pass(sims, tmp_path / "quarantine", tmp_path / "plans", {"s3_2M": {}}, out=out)
         seen["lines"] = out.getvalue().splitlines()
+        seen["left"] = path.exists()
+        set_aside(seen["items"][0], tmp_path / "record.json")
 
     t = threading.Thread(target=run, daemon=True)
     t.start()
@@ -187,4 +200,27 @@ def test_a_special_file_in_place_of_a_result_never_blocks_and_is_set_aside(tmp_p
     assert not t.is_alive(), f"blocked on the {kind}"
     error, lines = seen.get("error", ""), seen.get("lines")
     assert ("a FIFO" if kind == "fifo" else "a directory") in error and "\n" not in error, error
-    assert not path.exists() and len(lines) == 1 and "moved to" in lines[0], lines
+    assert seen["left"] and len(lines) == 1 and "moved to" in lines[0], lines  # the plan only names it
+    assert not path.exists() and len(list((tmp_path / "quarantine").iterdir())) == 1
+
+
+def test_a_broken_calibration_part_is_named_while_planning_and_moved_by_its_job(tmp_path):
+    """geldp.pipeline.integrity.broken_parts (read only, while the workflow plans) names a
+    truncated part among the planned ones and leaves it; its set_aside job moves it to the
+    quarantine (its folder kept), so the part's job re-makes it."""
+    import json
+
+    from geldp.pipeline.integrity import broken_parts
+
+    parts = tmp_path / "parts"
+    (parts / "fits").mkdir(parents=True)
+    good = {"part": "fits/a", "result": {}, "line": "", "counters": {}, "wall_s": 0.1}
+    (parts / "fits" / "a.json").write_text(json.dumps(good))
+    (parts / "fits" / "b.json").write_text(json.dumps({**good, "part": "fits/b"})[:20])  # truncated
+    (parts / "other.json").write_text("{")  # not a planned part: not this workflow's to set aside
+    (item,) = broken_parts(parts, ["fits/a", "fits/b"], tmp_path / "quarantine")
+    assert item["path"] == str(parts / "fits" / "b.json") and "not a complete calibration part" in item["line"]
+    assert (parts / "fits" / "b.json").exists()
+    set_aside(item, tmp_path / "record.json")
+    assert not (parts / "fits" / "b.json").exists() and len(list((tmp_path / "quarantine" / "fits").iterdir())) == 1
+    assert json.loads((tmp_path / "record.json").read_text())["item"] == item

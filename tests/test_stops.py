@@ -40,7 +40,7 @@ MATRIX = [pytest.param(target, sig, group, id=f"{target.replace(' ', '_')}-{sig.
 
 @pytest.mark.parametrize("target,sig,group", MATRIX)
 def test_a_signal_to_the_process_or_its_group_stops_the_run(tmp_path, target, sig, group):
-    d = wfutil.stop_workflows(tmp_path, 1, planned=target == "cluster job")[0]
+    d = wfutil.stop_workflows(tmp_path, 1)[0]
     o = wfutil.stop_once(d, target, sig, group)
     # the simulation in flight would run for hours: a run gone within the limit stopped it
     # inside its step instead of waiting for it

@@ -153,11 +153,23 @@ def test_bad_input_fails_the_rule(workdir, tmp_path):
 
 
 def test_lint_and_report(workdir, tmp_path):
+    """--lint and --report, and a dry run, of a finished run: the report, and no file under
+    results/ changed (content or time): planning writes nothing (docs/reliability.md)."""
+    before = wfutil.tree_state(workdir / "results")
     lint = smk(workdir, "--lint", check=False)
     assert "Congratulations" in lint.stdout + lint.stderr, lint.stdout + lint.stderr
     smk(workdir, "--report", str(tmp_path / "report.html"))  # not into the shared run's results/
     html = (tmp_path / "report.html").read_text()
     assert "Verdict:" in html and "reproduced" in html
+    assert "Nothing to be done" in smk(workdir, "-n").stdout
+    assert wfutil.tree_state(workdir / "results") == before
+
+
+def test_a_dry_run_of_a_fresh_copy_leaves_no_results(tmp_path):
+    d = wfutil.copy_workflow(tmp_path / "wf", wfutil.small_config())
+    planned = dry_run_jobs(smk(d, "-n").stdout)
+    assert planned.get("simulate") == len(wfutil.SMALL_CASES), planned
+    assert not (d / "results").exists()
 
 
 def test_the_report_refuses_outputs_that_are_not_current(workdir, tmp_path):

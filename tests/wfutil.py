@@ -170,6 +170,19 @@ def geldp(*args, timeout=60) -> subprocess.CompletedProcess:
                           timeout=timeout)
 
 
+def tree_state(folder: Path) -> dict[str, tuple]:
+    """Every file and folder under ``folder`` -> (modification time in ns, size, SHA-256 of a
+    regular file's bytes): what a step that must write nothing leaves as it was."""
+    import hashlib
+
+    state = {}
+    for path in sorted(Path(folder).rglob("*")) if Path(folder).exists() else []:
+        st = path.lstat()
+        digest = hashlib.sha256(path.read_bytes()).hexdigest() if path.is_file() and not path.is_symlink() else ""
+        state[str(path.relative_to(folder))] = (st.st_mtime_ns, st.st_size, digest)
+    return state
+
+
 def dry_run_jobs(output: str) -> dict[str, int]:
     """rule -> count from the 'Job stats' table of a dry run."""
     stats = {}
@@ -440,12 +453,9 @@ STOP_TARGETS = {
 STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
 
 
-def stop_workflows(parent: Path, n: int, planned: bool = True) -> list[Path]:
-    """``n`` copies of the small configuration with one simulation that never ends by itself,
-    ``planned`` (the main process's parse writes the plan stamps a cluster job's input needs)."""
+def stop_workflows(parent: Path, n: int) -> list[Path]:
+    """``n`` copies of the small configuration with one simulation that never ends by itself."""
     first = copy_workflow(parent / "wf0", small_config(**{SLOW_CASE: dict(SLOW_OPTIONS)}))
-    if planned:
-        smk(first, "-n", "--quiet", "all")
     others = [parent / f"wf{i}" for i in range(1, n)]
     for d in others:
         shutil.copytree(first, d, symlinks=True)

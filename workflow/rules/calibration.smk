@@ -18,6 +18,14 @@ CALIBRATION = {
 }
 CALIBRATION_PARTS = _calibration.names(CALIBRATION)
 CALIBRATION_PART = "results/calibration/parts/{calibration_part}.json"
+# read only, while the workflow plans: a broken part (truncated, edited) gets a set_aside job
+# (moved to results/quarantine/calibration/) and is re-made
+if workflow.is_main_process:
+    for _item in _integrity.broken_parts(
+        "results/calibration/parts", CALIBRATION_PARTS, "results/quarantine/calibration"
+    ):
+        print(_item["line"], file=_sys.stderr)
+        SET_ASIDE[_item["token"]] = _item
 
 
 wildcard_constraints:
@@ -33,6 +41,7 @@ rule calibration_part:
             CALIBRATION_PART,
             calibration_part=_calibration.needs(wc.calibration_part, CALIBRATION),
         ),
+        set_aside=lambda wc: set_aside_input(CALIBRATION_PART.format(calibration_part=wc.calibration_part)),
     output:
         CALIBRATION_PART,
     log:

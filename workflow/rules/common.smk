@@ -194,35 +194,51 @@ COUNTERFACTUAL_PLAN = {
 }
 
 
-def plan_stamp(case, reading):
-    """The plan stamp of a case, or of a counterfactual run ``<case>@<name>``
-    (geldp.pipeline.integrity.plan_stamp; written by the start-up pass in this directory, so
-    local() keeps it out of a default storage provider's reach)."""
-    identity = PLAN[reading][case] if case in PLAN[reading] else COUNTERFACTUAL_PLAN[reading][case]
-    return local(in_reading(f"plans/{case}.{_integrity.identity_hash(identity)}.json", reading))
+# While the workflow plans (main process only; cluster jobs re-parse this file), read only:
+# a corrupt result, or one that is not its plan's (another case, other options), gets a
+# set_aside job (moved, or a copy kept, in results/quarantine/<reading>/) whose record is an
+# input of its simulation, so it is re-made with all that reads it; never plotted. A plan
+# writes nothing (docs/reliability.md).
+SET_ASIDE = {}  # token -> what its set_aside job does (geldp.pipeline.integrity.set_aside)
+SET_ASIDE_ROOT = "results/set_aside"
+SET_ASIDE_RECORD = "results/set_aside/{file}.{token}.json"  # _integrity.set_aside_record
+# the records of files set aside earlier (read only, in every process)
+SET_ASIDE_RECORDS = _integrity.set_aside_records(SET_ASIDE_ROOT)
+# the folders written with write_bytes_atomic: results and markers, check records, made records
+STALE_PART_FOLDERS = [in_reading(f, r) for r in READINGS for f in ("sims", "checks", "plans")]
 
 
-# Before planning (main process only; cluster jobs re-parse this file): corrupt, truncated or
-# altered result files go to results/quarantine/<reading>/ and are re-made, never plotted;
-# every planned case gets its plan stamp (an input of its simulation), and a result that is
-# not its plan's (another case, other options) has it renewed, so it is re-made with all
-# that reads it.
+def set_aside_input(path):
+    """The records of ``path``'s set_aside jobs, earlier ones and the one planned now when the
+    file cannot be used: inputs of the job that re-makes it (local(): never looked up in remote
+    storage)."""
+    new = [_integrity.set_aside_record(SET_ASIDE_ROOT, path, t) for t, i in SET_ASIDE.items() if i["path"] == str(path)]
+    return [local(r) for r in sorted({*SET_ASIDE_RECORDS.get(str(path), []), *new})]
+
+
+def set_aside_of(results):
+    """The set_aside records of ``results``, as inputs of the target rules all, fig_<label> and
+    figures: Snakemake makes a target rule's missing input even where no metadata of the last run
+    is left in .snakemake/ (a record that is only an input of a simulation whose result exists is
+    then not made: Snakemake does not re-make a missing intermediate file for an up-to-date target)."""
+    return [r for path in results for r in set_aside_input(path)]
+
+
+def with_set_aside(results):
+    return [*results, *set_aside_of(results)]
+
+
 if workflow.is_main_process:
     try:
         _integrity.check_writable("results")  # one line now, not a job's traceback later
         for _reading in READINGS:
-            _integrity.startup_pass(
+            for _item in _integrity.planning_pass(
                 in_reading("sims", _reading),
                 f"results/quarantine/{_reading}",
-                checks=in_reading("checks", _reading),
-                stamps=in_reading("plans", _reading),
+                records=in_reading("plans", _reading),
                 plan={**PLAN[_reading], **COUNTERFACTUAL_PLAN[_reading]},
-            )
-        # the calibration's parts: a broken one (truncated, edited) is set aside and re-made
-        for _part, _dest, _why in _integrity.quarantine_broken_parts(
-            "results/calibration/parts", "results/quarantine/calibration"
-        ):
-            print(f"integrity: {_why}; moved to {_dest}, it will be re-made", file=_sys.stderr)
+            ):
+                SET_ASIDE[_item["token"]] = _item
     except _integrity.NotWritable as _err:
         _sys.exit(f"geldp: ERROR: {_err}")
     # `snakemake --report` embeds what exists: only when every output it embeds is current

@@ -62,7 +62,7 @@ for _fig, _spec in FIGURES.items():
                 _target
             input:
                 figure_files(_fig, DEFAULT_READING),
-                sims_for(_fig, DEFAULT_READING),
+                with_set_aside(sims_for(_fig, DEFAULT_READING)),
             localrule: True
 
 
@@ -74,7 +74,7 @@ for _reading in READINGS:
             f"figures_{_reading}"
         input:
             [f for fig in FIGURES for f in figure_files(fig, _reading)],
-            reading_sims(_reading),
+            with_set_aside(reading_sims(_reading)),
         localrule: True
 
 
@@ -82,5 +82,5 @@ rule figures:
     """Every reading's eight figures and the simulations they show."""
     input:
         EVERY_READINGS_FIGURES,
-        ALL_SIMS,
+        with_set_aside(ALL_SIMS),
     localrule: True

@@ -31,13 +31,35 @@ rule parameters:
         jobs.estimates(Job(input, output, params, wildcards, log, threads, config))
 
 
+wildcard_constraints:
+    token="[0-9a-f]{16}",
+
+
+rule set_aside:
+    """A result or calibration part that cannot be used (found, read only, while the workflow
+    was planned: corrupt, or not its plan's): moved, or a copy kept, in results/quarantine/; its
+    record is an input of the job that re-makes the file."""
+    output:
+        local(SET_ASIDE_RECORD),
+    log:
+        "results/logs/set_aside/{file}.{token}.log",
+    threads: THREADS
+    resources:
+        **RESOURCES["check"],
+    params:
+        # planned now, or recorded by the job that made the record (unchanged for Snakemake)
+        item=lambda wc, output: SET_ASIDE.get(wc.token) or _integrity.set_aside_item(output[0]),
+    run:
+        jobs.set_aside(Job(input, output, params, wildcards, log, threads, config))
+
+
 if not FAMILIES:
 
     rule simulate:
         """One case. Failed/ill-posed run -> a failure marker; bad input -> the job fails."""
         input:
             ENGINE_SOURCES,
-            plan=lambda wc: plan_stamp(wc.case, wc.reading),
+            set_aside=lambda wc: set_aside_input(sim(wc.case, wc.reading)),
         output:
             sim("{case}"),
         log:
@@ -51,6 +73,7 @@ if not FAMILIES:
             **RESOURCES["simulate"],
         params:
             cases=lambda wc: [wc.case],
+            records=lambda wc: in_reading("plans", wc.reading),
             sets=lambda wc: {wc.case: simulation_options(wc.reading, wc.case)},
         run:
             jobs.simulate(Job(input, output, params, wildcards, log, threads, config))
@@ -86,7 +109,7 @@ for _family, _members in FAMILIES.items():
             f"simulate_{_family}"
         input:
             ENGINE_SOURCES,
-            plans=lambda wc, members=_members: [plan_stamp(c, wc.reading) for c in members],
+            set_aside=lambda wc, members=_members: [r for c in members for r in set_aside_input(sim(c, wc.reading))],
         output:
             [sim(c) for c in _members],
         log:
@@ -99,6 +122,7 @@ for _family, _members in FAMILIES.items():
             mem_mb=RESOURCES["simulate"]["mem_mb"],
         params:
             cases=_members,
+            records=lambda wc: in_reading("plans", wc.reading),
             sets=lambda wc, members=_members: {c: simulation_options(wc.reading, c) for c in members},
         run:
             jobs.simulate(Job(input, output, params, wildcards, log, threads, config))
@@ -133,7 +157,7 @@ if not FAMILIES:
         COUNTERFACTUALS): what the headline tries for the rows the reading does not reproduce."""
         input:
             ENGINE_SOURCES,
-            plan=lambda wc: plan_stamp(f"{wc.case}@{wc.counterfactual}", wc.reading),
+            set_aside=lambda wc: set_aside_input(sim(f"{wc.case}@{wc.counterfactual}", wc.reading)),
         output:
             sim("{case}@{counterfactual}"),
         log:
@@ -145,6 +169,7 @@ if not FAMILIES:
             **RESOURCES["simulate"],
         params:
             cases=lambda wc: [f"{wc.case}@{wc.counterfactual}"],
+            records=lambda wc: in_reading("plans", wc.reading),
             sets=lambda wc: {
                 f"{wc.case}@{wc.counterfactual}": COUNTERFACTUAL_SETS[wc.reading][f"{wc.case}@{wc.counterfactual}"]
             },
@@ -162,7 +187,7 @@ for _reading in [r for r in READINGS if FAMILIES and COUNTERFACTUAL_SETS[r]]:
             f"counterfactuals_{_reading}"
         input:
             ENGINE_SOURCES,
-            plans=[plan_stamp(run, _reading) for run in COUNTERFACTUAL_SETS[_reading]],
+            set_aside=[r for run in COUNTERFACTUAL_SETS[_reading] for r in set_aside_input(sim(run, _reading))],
         output:
             [sim(run, _reading) for run in COUNTERFACTUAL_SETS[_reading]],
         log:
@@ -175,6 +200,7 @@ for _reading in [r for r in READINGS if FAMILIES and COUNTERFACTUAL_SETS[r]]:
             mem_mb=RESOURCES["simulate"]["mem_mb"],
         params:
             cases=list(COUNTERFACTUAL_SETS[_reading]),
+            records=in_reading("plans", _reading),
             sets=COUNTERFACTUAL_SETS[_reading],
         run:
             jobs.simulate(Job(input, output, params, wildcards, log, threads, config))

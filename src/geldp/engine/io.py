@@ -43,6 +43,7 @@ import hashlib
 import io
 import json
 import os
+import socket
 import stat
 import tempfile
 from pathlib import Path
@@ -211,18 +212,33 @@ def _file_mode() -> int:
     return 0o644
 
 
+# this host's name as a temporary file carries it (write_bytes_atomic)
+HOST = "".join(c if c.isalnum() or c in ".-" else "_" for c in socket.gethostname())[:32] or "host"
+
+
+def part_writer(name: str) -> tuple[str, int] | None:
+    """(host, process id) of the writer of the temporary file ``name`` (``.geldp-HOST-PID-
+    XXXXXXXX.part``, :func:`write_bytes_atomic`), or None for a name of another form."""
+    if not (name.startswith(".geldp-") and name.endswith(".part")):
+        return None
+    head, _, rest = name[len(".geldp-"):-len(".part")].rpartition("-")
+    host, _, pid = head.rpartition("-")
+    return (host, int(pid)) if host and pid.isdigit() and rest else None
+
+
 def write_bytes_atomic(path: str | os.PathLike, data: bytes, before_commit=None) -> None:
     """Write ``data`` to ``path``: temporary file in the same folder, fsync, rename.
 
-    The temporary name is short (``.geldp-XXXXXXXX.part``), so any name the folder accepts
-    can be written. The descriptor is not inheritable (PEP 446) and holds no lock;
+    The temporary name is short (``.geldp-HOST-PID-XXXXXXXX.part``: the writer's host, at most
+    32 characters, and process id, so a later run can tell one a killed process left from one
+    still being written), so any name the folder accepts can be written. The descriptor is not inheritable (PEP 446) and holds no lock;
     ``before_commit()``, when given, is called just before the rename and may raise (a stop
     request: :func:`geldp.engine.control.raise_if_stopped`); on any error (a full disk, an
     interruption) the temporary file is removed and the target is left as it was.
     """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=".geldp-", suffix=".part", dir=path.parent)
+    fd, tmp = tempfile.mkstemp(prefix=f".geldp-{HOST}-{os.getpid()}-", suffix=".part", dir=path.parent)
     try:
         os.fchmod(fd, _file_mode())
         with os.fdopen(fd, "wb") as fh:

@@ -11,13 +11,15 @@ Two questions are asked of every result file before anything reads it:
   (:func:`planned_identity`). A file of another case, or of the same case under other options,
   is valid and still wrong: it is never read as if it were planned.
 
-Each planned identity has a *plan stamp*, ``results/readings/<reading>/plans/<case>.<hash>.json``, an input of
-the case's simulation: a new plan is a new stamp, newer than the result, so Snakemake re-makes
-the result and, by modification time, everything made from it, for any target and with or
-without its own metadata in ``.snakemake/``. :func:`startup_pass`, before the workflow plans
-anything, moves corrupt files to ``results/quarantine/`` and renews the stamp of every result
-that is not its plan's (a copy goes to the quarantine when no plan of this workflow made it),
-so these are re-made too (docs/reliability.md).
+Planning writes nothing. While the workflow plans, :func:`planning_pass` reads every planned
+result (read only) and names those that cannot be used: corrupt, or not the plan's (another
+case, other options: a changed configuration, a file copied in). Each gets a ``set_aside`` job
+(:func:`set_aside`: moved to ``results/quarantine/``, or a copy kept there when no plan of this
+workflow made it), whose record is an input of the case's simulation, so Snakemake re-makes the
+result and, by modification time, everything made from it, for any target and with or without
+its own metadata in ``.snakemake/``. The simulation job records what it made
+(:func:`made_record`, ``results/readings/<reading>/plans/``), which tells a result of an
+earlier configuration of this workflow from a file no plan of it made (docs/reliability.md).
 """
 
 from __future__ import annotations
@@ -120,57 +122,152 @@ def identity_hash(identity: dict[str, Any]) -> str:
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
-def plan_stamp(folder, case: str, identity: dict[str, Any], renew: bool = False) -> Path:
-    """The stamp of ``identity`` (``<folder>/<case>.<hash>.json``), written when missing, and
-    rewritten with ``renew`` (its content changes too, so Snakemake, which compares a small
-    input's checksum as well as its time, re-runs the jobs that read it)."""
-    path = Path(folder) / f"{case}.{identity_hash(identity)}.json"
-    if renew or not path.exists():
-        stamp = {**identity, "written": datetime.datetime.now(datetime.timezone.utc).isoformat()}
-        write_bytes_atomic(path, (json.dumps(stamp, indent=1, sort_keys=True) + "\n").encode())
+def made_record(folder, name: str, identity: dict[str, Any]) -> Path:
+    """Record that this workflow made the result of ``identity`` under ``name`` (the case, or a
+    counterfactual run ``<case>@<name>``): ``<folder>/<name>.<hash>.json``, written by the
+    simulation job once the result is there. :func:`untrusted_results` reads these to tell a
+    result of an earlier configuration of this workflow from a file no plan of it made."""
+    path = Path(folder) / f"{name}.{identity_hash(identity)}.json"
+    if not path.exists():
+        write_bytes_atomic(path, (json.dumps(identity, indent=1, sort_keys=True) + "\n").encode())
     return path
 
 
-def quarantine_corrupt(folder, quarantine_dir) -> list[tuple[Path, Path, str]]:
-    """Move every corrupt ``*.h5`` in ``folder`` to ``quarantine_dir``; return (from, to, why)."""
-    moved = []
-    for path in sorted(Path(folder).glob("*.h5")):
+def _untrusted(path: Path, why: str, action: str, quarantine_dir, line: str | None) -> dict[str, Any]:
+    """One file to set aside (:func:`set_aside`): its token names the job's record, so the same
+    file in the same state is one job, and a new state (a file written again) a new one."""
+    import hashlib
+
+    st = path.lstat()
+    token = hashlib.sha256(f"{path}|{why}|{st.st_size}|{st.st_mtime_ns}".encode()).hexdigest()[:16]
+    return {"path": str(path), "why": why, "action": action, "quarantine": str(quarantine_dir),
+            "token": token, "line": line}
+
+
+def untrusted_results(sims, plan: dict[str, dict[str, Any]], records, quarantine_dir) -> list[dict[str, Any]]:
+    """Read only (the workflow calls it while it plans, and a plan writes nothing): the results
+    of the planned cases (``plan``: name -> :func:`planned_identity`) in ``sims`` that cannot be
+    used, each a dict for :func:`set_aside` with ``why`` (one line) and ``action``:
+
+    * ``move``: corrupt (:func:`classify` refuses it): moved to ``quarantine_dir``;
+    * ``copy``: a valid file that is not its plan's and that no plan of this workflow made (no
+      :func:`made_record` of its own identity in ``records``, e.g. a file copied in or made by
+      ``geldp simulate``): a copy is kept in ``quarantine_dir``;
+    * ``none``: a result an earlier configuration of this workflow made (``line`` None: the
+      caller sums these up in one line).
+
+    Each is re-made by its simulation job, which has the set-aside record as an input."""
+    out = []
+    for name, planned in plan.items():
+        path = Path(sims) / f"{name}.h5"
+        if not (path.exists() or path.is_symlink()):
+            continue
         try:
             classify(path)
         except CorruptResultError as err:
-            moved.append((path, quarantine(path, quarantine_dir), str(err)))
-    return moved
-
-
-def outdated_results(folder, plan: dict[str, dict[str, Any]], stamps) -> list[tuple[Path, str, bool, bool]]:
-    """The (intact) results in ``folder`` of planned cases that are not their plan's: (path,
-    one line naming the difference, whether a plan stamp of this workflow has the file's own
-    identity (an earlier plan made it), whether it holds the planned case)."""
-    out = []
-    for case, planned in plan.items():
-        path = Path(folder) / f"{case}.h5"
-        if not path.exists():
+            out.append(_untrusted(path, str(err), "move", quarantine_dir,
+                                  f"integrity: {err}; it is moved to {quarantine_dir}/ and re-made"))
             continue
         attrs = attributes(path)
         why = plan_mismatch(attrs.get("case"), attrs.get("params"), planned, str(path))
-        if why:
-            own = {"case": attrs.get("case"), "params": attrs.get("params")}
-            # an earlier plan of this workflow made it: a stamp of its own identity, under its case
-            # or under the name of its file (a counterfactual run <case>@<name>)
-            known = isinstance(attrs.get("params"), dict) and any(
-                (Path(stamps) / f"{name}.{identity_hash(own)}.json").exists() for name in (attrs.get("case"), path.stem))
-            out.append((path, why, known, attrs.get("case") == case.split("@")[0]))
+        if not why:
+            continue
+        own = {"case": attrs.get("case"), "params": attrs.get("params")}
+        # an earlier plan of this workflow made it: a record of its own identity, under its case
+        # or under the name of its file (a counterfactual run <case>@<name>)
+        known = isinstance(attrs.get("params"), dict) and any(
+            (Path(records) / f"{n}.{identity_hash(own)}.json").exists() for n in (attrs.get("case"), path.stem))
+        if known and attrs.get("case") == name.split("@")[0]:
+            out.append(_untrusted(path, why, "none", quarantine_dir, None))
+        elif known:
+            out.append(_untrusted(path, why, "none", quarantine_dir, f"integrity: {why}; it will be re-made"))
+        else:
+            out.append(_untrusted(path, why, "copy", quarantine_dir,
+                                  f"integrity: {why}; no plan of this workflow made it: a copy is kept in "
+                                  f"{quarantine_dir}/; it will be re-made"))
     return out
 
 
-def remove_stale_parts(folder) -> list[Path]:
-    """Remove temporary files (``.geldp-XXXX.part``, or ``.NAME.XXXX.part`` of earlier
-    versions) that killed runs left behind."""
+def set_aside(item: dict[str, Any], out) -> Path | None:
+    """The ``set_aside`` job: move (``action`` move) or copy (copy) the file of ``item``
+    (:func:`untrusted_results`, :func:`broken_parts`) to its quarantine, then write the record
+    ``out`` (the file, why, where it went), an input of the job that re-makes the file.
+    Returns where the file went (None: nothing to keep, or gone already)."""
+    path, dest = Path(item["path"]), None
+    if item["action"] == "move" and (path.exists() or path.is_symlink()):
+        dest = quarantine(path, item["quarantine"])
+    elif item["action"] == "copy" and path.is_file():
+        dest = quarantine(path, item["quarantine"], keep=True)
+    record = {"item": item, "kept_as": str(dest) if dest else None,
+              "at": datetime.datetime.now(datetime.timezone.utc).isoformat()}
+    write_bytes_atomic(out, (json.dumps(record, indent=1, sort_keys=True) + "\n").encode())
+    return dest
+
+
+def set_aside_item(record) -> dict[str, Any]:
+    """The item an earlier set_aside job recorded in ``record`` (its job's parameters then, the
+    same now: Snakemake finds nothing changed), or {} for a record it cannot read."""
+    try:
+        return json.loads(Path(record).read_text())["item"]
+    except (OSError, ValueError, KeyError, TypeError):
+        return {}
+
+
+def set_aside_record(root, path, token: str) -> str:
+    """Where the set_aside job of ``path`` (a file under ``root``'s parent, e.g. results/)
+    records it: ``<root>/<path under the parent>.<token>.json``."""
+    return f"{root}/{Path(path).relative_to(Path(root).parent).as_posix()}.{token}.json"
+
+
+def set_aside_records(root) -> dict[str, list[str]]:
+    """Read only: file -> its set_aside records under ``root`` (:func:`set_aside_record`). A
+    record stays an input of the job that re-made its file, so that job's set of inputs, which
+    Snakemake compares with the last run's, does not change again."""
+    import re
+
+    root = Path(root)
+    out: dict[str, list[str]] = {}
+    for record in sorted(root.rglob("*.json")) if root.is_dir() else []:
+        m = re.fullmatch(r"(.+)\.[0-9a-f]{16}\.json", record.relative_to(root).as_posix())
+        if m:
+            out.setdefault((root.parent / m.group(1)).as_posix(), []).append(record.as_posix())
+    return out
+
+
+STALE_PART_AGE_S = 600.0  # a .part file lives for one write and fsync: seconds at most
+
+
+def _writer_gone(tmp: Path) -> bool:
+    """Whether the process that wrote ``tmp`` (:func:`geldp.engine.io.part_writer`) ran on this
+    host and is gone."""
+    from ..engine.io import HOST, part_writer
+
+    writer = part_writer(tmp.name)
+    if writer is None or writer[0] != HOST:
+        return False
+    try:
+        os.kill(writer[1], 0)
+    except ProcessLookupError:
+        return True
+    except PermissionError:  # alive, another user's
+        return False
+    return False
+
+
+def remove_stale_parts(folder, min_age_s: float = STALE_PART_AGE_S) -> list[Path]:
+    """Remove the temporary files that killed runs left behind: those of a writer on this host
+    that is gone, and any (``.geldp-*.part``, or ``.NAME.XXXX.part`` of earlier versions) not
+    modified for ``min_age_s`` seconds; one that another run on this directory is still writing
+    is never touched."""
+    import time
+
     out = []
+    now = time.time()
     for tmp in Path(folder).glob(".*.part"):
         try:
-            os.unlink(tmp)
-            out.append(tmp)
+            if _writer_gone(tmp) or now - tmp.stat().st_mtime >= min_age_s:
+                os.unlink(tmp)
+                out.append(tmp)
         except FileNotFoundError:
             pass
     return out
@@ -208,17 +305,21 @@ def read_part(path, name: str | None = None) -> dict[str, Any]:
     return part
 
 
-def quarantine_broken_parts(folder, quarantine_dir) -> list[tuple[Path, Path, str]]:
-    """Move every calibration part under ``folder`` that :func:`read_part` refuses to
-    ``quarantine_dir``, so that Snakemake re-makes it; return (from, to, why)."""
-    folder = Path(folder)
-    moved = []
-    for path in sorted(folder.rglob("*.json")) if folder.is_dir() else []:
+def broken_parts(folder, names, quarantine_dir) -> list[dict[str, Any]]:
+    """Read only: the calibration parts ``<folder>/<name>.json`` of ``names`` that
+    :func:`read_part` refuses, each a dict for :func:`set_aside` (moved to ``quarantine_dir``,
+    so that its job re-makes it)."""
+    out = []
+    for name in names:
+        path = Path(folder) / f"{name}.json"
+        if not (path.exists() or path.is_symlink()):
+            continue
         try:
-            read_part(path, path.relative_to(folder).with_suffix("").as_posix())
+            read_part(path, name)
         except CorruptResultError as err:
-            moved.append((path, quarantine(path, Path(quarantine_dir) / path.parent.relative_to(folder)), str(err)))
-    return moved
+            dest = Path(quarantine_dir) / Path(name).parent
+            out.append(_untrusted(path, str(err), "move", dest, f"integrity: {err}; it is moved to {dest}/ and re-made"))
+    return out
 
 
 class SimulationFailed(RuntimeError):
@@ -231,7 +332,7 @@ def check_case(case: str, path, policy: str, out, log, config=None, planned: dic
 
     A result must pass :func:`verify` and be the planned one (``planned``:
     :func:`planned_identity`; else the job fails, naming the differing keys, and the next
-    run's :func:`startup_pass` has it re-made); a failure marker is recorded as ``not computed``
+    run's :func:`planning_pass` has it re-made); a failure marker is recorded as ``not computed``
     (policy ``marker``) or raises :class:`SimulationFailed` naming the case, the time and
     the cause (policy ``fail``). Writes ``out`` (JSON: case, status, reason, size, SHA-256,
     provenance record) only when the check passes.
@@ -342,75 +443,48 @@ class NotWritable(OSError):
 
 
 def check_writable(folder="results") -> None:
-    """Before any job: ``folder`` (created if missing) must take a new file. Raises
-    :class:`NotWritable` naming the folder and the reason (read-only, no permission, full)."""
-    import tempfile
-
+    """Before any job, read only: ``folder`` (or, while it does not exist, the nearest folder
+    above it) must be a writable folder on a file system that is neither read-only nor full.
+    Raises :class:`NotWritable` naming the folder and the reason."""
     path = Path(folder)
-    try:
-        path.mkdir(parents=True, exist_ok=True)
-        fd, probe = tempfile.mkstemp(prefix=".geldp-probe-", dir=path)
-        try:
-            os.write(fd, b"x")
-        finally:
-            os.close(fd)
-            os.unlink(probe)
-    except OSError as err:
-        raise NotWritable(f"{folder}/ cannot be written ({err.strerror or err}); nothing was run "
-                          f"(make it writable, or run in another directory with --directory)") from None
+    probe = path
+    while not (probe.exists() or probe.is_symlink()) and probe != probe.parent:
+        probe = probe.parent
+    reason = None
+    if not probe.is_dir():
+        reason = "Not a directory"
+    else:
+        st = os.statvfs(probe)
+        if st.f_flag & os.ST_RDONLY:
+            reason = "Read-only file system"
+        elif not os.access(probe, os.W_OK | os.X_OK):
+            reason = "Permission denied"
+        elif st.f_bavail == 0:
+            reason = "No space left on device"
+    if reason:
+        raise NotWritable(f"{folder}/ cannot be written ({reason}); nothing was run "
+                          f"(make it writable, or run in another directory with --directory)")
 
 
-def startup_pass(sims, quarantine_dir, locks=".snakemake/locks", out=None, checks=None,
-                 plan: dict[str, dict[str, Any]] | None = None, stamps=None) -> dict[str, Path]:
-    """Before the workflow plans anything (the main process only):
-
-    * corrupt result files go to ``quarantine_dir`` and their check records
-      (``checks/{case}.json``, which the default target needs) are removed, so Snakemake
-      re-makes them;
-    * every planned case (``plan``: case -> :func:`planned_identity`) gets its plan stamp
-      (:func:`plan_stamp`); a result that is not its plan's has the stamp renewed, so it is
-      re-made, with everything made from it; when no plan stamp of this workflow has the file's
-      own identity (a file copied in, or made by hand) a copy is kept in ``quarantine_dir``;
-    * when no Snakemake holds this directory, temporary files of killed runs are removed.
-
-    Prints one line per file set aside or not made by this workflow, and one line for the
-    results an earlier configuration made; returns case -> the path of its plan stamp."""
+def planning_pass(sims, quarantine_dir, records, plan: dict[str, dict[str, Any]], out=None) -> list[dict[str, Any]]:
+    """While the workflow plans (the main process only), read only: the results of one reading
+    that cannot be used (:func:`untrusted_results`). Prints one line per file set aside or not
+    made by this workflow, and one line for the results an earlier configuration made; the
+    ``set_aside`` jobs (:func:`set_aside`) then move or copy them, and their simulations re-make
+    them with everything made from them."""
     import sys
 
     out = out or sys.stderr
-    sims = Path(sims)
-    plan = plan or {}
     try:
-        stamp_of = {case: plan_stamp(stamps, case, identity) for case, identity in plan.items()}
-        if not sims.is_dir():
-            return stamp_of
-        moved = quarantine_corrupt(sims, quarantine_dir)
-        for src, dest, why in moved:
-            print(f"integrity: {why}; moved to {dest}, it will be re-made", file=out)
-            if checks is not None:
-                (Path(checks) / f"{src.stem}.json").unlink(missing_ok=True)
-        changed = []  # made by an earlier plan of this workflow for the same case: the config changed
-        for path, why, known, same_case in outdated_results(sims, plan, stamps):
-            plan_stamp(stamps, path.stem, plan[path.stem], renew=True)
-            if known and same_case:
-                changed.append(why)
-                continue
-            kept = ""
-            if not known:
-                dest = quarantine(path, quarantine_dir, keep=True)
-                kept = f"; no plan of this workflow made it: a copy is kept as {dest}"
-            print(f"integrity: {why}{kept}; it will be re-made", file=out)
-        if changed:
-            print(f"plan: {len(changed)} result(s) made under other options of this workflow will be re-made "
-                  f"(first: {changed[0]})", file=out)
+        items = untrusted_results(sims, plan, records, quarantine_dir) if Path(sims).is_dir() else []
     except OSError as err:
-        raise NotWritable(f"the results cannot be checked and set aside ({err.strerror or err}: "
+        raise NotWritable(f"the results cannot be checked ({err.strerror or err}: "
                           f"{getattr(err, 'filename', '') or sims}); nothing was run") from None
-    lockdir = Path(locks)
-    if not (lockdir.is_dir() and any(lockdir.iterdir())):
-        # every folder written with write_bytes_atomic: results and markers, check records, stamps
-        for folder in (sims, checks, stamps):
-            if folder is not None and Path(folder).is_dir():
-                for tmp in remove_stale_parts(folder):
-                    print(f"integrity: removed stale temporary file {tmp}", file=out)
-    return stamp_of
+    for item in items:
+        if item["line"]:
+            print(item["line"], file=out)
+    changed = [item["why"] for item in items if not item["line"]]
+    if changed:
+        print(f"plan: {len(changed)} result(s) made under other options of this workflow will be re-made "
+              f"(first: {changed[0]})", file=out)
+    return items

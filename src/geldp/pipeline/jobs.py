@@ -58,7 +58,7 @@ def load_results(paths: Iterable, plan: Mapping[str, dict[str, Any]] | None = No
     ``plan``: case -> its planned identity (:func:`geldp.pipeline.integrity.planned_identity`;
     the file of case ``c`` is ``.../c.h5``). A file that is not its planned result raises
     :class:`~geldp.pipeline.integrity.PlanMismatch` (one line naming the differing keys): the job
-    fails, and the next run's start-up pass has the file re-made."""
+    fails, and the next run's planning pass has the file re-made."""
     from .integrity import PlanMismatch, plan_mismatch
 
     out = {}
@@ -85,6 +85,7 @@ def simulate(job: Job) -> None:
     (:func:`geldp.pipeline.runner.run_case`): a result, or a failure marker for a failed or
     ill-posed run; bad input or an interruption fails the job."""
     from . import runner
+    from .integrity import made_record, planned_identity
 
     provenance = P.record(job.config)  # read here, not a param: a new commit re-runs nothing
     for run, out, log in zip(job.params.cases, job.output, job.log, strict=True):
@@ -92,6 +93,19 @@ def simulate(job: Job) -> None:
         # share no interpreter lock with each other or with Snakemake's scheduler
         pool.call(runner.run_case, case=run.split("@")[0], out=out, sets=list(job.params.sets[run]), log=log,
                   provenance=provenance, summary=False)
+        # what this workflow made (an earlier configuration's result is re-made without alarm)
+        made_record(job.params.records, run, planned_identity(run.split("@")[0], job.params.sets[run]))
+
+
+def set_aside(job: Job) -> None:
+    """A result or calibration part that cannot be used, found while the workflow was planned
+    (:func:`geldp.pipeline.integrity.set_aside`): moved, or copied, to results/quarantine/; the
+    record ``output`` is an input of the job that re-makes it."""
+    from .integrity import set_aside as put_aside
+
+    with job_log(job) as log:
+        dest = put_aside(job.params.item, job.output[0])
+        print(f"{job.params.item['why']}; " + (f"kept as {dest}" if dest else "nothing kept"), file=log)
 
 
 def check(job: Job) -> None:
