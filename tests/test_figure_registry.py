@@ -6,6 +6,7 @@ follow. A figure's cases are checked against the kind it draws before any job.""
 from __future__ import annotations
 
 import os
+import shutil
 import subprocess
 import sys
 
@@ -61,6 +62,11 @@ def test_adding_a_figure_is_its_declaration_and_its_drawing(tmp_path):
     assert changed == ["src/geldp/plotting/paper.py", "src/geldp/report.py"]
 
     env = {**wfutil.env(), "PYTHONPATH": str(d / "src")}  # the copy's package, not the installed one
+    # with the engine's compiled kernels (numba's cache beside the copied, unchanged kernel.py)
+    cache = wfutil.ROOT / "src/geldp/engine/__pycache__"
+    (d / "src/geldp/engine/__pycache__").mkdir(exist_ok=True)
+    for f in [*cache.glob("kernel.*.nbi"), *cache.glob("kernel.*.nbc")]:
+        shutil.copy2(f, d / "src/geldp/engine/__pycache__" / f.name)
     run = subprocess.run([sys.executable, "-m", "snakemake", "--cores", "2", "-s", str(d / "Snakefile"),
                           "--directory", str(d), f"fig_{NEW}"], capture_output=True, text=True, env=env, timeout=300)
     assert run.returncode == 0, run.stderr[-3000:]

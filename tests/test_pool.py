@@ -14,8 +14,8 @@ from geldp.engine import control
 from geldp.pipeline import pool
 from geldp.study.runs import run
 
-# an engine run of about 10 s here (the finest grid, a tight tolerance)
-LONG_RUN = functools.partial(run, "s1_1M", {"n_gel": 4096, "rtol": 1e-10, "atol": 1e-14})
+# an engine run that would take hours (explicit steps of 1e-8), each of its steps short
+LONG_RUN = functools.partial(run, "s1_1M", {"n_gel": 16, "solver": "explicit", "explicit_dt": 1e-8})
 
 
 @pytest.fixture

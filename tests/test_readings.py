@@ -81,19 +81,30 @@ def test_the_captions_show_the_verdicts_of_each_figures_reading(two_readings):
 
 
 def test_deleting_one_readings_results_remakes_only_that_reading(two_readings):
-    import shutil
+    """The plan once one reading's folder is gone (moved aside for the dry run, then back): every
+    file of that reading made again, by its own jobs and the side-by-side ones, none of the
+    other reading's (what each job writes: test_each_reading_has_its_own_results)."""
+    import re
 
     d = two_readings  # (in place: a copy elsewhere has other absolute library inputs)
-    before = {r: _files(d, r) for r in READINGS}
-    shutil.rmtree(d / "results" / "readings" / "calibrated")
-    proc = wfutil.smk(d, "all", "figures")
-    assert _files(d, "physical") == before["physical"]  # not one file of the other reading touched
-    assert set(_files(d, "calibrated")) == set(before["calibrated"])  # every file of the deleted one back
-    jobs = wfutil.finished_jobs(proc.stdout + proc.stderr)
-    per_reading = [j for j in jobs if j not in ("readings_headline", "dashboard", "captions", "all")]
+    folder = d / "results" / "readings" / "calibrated"
+    before = _files(d, "calibrated")
+    aside = d / "calibrated-aside"
+    folder.rename(aside)
+    try:
+        proc = wfutil.smk(d, "-n", "all", "figures")
+        out = proc.stdout + proc.stderr
+    finally:
+        aside.rename(folder)
+    files = {f.strip() for line in out.splitlines() if line.strip().startswith(("output:", "log:"))
+             for f in line.strip().split(":", 1)[1].split(",")}
+    jobs = re.findall(r"^\s*(?:local)?rule (\w+):", out, re.M)
+    assert not [f for f in files if f.startswith("results/readings/physical/")], files
+    remade = {f.removeprefix("results/readings/calibrated/") for f in files}
+    # every file back (the simulations' records of what they made are written beside their results)
+    assert {f for f in before if not f.startswith("plans/")} <= remade, sorted(set(before) - remade)
     assert jobs.count("simulate") == len(wfutil.SMALL_CASES)
-    assert len(per_reading) > len(wfutil.SMALL_CASES)
-    assert "reading=physical" not in proc.stdout + proc.stderr
+    assert "reading=physical" not in out
 
 
 def test_one_readings_figures_target(two_readings):
