@@ -19,13 +19,18 @@ Parts (``{...}``: one part each), by stage (the stages are the groups of a clust
    ``relaxed``, ``grid_check/{reading}``, ``fixed_supernatant``;
 4. ``group/{k}`` (two of them are leave-one-out problems: they start from those fits' runs);
 5. ``audit`` (the failed runs of stages 1-4, re-run on the default grid).
+
+Each kind of part is one :class:`PartKind` in :data:`PART_KINDS` (label, stage, maker, its
+parts and what each needs); :func:`names`, :func:`needs`, :func:`stage` and :func:`run` read it.
 """
 
 from __future__ import annotations
 
 import os
+import re
 import time
 from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -42,34 +47,6 @@ VALLEY_M = (0.0, 30.0, 100.0, 300.0, 1000.0, 2000.0, 4000.0)
 RANKS = ("best", "runner_up")
 # the subsets of the numbers fitted alone (best reading): which are consistent
 GROUPS = ("S1+S2", "S1+S3", "s only (no tau)")
-# the timing table's parts: kind of part -> label
-LABELS = {
-    "fit": "1 joint fits (all readings, multi-start)", "flux_fit": "1 joint fits (all readings, multi-start)",
-    "reading": "2 uncertainty + predictions", "profile": "3 profiles (best reading)",
-    "heldout_fit": "4 held-out (S1-only fits, valley, predictions)",
-    "heldout": "4 held-out (S1-only fits, valley, predictions)",
-    "valley": "4 held-out (S1-only fits, valley, predictions)", "loo": "5 leave-one-out",
-    "group": "6 group fits (best reading)",
-    "constrained": "7 constrained fits (Table physics) and relaxed mixing bound",
-    "relaxed": "7 constrained fits (Table physics) and relaxed mixing bound",
-    "audit": "8a failure audit (failed runs re-run on the default grid)",
-    "grid_check": "8b grid check (default, fine grid; dense outputs)",
-    "cap10": "9 fits with the engine's J cap 10", "fixed_supernatant": "10 fixed supernatant (best reading)",
-}
-# the stages: no part needs another of its stage, except a reading's part its flux fit (a chain:
-# a cluster's group job runs a stage's components, and one whose parallel members share a
-# successor would start them as one srun step, asking for more CPUs than the job has)
-STAGES = {"fit": 1, "heldout_fit": 1, "cap10": 1, "flux_fit": 2, "reading": 2, "heldout": 2, "valley": 2,
-          "profile": 3, "loo": 3, "constrained": 3, "relaxed": 3, "grid_check": 3,
-          "fixed_supernatant": 3, "group": 4, "audit": 5}
-# parts whose runs later parts are handed (a fit's to its reading and to its flux twin, which
-# starts from its optimum; a reading's optimum to the parts that start there; the leave-one-out
-# fits' to the group fits): the rest export none
-EXPORTS = {"fit", "flux_fit", "reading", "loo"}
-COARSE = {"fit", "flux_fit", "reading", "heldout_fit", "heldout", "valley", "profile", "loo", "group", "constrained",
-          "relaxed"}  # the parts on the calibration grid, whose failed runs the audit re-runs
-
-
 # --------------------------------------------------------------------------- the graph
 def _fixed(cfg: Mapping[str, Any]) -> list[str]:
     return [rd for rd in cfg["readings"] if not is_flux(rd)]
@@ -83,53 +60,6 @@ def _starts(cfg: Mapping[str, Any]) -> tuple[dict[str, float], ...]:
 def _ranks(cfg: Mapping[str, Any]) -> tuple[str, ...]:
     """The readings left one out: the best and the runner-up (one reading: the best only)."""
     return RANKS if len(cfg["readings"]) > 1 else RANKS[:1]
-
-
-def names(cfg: Mapping[str, Any]) -> list[str]:
-    """Every part of the study under config ``calibration`` (``cfg``), each after the parts it needs."""
-    fixed = _fixed(cfg)
-    n_targets = len(make_targets(cfg.get("tolerance"), cfg.get("checks")))
-    starts = _starts(cfg)
-    out = [f"fit/{rd}/{k}" for rd in fixed for k in range(len(starts))]
-    out += [f"heldout_fit/{k}" for k in range(min(HELDOUT_STARTS, len(starts)))] + [f"cap10/{rd}" for rd in fixed]
-    out += [f"flux_fit/{rd}" for rd in cfg["readings"] if is_flux(rd)]
-    out += [f"reading/{rd}" for rd in cfg["readings"]] + ["heldout", "valley/up", "valley/down"]
-    out += [f"profile/{v.name}" for v in VARIABLES]
-    out += [f"loo/{rank}/{k}" for rank in _ranks(cfg) for k in range(n_targets)]
-    out += [f"group/{k}" for k in range(len(GROUPS))] + [f"constrained/{rd}" for rd in fixed] + ["relaxed"]
-    out += [f"grid_check/{rd}" for rd in cfg["readings"]] + ["fixed_supernatant", "audit"]
-    return out
-
-
-def kind(name: str) -> str:
-    return name.split("/", 1)[0]
-
-
-def stage(name: str) -> int:
-    return STAGES[kind(name)]
-
-
-def needs(name: str, cfg: Mapping[str, Any]) -> list[str]:
-    """The parts whose outputs the part ``name`` reads."""
-    k, _, arg = name.partition("/")
-    fixed = _fixed(cfg)
-    every_reading = [f"reading/{rd}" for rd in cfg["readings"]]
-    if k in ("fit", "heldout_fit", "cap10"):
-        return []
-    if k == "flux_fit":
-        twin = flux_twin(arg, fixed)
-        return [f"fit/{twin}/{s}" for s in range(len(_starts(cfg)))] if twin else []
-    if k == "reading":
-        return [f"flux_fit/{arg}"] if is_flux(arg) else [f"fit/{arg}/{s}" for s in range(len(_starts(cfg)))]
-    if k in ("heldout", "valley"):
-        return [f"heldout_fit/{s}" for s in range(min(HELDOUT_STARTS, len(_starts(cfg))))]
-    if k in ("constrained", "grid_check"):
-        return [f"reading/{arg}"]
-    if k == "audit":
-        return [n for n in names(cfg) if kind(n) in COARSE]
-    if k == "group":  # two of the groups are leave-one-out fits (all but S3, all but S2): their runs
-        return every_reading + [n for n in names(cfg) if n.startswith("loo/best/")]
-    return every_reading  # the parts at the best reading (or its runner-up)
 
 
 # ------------------------------------------------------------------------------ helpers
@@ -166,132 +96,297 @@ def _fit_line(label: str, f: FitResult) -> str:
 
 
 # -------------------------------------------------------------------------------- parts
+@dataclass
+class Part:
+    """A part being run: its name, the outputs of the parts it needs (``inputs``), the
+    configuration and its targets; the forward models it makes are kept for its counters."""
+
+    name: str
+    inputs: Mapping[str, Mapping[str, Any]]
+    cfg: Mapping[str, Any]
+    T: Any
+    forwards: list[tuple[str, Forward]] = field(default_factory=list)
+
+    @property
+    def kind(self) -> str:
+        return kind(self.name)
+
+    @property
+    def arg(self) -> str:
+        return self.name.partition("/")[2]
+
+    def forward(self, handed=(), label: str | None = None, **kw) -> Forward:
+        """A forward model (handed the runs of ``handed``), counted under ``label`` (default:
+        this part's row of the timing table)."""
+        fw = _forward(self.cfg, handed, **kw)
+        self.forwards.append((label or PART_KINDS[self.kind].label, fw))
+        return fw
+
+    def needed(self) -> dict[str, Mapping[str, Any]]:
+        return {n: self.inputs[n] for n in needs(self.name, self.cfg)}
+
+
+def _fit_part(p: Part):
+    rd, s = p.arg.rsplit("/", 1)
+    f = fit(Problem(p.forward(), rd, p.T), STARTS[int(s)])
+    return f.as_dict(), _fit_line(f"fit {rd} from start {s}", f)
+
+
+def _flux_fit_part(p: Part):
+    handed = p.needed()  # the twin's fits, and their runs
+    twin = [_fit_of(o["result"]) for o in handed.values()]
+    warm = min(twin, key=lambda f: f.cost).values if twin else STARTS[2]
+    f = fit(Problem(p.forward(handed), p.arg, p.T), {n: v for n, v in warm.items() if n != THR}, max_nfev=15)
+    return f.as_dict(), _fit_line(f"fit {p.arg} from its twin's optimum", f)
+
+
+def _reading_part(p: Part):
+    handed = p.needed()
+    fits = sorted((_fit_of(o["result"]) for o in handed.values()), key=lambda f: f.cost)
+    fw = p.forward(handed)
+    result = {"fits": [f.as_dict() for f in fits], "uncertainty": uncertainty(fw, fits[0], p.T),
+              "predictions": predict_all(fw, p.arg, fits[0].values, p.T)}
+    return result, f"reading {p.arg}: best chi2 {2 * fits[0].cost:.3f}"
+
+
+def _heldout_fit_part(p: Part):
+    f = fit(Problem(p.forward(), S1_READING, p.T, p.T.s1_ids), STARTS[int(p.arg)])
+    return f.as_dict(), _fit_line(f"Scenario 1 alone from start {p.arg}", f)
+
+
+def _scenario1_fits(p: Part) -> list[FitResult]:
+    return sorted((_fit_of(o["result"]) for o in p.needed().values()), key=lambda f: f.cost)
+
+
+def _heldout_part(p: Part):
+    s1 = _scenario1_fits(p)
+    fw = p.forward()
+    result = {"fits": [f.as_dict() for f in s1],
+              "predictions": {rd: predict_all(fw, rd, s1[0].values, p.T) for rd in p.cfg["readings"]}}
+    return result, f"held out: Scenario 1 alone, chi2 {2 * s1[0].cost:.3f}"
+
+
+def _valley_part(p: Part):
+    s1 = _scenario1_fits(p)
+    fw = p.forward()
+    mb = s1[0].values["mixing_prefactor"]
+    ms = [m for m in VALLEY_M if m >= mb] if p.arg == "up" else [m for m in reversed(VALLEY_M) if m < mb]
+    chain = s1_valley(fw, ms, p.T, start=s1[0].values)
+    result = [{"fit": f.as_dict(), "predictions": {rd: predict_all(fw, rd, f.values, p.T, linearity=False)
+                                                   for rd in p.cfg["readings"]}} for f in chain]
+    return result, f"valley {p.arg}: {len(chain)} fits"
+
+
+def _cap10_part(p: Part):
+    f10 = p.forward(max_volume_change=10.0)
+    # fitted where the cap leaves a feasible start (the unscaled reading); under the scaled
+    # readings Scenario 2 at 3R passes J = 10 already at the engine default
+    feasible = predict_all(f10, p.arg, {**STARTS[0], THR: 0.01}, p.T,
+                           linearity=False)["cases"]["s2_R3.00"].get("failed") is None
+    result = {"feasible": feasible,
+              "fit": fit(Problem(f10, p.arg, p.T), STARTS[0], max_nfev=15).as_dict() if feasible else None}
+    return result, f"J cap 10, {p.arg}: " + ("fitted" if feasible else "infeasible at the engine default")
+
+
+def _grid_check_part(p: Part):
+    own = p.inputs[f"reading/{p.arg}"]
+    values = own["result"]["fits"][0]["values"]
+    checks = [predict_all(p.forward(grid=g, window=w), p.arg, values, p.T, linearity=False)
+              for g, w in (("default", "default"), ("fine", "default"),
+                           (p.cfg["grid"], {"t_end": 1.0, "n_output": 1001}))]
+    result = {"grid_check": _grid_check(own["result"]["predictions"], checks, p.T)}
+    if not is_flux(p.arg):
+        f10 = p.forward(label=PART_KINDS["cap10"].label, max_volume_change=10.0)
+        result["cap10_at_optimum"] = predict_all(f10, p.arg, values, p.T, linearity=False)["cases"]["s2_R3.00"]
+    return result, f"grid check {p.arg}"
+
+
+def _constrained_part(p: Part):
+    own = _best_fit(p.inputs, p.arg)
+    fw = p.forward({f"reading/{p.arg}": p.inputs[f"reading/{p.arg}"]})
+    f = fit(Problem(fw, p.arg, p.T, fixed=TABLE_PHYSICS), {**own.values, **TABLE_PHYSICS})
+    return {"fit": f.as_dict(), "predictions": predict_all(fw, p.arg, f.values, p.T, linearity=False)}, \
+        _fit_line(f"the Table's physics ({p.arg})", f)
+
+
+def _audit_part(p: Part):
+    result = failure_audit([f for o in p.needed().values() for f in o.get("failures", [])])
+    return result, f"failure audit: {result['n_unique']} unique failed runs, {result['n_rerun']} re-run"
+
+
+def _at_best(p: Part, handed_forward: bool = True) -> tuple[str, FitResult, Forward | None]:
+    """The parts at the best reading (the runner-up's leave-one-out at the runner-up): the
+    reading, its best fit, and a forward model handed its runs (and the leave-one-out fits')."""
+    best_rd, runner_up = _ranked(p.inputs, p.cfg)
+    rd = runner_up if p.name.startswith("loo/runner_up/") else best_rd
+    handed = [p.inputs[n] for n in needs(p.name, p.cfg) if n == f"reading/{rd}" or n.startswith("loo/")]
+    return rd, _best_fit(p.inputs, rd), p.forward(handed) if handed_forward else None
+
+
+def _profile_part(p: Part):
+    rd, best, fw = _at_best(p)
+    u = p.inputs[f"reading/{rd}"]["result"]["uncertainty"]
+    se = dict(zip(u["names"], u["se_x"], strict=True)).get(p.arg, float("inf"))
+    result = profile(fw, best, p.T, p.arg, n_points=int(p.cfg["n_profile"]), se_x=se)
+    return result, f"profile {p.arg} ({rd}): {len(result)} points"
+
+
+def _loo_part(p: Part):
+    rd, best, fw = _at_best(p)
+    t = p.T.all[int(p.arg.rsplit("/", 1)[1])]
+    keep = [i.id for i in p.T if i.id != t.id]
+    f = fit(Problem(fw, rd, p.T, keep), best.values, max_nfev=30)
+    pred = predict_all(fw, rd, f.values, p.T, linearity=False)
+    result = {"reading": rd, "target": t.id, "fit": f.as_dict(), "left_out": pred["rows"][t.id],
+              "others_within": all(pred["rows"][i]["within"] for i in keep)}
+    return result, _fit_line(f"leave out {t.id} ({rd})", f)
+
+
+def _group_part(p: Part):
+    rd, best, fw = _at_best(p)
+    ids = _group_ids(p.T)[GROUPS[int(p.arg)]]
+    f = fit(Problem(fw, rd, p.T, ids), best.values, max_nfev=30)
+    return {"fit": f.as_dict(), "predictions": predict_all(fw, rd, f.values, p.T, linearity=False)}, \
+        _fit_line(f"group {GROUPS[int(p.arg)]} ({rd})", f)
+
+
+def _relaxed_part(p: Part):
+    rd, best, fw = _at_best(p)
+    m_max = float(p.cfg["m_max_relaxed"])
+    f = fit(Problem(fw, rd, p.T, bounds={"mixing_prefactor": (0.0, m_max)}), best.values)
+    result = {"m_max": m_max, "fit": f.as_dict(), "predictions": predict_all(fw, rd, f.values, p.T, linearity=False)}
+    return result, _fit_line(f"mixing bound {m_max:g} ({rd})", f)
+
+
+def _fixed_supernatant_part(p: Part):
+    rd, best, _ = _at_best(p, handed_forward=False)
+    result = predict_all(p.forward(), {**reading_options(rd), "supernatant_domain": "fixed"}, best.values, p.T,
+                         linearity=False, name="_fixed_supernatant")
+    return result, f"fixed supernatant ({rd})"
+
+
+def _heldout_starts(cfg: Mapping[str, Any]) -> range:
+    return range(min(HELDOUT_STARTS, len(_starts(cfg))))
+
+
+def _every_reading(arg: str, cfg: Mapping[str, Any]) -> list[str]:
+    return [f"reading/{rd}" for rd in cfg["readings"]]
+
+
+@dataclass(frozen=True)
+class PartKind:
+    """One kind of part: its row of the timing table, its stage (a cluster's group job runs a
+    stage's components), how it is made from the parts it needs (``make``: the result and a
+    line), its parts under a configuration (``instances``) and what each needs; whether its runs
+    are handed to later parts (``exports``) and whether it runs on the calibration grid, whose
+    failed runs the audit re-runs (``coarse``)."""
+
+    label: str
+    stage: int
+    make: Callable[[Part], tuple[Any, str]]
+    instances: Callable[[Mapping[str, Any]], list[str]]
+    needs: Callable[[str, Mapping[str, Any]], list[str]] = lambda arg, cfg: []
+    exports: bool = False
+    coarse: bool = False
+
+
+# Every kind of part, in the order of the study (each after the kinds it needs). The stages:
+# no part needs another of its stage, except a reading's part its flux fit (a chain: a
+# cluster's group job runs a stage's components, and one whose parallel members share a
+# successor would start them as one srun step, asking for more CPUs than the job has).
+PART_KINDS: dict[str, PartKind] = {
+    "fit": PartKind("1 joint fits (all readings, multi-start)", 1, _fit_part,
+                    lambda cfg: [f"fit/{rd}/{k}" for rd in _fixed(cfg) for k in range(len(_starts(cfg)))],
+                    exports=True, coarse=True),
+    "heldout_fit": PartKind("4 held-out (S1-only fits, valley, predictions)", 1, _heldout_fit_part,
+                            lambda cfg: [f"heldout_fit/{k}" for k in _heldout_starts(cfg)], coarse=True),
+    "cap10": PartKind("9 fits with the engine's J cap 10", 1, _cap10_part,
+                      lambda cfg: [f"cap10/{rd}" for rd in _fixed(cfg)]),
+    "flux_fit": PartKind("1 joint fits (all readings, multi-start)", 2, _flux_fit_part,
+                         lambda cfg: [f"flux_fit/{rd}" for rd in cfg["readings"] if is_flux(rd)],
+                         lambda arg, cfg: [f"fit/{twin}/{s}" for twin in [flux_twin(arg, _fixed(cfg))] if twin
+                                           for s in range(len(_starts(cfg)))],
+                         exports=True, coarse=True),
+    "reading": PartKind("2 uncertainty + predictions", 2, _reading_part,
+                        lambda cfg: [f"reading/{rd}" for rd in cfg["readings"]],
+                        lambda arg, cfg: [f"flux_fit/{arg}"] if is_flux(arg)
+                        else [f"fit/{arg}/{s}" for s in range(len(_starts(cfg)))],
+                        exports=True, coarse=True),
+    "heldout": PartKind("4 held-out (S1-only fits, valley, predictions)", 2, _heldout_part, lambda cfg: ["heldout"],
+                        lambda arg, cfg: [f"heldout_fit/{s}" for s in _heldout_starts(cfg)], coarse=True),
+    "valley": PartKind("4 held-out (S1-only fits, valley, predictions)", 2, _valley_part,
+                       lambda cfg: ["valley/up", "valley/down"],
+                       lambda arg, cfg: [f"heldout_fit/{s}" for s in _heldout_starts(cfg)], coarse=True),
+    "profile": PartKind("3 profiles (best reading)", 3, _profile_part,
+                        lambda cfg: [f"profile/{v.name}" for v in VARIABLES], _every_reading, coarse=True),
+    "loo": PartKind("5 leave-one-out", 3, _loo_part,
+                    lambda cfg: [f"loo/{rank}/{k}" for rank in _ranks(cfg) for k in range(len(_targets(cfg)))],
+                    _every_reading, exports=True, coarse=True),
+    # two of the groups are leave-one-out fits (all but S3, all but S2): they start from those fits' runs
+    "group": PartKind("6 group fits (best reading)", 4, _group_part,
+                      lambda cfg: [f"group/{k}" for k in range(len(GROUPS))],
+                      lambda arg, cfg: _every_reading(arg, cfg) + [n for n in names(cfg) if n.startswith("loo/best/")],
+                      coarse=True),
+    "constrained": PartKind("7 constrained fits (Table physics) and relaxed mixing bound", 3, _constrained_part,
+                            lambda cfg: [f"constrained/{rd}" for rd in _fixed(cfg)],
+                            lambda arg, cfg: [f"reading/{arg}"], coarse=True),
+    "relaxed": PartKind("7 constrained fits (Table physics) and relaxed mixing bound", 3, _relaxed_part,
+                        lambda cfg: ["relaxed"], _every_reading, coarse=True),
+    "grid_check": PartKind("8b grid check (default, fine grid; dense outputs)", 3, _grid_check_part,
+                           lambda cfg: [f"grid_check/{rd}" for rd in cfg["readings"]],
+                           lambda arg, cfg: [f"reading/{arg}"]),
+    "fixed_supernatant": PartKind("10 fixed supernatant (best reading)", 3, _fixed_supernatant_part,
+                                  lambda cfg: ["fixed_supernatant"], _every_reading),
+    "audit": PartKind("8a failure audit (failed runs re-run on the default grid)", 5, _audit_part,
+                      lambda cfg: ["audit"],
+                      lambda arg, cfg: [n for n in names(cfg) if PART_KINDS[kind(n)].coarse]),
+}
+# derived: the timing table's label, the stage of each kind; the kinds that hand on their runs,
+# and those on the calibration grid
+LABELS = {k: v.label for k, v in PART_KINDS.items()}
+STAGES = {k: v.stage for k, v in PART_KINDS.items()}
+EXPORTS = {k for k, v in PART_KINDS.items() if v.exports}
+COARSE = {k for k, v in PART_KINDS.items() if v.coarse}
+
+
+def names(cfg: Mapping[str, Any]) -> list[str]:
+    """Every part of the study under config ``calibration`` (``cfg``), each after the parts it needs."""
+    return [n for k in PART_KINDS.values() for n in k.instances(cfg)]
+
+
+def kind(name: str) -> str:
+    return name.split("/", 1)[0]
+
+
+def stage(name: str) -> int:
+    return STAGES[kind(name)]
+
+
+def needs(name: str, cfg: Mapping[str, Any]) -> list[str]:
+    """The parts whose outputs the part ``name`` reads."""
+    return PART_KINDS[kind(name)].needs(name.partition("/")[2], cfg)
+
+
 def run(name: str, inputs: Mapping[str, Mapping[str, Any]], cfg: Mapping[str, Any]) -> dict[str, Any]:
     """The part ``name`` from the outputs of the parts it needs (``inputs``: name -> output):
     ``{"part", "result", "line", "counters" (label -> the runs' counts), "rest_ratios",
     "failures", "runs", "wall_s", "started", "load"}``."""
     t0, started, load = time.perf_counter(), time.time(), os.getloadavg()[0]
-    k, _, arg = name.partition("/")
-    T = _targets(cfg)
-    forwards: list[tuple[str, Forward]] = []  # (the timing table's label, a forward model of this part)
-
-    def forward(handed=(), label: str | None = None, **kw) -> Forward:
-        fw = _forward(cfg, handed, **kw)
-        forwards.append((label or LABELS[k], fw))
-        return fw
-
-    if k == "fit":
-        rd, s = arg.rsplit("/", 1)
-        f = fit(Problem(forward(), rd, T), STARTS[int(s)])
-        result, line = f.as_dict(), _fit_line(f"fit {rd} from start {s}", f)
-    elif k == "flux_fit":
-        handed = {n: inputs[n] for n in needs(name, cfg)}  # the twin's fits, and their runs
-        twin = [_fit_of(o["result"]) for o in handed.values()]
-        warm = min(twin, key=lambda f: f.cost).values if twin else STARTS[2]
-        f = fit(Problem(forward(handed), arg, T), {n: v for n, v in warm.items() if n != THR}, max_nfev=15)
-        result, line = f.as_dict(), _fit_line(f"fit {arg} from its twin's optimum", f)
-    elif k == "reading":
-        handed = {n: inputs[n] for n in needs(name, cfg)}
-        fits = sorted((_fit_of(o["result"]) for o in handed.values()), key=lambda f: f.cost)
-        fw = forward(handed)
-        result = {"fits": [f.as_dict() for f in fits], "uncertainty": uncertainty(fw, fits[0], T),
-                  "predictions": predict_all(fw, arg, fits[0].values, T)}
-        line = f"reading {arg}: best chi2 {2 * fits[0].cost:.3f}"
-    elif k == "heldout_fit":
-        f = fit(Problem(forward(), S1_READING, T, T.s1_ids), STARTS[int(arg)])
-        result, line = f.as_dict(), _fit_line(f"Scenario 1 alone from start {arg}", f)
-    elif k in ("heldout", "valley"):
-        s1 = sorted((_fit_of(inputs[n]["result"]) for n in needs(name, cfg)), key=lambda f: f.cost)
-        fw = forward()
-        if k == "heldout":
-            result = {"fits": [f.as_dict() for f in s1],
-                      "predictions": {rd: predict_all(fw, rd, s1[0].values, T) for rd in cfg["readings"]}}
-            line = f"held out: Scenario 1 alone, chi2 {2 * s1[0].cost:.3f}"
-        else:
-            mb = s1[0].values["mixing_prefactor"]
-            ms = [m for m in VALLEY_M if m >= mb] if arg == "up" else [m for m in reversed(VALLEY_M) if m < mb]
-            chain = s1_valley(fw, ms, T, start=s1[0].values)
-            result = [{"fit": f.as_dict(), "predictions": {rd: predict_all(fw, rd, f.values, T, linearity=False)
-                                                           for rd in cfg["readings"]}} for f in chain]
-            line = f"valley {arg}: {len(chain)} fits"
-    elif k == "cap10":
-        f10 = forward(max_volume_change=10.0)
-        # fitted where the cap leaves a feasible start (the unscaled reading); under the
-        # scaled readings Scenario 2 at 3R passes J = 10 already at the engine default
-        feasible = predict_all(f10, arg, {**STARTS[0], THR: 0.01}, T,
-                               linearity=False)["cases"]["s2_R3.00"].get("failed") is None
-        result = {"feasible": feasible,
-                  "fit": fit(Problem(f10, arg, T), STARTS[0], max_nfev=15).as_dict() if feasible else None}
-        line = f"J cap 10, {arg}: " + ("fitted" if feasible else "infeasible at the engine default")
-    elif k == "grid_check":
-        own = inputs[f"reading/{arg}"]
-        values = own["result"]["fits"][0]["values"]
-        checks = [predict_all(forward(grid=g, window=w), arg, values, T, linearity=False)
-                  for g, w in (("default", "default"), ("fine", "default"),
-                               (cfg["grid"], {"t_end": 1.0, "n_output": 1001}))]
-        result = {"grid_check": _grid_check(own["result"]["predictions"], checks, T)}
-        if not is_flux(arg):
-            f10 = forward(label=LABELS["cap10"], max_volume_change=10.0)
-            result["cap10_at_optimum"] = predict_all(f10, arg, values, T, linearity=False)["cases"]["s2_R3.00"]
-        line = f"grid check {arg}"
-    elif k == "constrained":
-        own = _best_fit(inputs, arg)
-        fw = forward({f"reading/{arg}": inputs[f"reading/{arg}"]})
-        f = fit(Problem(fw, arg, T, fixed=TABLE_PHYSICS), {**own.values, **TABLE_PHYSICS})
-        result = {"fit": f.as_dict(), "predictions": predict_all(fw, arg, f.values, T, linearity=False)}
-        line = _fit_line(f"the Table's physics ({arg})", f)
-    elif k == "audit":
-        failures = [f for n in needs(name, cfg) for f in inputs[n].get("failures", [])]
-        result = failure_audit(failures)
-        line = f"failure audit: {result['n_unique']} unique failed runs, {result['n_rerun']} re-run"
-    else:  # the parts at the best reading (or its runner-up)
-        best_rd, runner_up = _ranked(inputs, cfg)
-        rd = runner_up if name.startswith("loo/runner_up/") else best_rd
-        best = _best_fit(inputs, rd)
-        handed = [inputs[n] for n in needs(name, cfg) if n == f"reading/{rd}" or n.startswith("loo/")]
-        fw = forward(handed) if k != "fixed_supernatant" else None
-        if k == "profile":
-            u = inputs[f"reading/{rd}"]["result"]["uncertainty"]
-            se = dict(zip(u["names"], u["se_x"], strict=True)).get(arg, float("inf"))
-            result = profile(fw, best, T, arg, n_points=int(cfg["n_profile"]), se_x=se)
-            line = f"profile {arg} ({rd}): {len(result)} points"
-        elif k == "loo":
-            t = T.all[int(arg.rsplit("/", 1)[1])]
-            keep = [i.id for i in T if i.id != t.id]
-            f = fit(Problem(fw, rd, T, keep), best.values, max_nfev=30)
-            pred = predict_all(fw, rd, f.values, T, linearity=False)
-            result = {"reading": rd, "target": t.id, "fit": f.as_dict(), "left_out": pred["rows"][t.id],
-                      "others_within": all(pred["rows"][i]["within"] for i in keep)}
-            line = _fit_line(f"leave out {t.id} ({rd})", f)
-        elif k == "group":
-            ids = _group_ids(T)[GROUPS[int(arg)]]
-            f = fit(Problem(fw, rd, T, ids), best.values, max_nfev=30)
-            result = {"fit": f.as_dict(), "predictions": predict_all(fw, rd, f.values, T, linearity=False)}
-            line = _fit_line(f"group {GROUPS[int(arg)]} ({rd})", f)
-        elif k == "relaxed":
-            m_max = float(cfg["m_max_relaxed"])
-            f = fit(Problem(fw, rd, T, bounds={"mixing_prefactor": (0.0, m_max)}), best.values)
-            result = {"m_max": m_max, "fit": f.as_dict(),
-                      "predictions": predict_all(fw, rd, f.values, T, linearity=False)}
-            line = _fit_line(f"mixing bound {m_max:g} ({rd})", f)
-        elif k == "fixed_supernatant":
-            ffix = forward()
-            result = predict_all(ffix, {**reading_options(rd), "supernatant_domain": "fixed"}, best.values, T,
-                                 linearity=False, name="_fixed_supernatant")
-            line = f"fixed supernatant ({rd})"
-        else:
-            raise ValueError(f"unknown part {name!r}")
+    if kind(name) not in PART_KINDS:
+        raise ValueError(f"unknown part {name!r}")
+    part = Part(name, inputs, cfg, _targets(cfg))
+    spec = PART_KINDS[part.kind]
+    result, line = spec.make(part)
     counters: dict[str, dict[str, float]] = {}
-    for label, fw in forwards:
+    for label, fw in part.forwards:
         c = counters.setdefault(label, {})
         for key, v in fw.counters().items():
             c[key] = round(c.get(key, 0) + v, 3)
     return {"part": name, "result": result, "line": line, "counters": counters,
-            "rest_ratios": [round(r, 4) for _, fw in forwards for r in fw.rest_ratios],
-            "failures": [f for _, fw in forwards for f in fw.failures] if k in COARSE else [],
-            "runs": [e for _, fw in forwards for e in fw.export()] if k in EXPORTS else [],
+            "rest_ratios": [round(r, 4) for _, fw in part.forwards for r in fw.rest_ratios],
+            "failures": [f for _, fw in part.forwards for f in fw.failures] if spec.coarse else [],
+            "runs": [e for _, fw in part.forwards for e in fw.export()] if spec.exports else [],
             "wall_s": round(time.perf_counter() - t0, 3), "started": started, "load": load}
-
 
 def _group_ids(T) -> dict[str, list[str]]:
     return {"S1+S2": list(T.s1_ids) + [t.id for t in T if t.group == "S2"],
@@ -372,7 +467,8 @@ def timing(outputs: Mapping[str, Mapping[str, Any]]) -> tuple[dict[str, Any], di
     counts; ``total``: from the first part's start to the last one's end. And where a run's
     time goes: the integrator against the rest (per run, median; and over the whole study)."""
     keys = ("runs", "cache_hits", "failed", "extended", "fallback", "run_wall_s", "solver_wall_s")
-    table = {label: {"jobs": 0, "wall_s": 0.0, **dict.fromkeys(keys, 0)} for label in dict.fromkeys(LABELS.values())}
+    rows = sorted(set(LABELS.values()), key=lambda label: (int(re.match(r"\d+", label).group()), label))  # "1 ...", "8a ..."
+    table = {label: {"jobs": 0, "wall_s": 0.0, **dict.fromkeys(keys, 0)} for label in rows}
     for name, o in outputs.items():
         table[LABELS[kind(name)]]["jobs"] += 1
         table[LABELS[kind(name)]]["wall_s"] = round(table[LABELS[kind(name)]]["wall_s"] + o["wall_s"], 2)
