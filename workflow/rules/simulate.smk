@@ -43,9 +43,9 @@ rule set_aside:
         local(SET_ASIDE_RECORD),
     log:
         "results/logs/set_aside/{file}.{token}.log",
+    # a move or a copy: in the workflow's process, never a cluster job of its own
+    localrule: True
     threads: THREADS
-    resources:
-        **RESOURCES["check"],
     params:
         # planned now, or recorded by the job that made the record (unchanged for Snakemake)
         item=lambda wc, output: SET_ASIDE.get(wc.token) or _integrity.set_aside_item(output[0]),
