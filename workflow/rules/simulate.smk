@@ -47,7 +47,8 @@ rule set_aside:
     localrule: True
     threads: THREADS
     params:
-        # planned now, or recorded by the job that made the record (unchanged for Snakemake)
+        # planned now, or (an earlier record, still an input of its simulation) the one its job
+        # recorded; a parameter that reads `output` is not compared by Snakemake's params trigger
         item=lambda wc, output: SET_ASIDE.get(wc.token) or _integrity.set_aside_item(output[0]),
     run:
         jobs.set_aside(Job(input, output, params, wildcards, log, threads, config))
