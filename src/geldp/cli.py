@@ -217,13 +217,15 @@ def _integrator_messages_aside():
 def _cmd_simulate(args) -> int:
     from .engine import control
     from .engine.cases import case_parameters
-    from .engine.io import save_result
     from .engine.parameters import parse_assignments
-    from .engine.simulation import simulate
 
     overrides = parse_assignments(args.set)
     params = case_parameters(args.case, overrides)  # validates before anything is written
     _check_out(args.out)
+    # the integrator and the result format (py-pde, numba, scipy, h5py) only for a valid run:
+    # bad input is refused before they load
+    from .engine.io import save_result
+    from .engine.simulation import simulate
     try:
         progress = args.progress if args.progress is not None else sys.stderr.isatty()
     except (OSError, ValueError, AttributeError):
