@@ -110,11 +110,13 @@ def set_aside(job: Job) -> None:
 
 def check(job: Job) -> None:
     """The read-back checks of ``params.cases`` (:func:`geldp.pipeline.integrity.check_case`):
-    verified, the planned result, and the failure policy ``params.policy`` applied."""
+    verified, the planned result, and the failure policy ``params.policy`` applied; read in a
+    worker process where this run has them (the Snakemake process schedules every job)."""
     from .integrity import check_case
 
     for case, path, out, log in zip(job.params.cases, job.input.sims, job.output, job.log, strict=True):
-        check_case(case, path, job.params.policy, out, log, job.config, job.params.plan[case])
+        pool.call(check_case, case=case, path=path, policy=job.params.policy, out=out, log=log, config=job.config,
+                  planned=job.params.plan[case])
 
 
 def estimates(job: Job) -> None:
@@ -330,30 +332,38 @@ def draw_dashboard(headlines, png, dpi, png_meta) -> str:
 def provenance(job: Job) -> None:
     """Provenance table of the report: one row per simulated case (status, and for results the
     code and py-pde versions that made them, the options hash, the config hash they were made
-    under), headed by this workflow's code version, config hash and package versions."""
+    under), headed by this workflow's code version, config hash and package versions; the files
+    read in a worker process where this run has them."""
+    with job_log(job) as log:
+        summary = pool.call(write_provenance, sims=list(job.input.sims), plan=_plain_plan(job.params.plan),
+                            config=job.config, output=job.output)
+        print(summary, file=log)
+
+
+def write_provenance(sims, plan, config, output) -> str:
+    """The provenance table of the result files ``sims`` written to ``output``; returns the job's log line."""
     from . import render
 
-    with job_log(job) as log:
-        rec = P.record(job.config)
-        load_results(job.input.sims, job.params.plan)  # each file verified and the planned one
-        rows = []
-        for path in job.input.sims:
-            a = P.read_hdf5_provenance(path)
-            stamped = a.get("provenance") if isinstance(a.get("provenance"), dict) else {}
-            status = str(a.get("status", "ok"))
-            rows.append({
-                "case": a.get("case", ""),
-                "status": "ok" if status == "ok" else "not computed",
-                "reason": "" if status == "ok" else str(a.get("reason", "")),
-                "code_version": stamped.get("code_version", a.get("code_version", "")),
-                "py_pde_version": a.get("py_pde_version", ""),
-                "config_hash": stamped.get("config_hash", "not stamped"),
-                "options_hash": P.options_hash(a.get("params", a.get("overrides", {}))),
-            })
-        head = [("workflow code version", rec["code_version"]), ("config hash", rec["config_hash"])]
-        head += [(f"package {k}", v) for k, v in rec["packages"].items()]
-        n_bad = render.provenance(rows, head, job.output)
-        print(f"{len(rows)} cases, {n_bad} not computed", file=log)
+    rec = P.record(config)
+    load_results(sims, plan)  # each file verified and the planned one
+    rows = []
+    for path in sims:
+        a = P.read_hdf5_provenance(path)
+        stamped = a.get("provenance") if isinstance(a.get("provenance"), dict) else {}
+        status = str(a.get("status", "ok"))
+        rows.append({
+            "case": a.get("case", ""),
+            "status": "ok" if status == "ok" else "not computed",
+            "reason": "" if status == "ok" else str(a.get("reason", "")),
+            "code_version": stamped.get("code_version", a.get("code_version", "")),
+            "py_pde_version": a.get("py_pde_version", ""),
+            "config_hash": stamped.get("config_hash", "not stamped"),
+            "options_hash": P.options_hash(a.get("params", a.get("overrides", {}))),
+        })
+    head = [("workflow code version", rec["code_version"]), ("config hash", rec["config_hash"])]
+    head += [(f"package {k}", v) for k, v in rec["packages"].items()]
+    n_bad = render.provenance(rows, head, output)
+    return f"{len(rows)} cases, {n_bad} not computed"
 
 
 def captions(job: Job) -> None:
