@@ -30,7 +30,7 @@ else:
 # While the pool runs, a job takes no core of Snakemake's (threads 0): the pool's workers bound
 # the CPU work, and Snakemake hands a job over as soon as it is ready. A job held back for a core
 # would cost the scheduler a round a second (its job-rate limiter re-runs the selection while
-# any job waits), and the read-back checks would wait behind jobs queued for a worker.
+# any job waits).
 THREADS = 0 if _pool.enabled() else 1
 
 

@@ -1,5 +1,5 @@
-"""Worker processes for the jobs that hold the interpreter lock: simulations, figures, tables
-and timed study runs.
+"""Worker processes for the jobs that hold the interpreter lock: simulations, figures, tables,
+read-back checks and timed study runs.
 
 The Snakemake process runs this workflow's jobs as threads (:mod:`geldp.pipeline.job`), and
 threads share one interpreter lock: matplotlib holds it while it draws, the engine's
