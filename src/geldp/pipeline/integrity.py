@@ -25,9 +25,12 @@ earlier configuration of this workflow from a file no plan of it made (docs/reli
 from __future__ import annotations
 
 import datetime
+import hashlib
 import json
 import os
+import re
 import shutil
+import time
 from pathlib import Path
 from typing import Any
 
@@ -89,8 +92,6 @@ def quarantine(path, quarantine_dir, keep: bool = False) -> Path:
     """Move ``path`` to ``quarantine_dir`` under a time-stamped name, or (``keep``) copy it there
     under a name with its content's digest, once (a file seen again is not copied again);
     returns the quarantined path."""
-    import hashlib
-
     Path(quarantine_dir).mkdir(parents=True, exist_ok=True)
     if keep:
         digest = hashlib.sha256(Path(path).read_bytes()).hexdigest()[:16]
@@ -116,8 +117,6 @@ def classify(path) -> str:
 
 def identity_hash(identity: dict[str, Any]) -> str:
     """16 hex digits of SHA-256 over the canonical JSON of a planned identity."""
-    import hashlib
-
     text = json.dumps(identity, sort_keys=True, separators=(",", ":"), default=str)
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 
@@ -136,8 +135,6 @@ def made_record(folder, name: str, identity: dict[str, Any]) -> Path:
 def _untrusted(path: Path, why: str, action: str, quarantine_dir, line: str | None) -> dict[str, Any]:
     """One file to set aside (:func:`set_aside`): its token names the job's record, so the same
     file in the same state is one job, and a new state (a file written again) a new one."""
-    import hashlib
-
     st = path.lstat()
     token = hashlib.sha256(f"{path}|{why}|{st.st_size}|{st.st_mtime_ns}".encode()).hexdigest()[:16]
     return {"path": str(path), "why": why, "action": action, "quarantine": str(quarantine_dir),
@@ -223,8 +220,6 @@ def set_aside_records(root) -> dict[str, list[str]]:
     """Read only: file -> its set_aside records under ``root`` (:func:`set_aside_record`). A
     record stays an input of the job that re-made its file, so that job's set of inputs, which
     Snakemake compares with the last run's, does not change again."""
-    import re
-
     root = Path(root)
     out: dict[str, list[str]] = {}
     for record in sorted(root.rglob("*.json")) if root.is_dir() else []:
@@ -259,8 +254,6 @@ def remove_stale_parts(folder, min_age_s: float = STALE_PART_AGE_S) -> list[Path
     that is gone, and any (``.geldp-*.part``, or ``.NAME.XXXX.part`` of earlier versions) not
     modified for ``min_age_s`` seconds; one that another run on this directory is still writing
     is never touched."""
-    import time
-
     out = []
     now = time.time()
     for tmp in Path(folder).glob(".*.part"):
@@ -337,8 +330,6 @@ def check_case(case: str, path, policy: str, out, log, config=None, planned: dic
     the cause (policy ``fail``). Writes ``out`` (JSON: case, status, reason, size, SHA-256,
     provenance record) only when the check passes.
     """
-    import hashlib
-
     from . import provenance
 
     path = Path(path)
