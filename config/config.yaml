@@ -107,10 +107,11 @@ headline:
     s2e_share: 0.9            # S2e: "predominantly": |f_el| > |f_DP| (and f_el < 0) over this share of the relaxation
     s3b_equal_tol: 0.005      # S3b: spread of the four end heights, 0-5 M (units of H)
     s3b_bound_tol: 1.0e-6     # S3b: 0 M bound copper constant: max |phi_b_total - phi_b_total(0)| / phi_b_total(0)
-  # the counterfactual runs the headline tries for each row a reading misses (one open choice
-  # changed, src/geldp/study/claims.py COUNTERFACTUALS; a reading that made the choice runs none)
+  # the counterfactual runs the headline tries for each row a reading misses, or whose runs cannot
+  # tell (one open choice changed, src/geldp/study/claims.py COUNTERFACTUALS; a reading that made
+  # the choice runs none)
   counterfactuals: [mixing_stress, no_mixing_stress, interface_physical, inlet_fixed, inlet_flux, no_copper_scaling,
-                    kf0_appendix, kf0_table]
+                    long_window, kf0_appendix, kf0_table]
   # the stated ranges of the analysis choices: a verdict that flips inside them is marked marginal
   # (with what flips it), and so is a number inside the last tenth of its band
   marginal:

@@ -191,6 +191,27 @@ def test_s1e_back_to_h0():
     assert _outcome("S1e", _ev(stays, figs))[0] == C.DIFFERS  # steady, swollen
 
 
+def test_a_row_whose_runs_cannot_tell_gets_the_cause_its_longer_window_measures():
+    """A gel still relaxing at t_end with most of its spike left: S1e cannot tell (not computed,
+    though every run ran); its long_window counterfactual (the same case at t_end = 10) is tried
+    by the same criterion and is the row's cause: back at h0 tells it, still swollen does not."""
+    figs = {"ch2_figure5": ["s2_R1.00", "s2_R3.00"]}
+    results = {**_s1((0.3, 0.2, 0.13), (0.27, 0.18, 0.12)), **_s2({1.0: 0.4, 3.0: 1.0})}
+    slow = _spike(peak_t=0.3, height=1.0, decay=0.2)  # 0.7 of its spike left at t = 2, falling fast
+    results["s2_R3.00"] = _result("s2_R3.00", T, slow, {"scenario": 2, "exclusion_radius_ratio": 3.0})
+    ev = _ev(results, figs)
+    assert _outcome("S1e", ev)[0] == C.NOT_COMPUTED and "too short to tell" in _outcome("S1e", ev)[1]["note"]
+    t10 = np.linspace(0.0, 10.0, 201)
+    for late, verdict, cause in ((_spike(peak_t=0.3, height=1.0, decay=0.9, t=t10), C.REPRODUCED, "told by a window of t_end = 10"),
+                                 (np.where(t10 < 0.3, 0.9057 + t10 / 0.3, 1.9057), C.DIFFERS, "none of the choices")):
+        run = {"s2_R3.00": _result("s2_R3.00", t10, late, {"scenario": 2, "exclusion_radius_ratio": 3.0, "t_end": 10.0})}
+        cfs = H.counterfactual_evidence(results, {"long_window": run}, {}, ev.figures, ev.headline, ev.analysis)
+        (row,) = H.judge(ev, counterfactuals=cfs, entries=[C.entry("S1e")])
+        assert row["verdict"] == C.NOT_COMPUTED, row
+        assert [t["verdict"] for t in row["causes"] if t.get("counterfactual") == "long_window"] == [verdict], row
+        assert row["cause"].startswith(cause), row["cause"]
+
+
 RADII = (1.0, 1.5, 2.0, 2.5, 3.0)
 
 

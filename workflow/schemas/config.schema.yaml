@@ -241,7 +241,7 @@ properties:
         required: [steady_rate, m1_kept, m2_disturbed_min, m2_slight_max, m2_linear_tol, m3_convex_min, s1d_slightly, s1e_back,
                    s2a_leading, s2b_max_spread, s2c_force_floor, s2e_share, s3b_equal_tol, s3b_bound_tol]
       counterfactuals:
-        description: "the counterfactual runs (one open choice changed) the headline tries for the rows a reading misses; [] tries none (the causes then name the analysis choices and the other readings only)"
+        description: "the counterfactual runs (one open choice changed) the headline tries for the rows a reading misses or whose runs cannot tell (a window too short); [] tries none (the causes then name the analysis choices and the other readings only)"
         type: array
         uniqueItems: true
         items: {$ref: "#/definitions/counterfactual_name"}

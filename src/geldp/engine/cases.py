@@ -8,7 +8,9 @@ Scenario 3 end steady (|dh/dt| over the last tenth of the window at most 1 % of 
 the headline's ``steady_rate``) under every reading that runs them: t_end = 20 and 10
 (at t_end = 5, Model I at alpha = 10 still rises at 3 % of its peak rate; at t_end = 2,
 Scenario 3 still relaxes). Scenarios 1 and 2 keep t_end = 2, where their output spacing
-(0.01) resolves t_max; the headline says when a run has not come back by then.
+(0.01) resolves t_max; the headline says when a run has not come back by then, and its
+``long_window`` counterfactual runs (the two largest exclusion radii at t_end = 10,
+geldp.study.claims.COUNTERFACTUALS) tell whether they do.
 """
 
 from __future__ import annotations

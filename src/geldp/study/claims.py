@@ -949,6 +949,8 @@ _S1 = ("s1_1M", "s1_2M", "s1_5M")
 _S2 = ("s2_R1.00", "s2_R2.00", "s2_R3.00")  # three radii: S2a's numbers, S2b-S2e (its linearity needs five: not tried)
 _S3_ACID = ("s3_0M", "s3_1M", "s3_5M")  # S3a's, and S3b's gels with and without acid
 _M1 = ("model1_alpha20", "model1_alpha770")  # the profile case and the experiment's alpha: enough for M1's order
+# the two largest exclusion radii: the largest spikes (S2d), the last gels to relax back (S1e)
+_S2_SLOWEST = ("s2_R2.75", "s2_R3.00")
 COUNTERFACTUALS: dict[str, Counterfactual] = {c.name: c for c in [
     Counterfactual("mixing_stress", "the mixing-entropy stress on, prefactor 4000 (the Table's units, NOTES 2)",
                    {"mixing_prefactor": 4000.0}, _M1 + _S1 + _S2),
@@ -962,6 +964,8 @@ COUNTERFACTUALS: dict[str, Counterfactual] = {c.name: c for c in [
                    {"inlet_condition": "flux"}, _S3_ACID),
     Counterfactual("no_copper_scaling", "no Stokes-Einstein scaling of xi_Cu (NOTES 5)",
                    {"scale_copper_diffusivity": False}, _S2),
+    Counterfactual("long_window", "a window of t_end = 10 instead of 2 (NOTES 10: the paper gives none)",
+                   {"t_end": 10.0}, _S2_SLOWEST),
     Counterfactual("kf0_appendix", "k_f0 = 4e-19 m^2 in the estimation of a and b (the appendix, NOTES 1)",
                    {"bare_permeability_m2": 4e-19}, (), estimates=True),
     Counterfactual("kf0_table", "k_f0 = 1e-19 m^2 in the estimation of a and b (the Table, NOTES 1)",
@@ -1057,7 +1061,8 @@ ROWS: list[Number | Check] = [
     Check("S1d", "S1d", _check_s1d, counterfactuals=_CF_S1,
           rationale="'at a slightly later time t_max than the total agent release time': t_max after tau_total, by less than "
                     "half of tau_total; a peak before the release, or long after it, fails it"),
-    Check("S1e", "S1e", _check_s1e, figures=("ch2_figure1", "ch2_figure5"), study=False, counterfactuals=_CF_S1,
+    Check("S1e", "S1e", _check_s1e, figures=("ch2_figure1", "ch2_figure5"), study=False,
+          counterfactuals=(*_CF_S1, "long_window"),
           rationale="'relaxes to the COOH-induced final height h(infinity) ~ h(0)': each gel of Scenarios 1 and 2 must come "
                     "back to within a tenth of its spike; one that stays swollen fails it"),
     Number("E1", "E1", "s, 1 M (vs experiment)", 0.4, "approximate", _metric("s1_1M", "s"), ("s1_1M",),

@@ -221,7 +221,8 @@ def judge(ev: Evidence, variants: Sequence[tuple[str, Evidence]] = (),
     * ``marginal``: what flips the outcome among ``variants`` (analysis choices within their
       stated range, :func:`analysis_variants`), or that a number lies inside the last
       ``headline.marginal.band_edge`` of its band;
-    * ``causes`` / ``cause``: for a row not reproduced (differs, absent), each analysis variant
+    * ``causes`` / ``cause``: for a row not reproduced (differs, absent; or not computed with every
+      run it reads ok: the runs cannot tell), each analysis variant
       and each of its counterfactual runs (``counterfactuals``: name -> (label, evidence with
       the run's results)) that the row lists, judged by the same criterion, and one line saying
       which move it into its band, or that none of those tried does."""
@@ -261,7 +262,10 @@ def judge(ev: Evidence, variants: Sequence[tuple[str, Evidence]] = (),
                            f"{row['tolerance']}) is no prediction" + (f"; {row['note']}" if row["note"] else ""))
             row["verdict"] = FITTED
             row["marginal"] = ""
-        if row["verdict"] in MISSES:
+        # a row whose runs all ran but cannot tell (a window too short to see the end state) is
+        # owed a measured cause as a miss is: what its counterfactual runs (a longer window) tell
+        undecided = row["verdict"] == NOT_COMPUTED and bool(row["cases"]) and all(ev.ok(c) for c in row["cases"])
+        if row["verdict"] in MISSES or undecided:
             for name in getattr(entry, "counterfactuals", ()):
                 if name not in counterfactuals:
                     continue
@@ -300,8 +304,9 @@ def cause_line(row: Mapping[str, Any], tried: Sequence[Mapping[str, Any]]) -> st
     """One line from what was tried for a row a reading does not reproduce: which choices move
     it into its band (measured), or that none of those tried does (each with its outcome)."""
     moves = [t for t in tried if t["verdict"] == REPRODUCED]
-    if moves:
-        return "moves into its band with " + "; ".join(_shown(t) for t in moves)
+    if moves:  # a row whose runs cannot tell is told by them; a miss moves into its band
+        lead = "told by " if row.get("verdict") == NOT_COMPUTED else "moves into its band with "
+        return lead + "; ".join(_shown(t) for t in moves)
     if not tried:
         return "nothing was tried for this row (no analysis choice or counterfactual run applies)"
     return "none of the choices tried moves it into its band: " + "; ".join(
