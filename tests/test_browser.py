@@ -89,13 +89,31 @@ class Chromium:
             time.sleep(0.05)
         raise TimeoutError(expr)
 
-    def frame_js(self, expr):
-        """Evaluate in the (single) child frame: the report shows HTML results in an iframe."""
+    def frame_js(self, expr, name=None):
+        """Evaluate in a child frame (the report shows HTML results in an iframe): the one whose
+        source is the file `name` where given, else the last one."""
         tree = self.call("Page.getFrameTree")["frameTree"]
-        frames = tree.get("childFrames", [])
-        assert frames, "no iframe shown"
-        world = self.call("Page.createIsolatedWorld", frameId=frames[-1]["frame"]["id"])
+        frames = [f["frame"] for f in tree.get("childFrames", [])]
+        if name is not None:
+            frames = [f for f in frames if f"filename={name};" in f.get("url", "")]
+        assert frames, f"no iframe shown for {name}"
+        world = self.call("Page.createIsolatedWorld", frameId=frames[-1]["id"])
         return self.js(expr, context=world["executionContextId"])
+
+    def frame_until(self, expr, name, timeout=30):
+        """Poll `expr` in the frame showing `name` until it is truthy: an iframe element exists
+        before its document has loaded, so one evaluation can see an empty page."""
+        t0 = time.time()
+        while True:
+            try:
+                value = self.frame_js(expr, name)
+            except (AssertionError, RuntimeError):  # the frame not attached yet, or navigating
+                value = None
+            if value:
+                return value
+            if time.time() - t0 > timeout:
+                raise TimeoutError(f"{name}: {expr}")
+            time.sleep(0.05)
 
     def close(self):
         try:
@@ -158,8 +176,8 @@ def test_report_in_chromium(report):
 
         open_category(b, "0 Headline")
         assert b.until(f"({EYE})('results/tables/headline.html')")
-        b.until("document.querySelector('iframe') !== null")
-        rows = b.frame_js("[...document.querySelectorAll('table tr')].map(r => r.innerText)")
+        rows = b.frame_until("(() => { const r = [...document.querySelectorAll('table tr')].map(r => r.innerText);"
+                             " return r.length > 1 ? r : null; })()", "headline.html")
         ids = {r.split("\t")[0] for r in rows[1:]}
         assert {"P1", "M1", "S1a", "S2a", "S3a", "A1", "E1"} <= ids, ids
         assert any("not computed" in r for r in rows)  # the failed cases' claims
@@ -168,8 +186,8 @@ def test_report_in_chromium(report):
         provenance = "results/readings/physical/tables/provenance.html"
         open_category(b, *by_file[provenance])
         assert b.until(f"({EYE})({json.dumps(provenance)})")
-        b.until("[...document.querySelectorAll('iframe')].some(f => f.src.includes('filename=provenance.html'))")
-        text = b.frame_js("document.body.innerText")
+        text = b.frame_until("document.body && document.body.innerText.includes('config hash') && document.body.innerText",
+                             "provenance.html")
         assert "config hash" in text and "workflow code version" in text
         for case in wfutil.FAULTS:
             assert case in text
