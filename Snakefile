@@ -46,11 +46,24 @@ onstart:
     # the worker processes of the simulation, figure and study jobs (geldp.pipeline.pool),
     # started here, in the main thread; they ignore the signals, which this process handles
     _pool.start()
+    # the parsed workflow and the DAG live until the process exits: no more collector passes
+    # over them (geldp.pipeline.pool.freeze_workflow_heap)
+    _pool.freeze_workflow_heap()
     # temporary files that killed runs left behind (geldp.pipeline.integrity.remove_stale_parts);
     # a run's work, not its plan's: a dry run, --lint or --report writes nothing
     for _folder in STALE_PART_FOLDERS:
         for _tmp in _integrity.remove_stale_parts(_folder):
             print(f"integrity: removed stale temporary file {_tmp}", file=_sys.stderr)
+
+
+# the run is over: the process exits without waiting for Snakemake's pending re-evaluation
+# timers (geldp.pipeline.pool.cancel_pending_timers)
+onsuccess:
+    _pool.cancel_pending_timers()
+
+
+onerror:
+    _pool.cancel_pending_timers()
 
 
 rule all:

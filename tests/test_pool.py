@@ -123,3 +123,29 @@ def test_a_worker_killed_under_a_waiting_caller_never_leaves_it_waiting(workers)
     assert set(outcomes.values()) <= {"interrupted"}, outcomes
     with pytest.raises(control.RunInterrupted):  # after the stop nothing new starts
         pool.call(os.getpid)
+
+
+def test_pending_timers_are_cancelled():
+    fired = threading.Event()
+    timer = threading.Timer(60.0, fired.set)
+    timer.start()
+    pool.cancel_pending_timers()
+    timer.join(5.0)
+    assert not timer.is_alive() and not fired.is_set()
+
+
+def test_a_run_leaves_no_timer_for_the_process_to_wait_for(tmp_path):
+    """The workflow's onsuccess cancels the re-evaluation timers Snakemake's job-rate limiter
+    leaves behind (each would hold the process's exit for up to a second after the work). The
+    target ends with a job shorter than a second (a read-back check after its simulation), so
+    without the hook the timer of the round that started it is still waiting."""
+    import wfutil
+
+    if not wfutil.HAVE_GELDP:
+        pytest.skip("geldp CLI not installed")
+    d = wfutil.copy_workflow(tmp_path / "wf", wfutil.small_config())
+    wfutil.smk(d, "--cores", "1", f"{wfutil.RESULTS}/checks/s3_5M.json")
+    waiting = [t for t in threading.enumerate() if isinstance(t, threading.Timer)]
+    for t in waiting:
+        t.join(0.5)  # a cancelled timer's thread ends at once
+    assert not [t for t in waiting if t.is_alive()], waiting

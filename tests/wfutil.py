@@ -126,7 +126,11 @@ def smk(workdir: Path, *args, check=True, timeout=300, process=False) -> subproc
 def _in_this_process(args: list[str]) -> subprocess.CompletedProcess:
     """``snakemake.cli.main(args)`` with file descriptors 1 and 2 (and ``sys.stdout``/``sys.stderr``)
     captured; the working directory restored; ``SystemExit`` as an exit status (a message as the
-    interpreter would print it, with status 1)."""
+    interpreter would print it, with status 1). The run's frozen heap is unfrozen after it (the
+    workflow freezes its DAG for a process that exits after one run:
+    geldp.pipeline.pool.freeze_workflow_heap), so the next run's collector frees this one's."""
+    import gc
+
     from snakemake.cli import main
 
     cwd, streams = os.getcwd(), (sys.stdout, sys.stderr)
@@ -153,6 +157,7 @@ def _in_this_process(args: list[str]) -> subprocess.CompletedProcess:
                 os.dup2(copy, fd)
                 os.close(copy)
             os.chdir(cwd)
+            gc.unfreeze()
         out.seek(0)
         err.seek(0)
         return subprocess.CompletedProcess(["snakemake", *args], code, out.read(), err.read())

@@ -6,6 +6,7 @@ exit status 128 + N (``geldp.cli``), never in a traceback from the middle of an 
 signal that the parent ignores (``nohup``) stays ignored.
 """
 
+import gc
 import signal
 
 RECEIVED: list[int] = []  # the signals that arrived before the command took them over
@@ -24,7 +25,12 @@ for _name in ("SIGINT", "SIGTERM", "SIGHUP"):
 def main() -> int:
     from .cli import main as cli_main
 
-    return cli_main(received=RECEIVED)
+    try:
+        return cli_main(received=RECEIVED)
+    finally:
+        # the process exits next: the interpreter's last collections skip what is alive now (the
+        # engine's modules: numba, scipy, h5py), ~0.1-0.2 s of a `geldp simulate`
+        gc.freeze()
 
 
 if __name__ == "__main__":

@@ -29,6 +29,7 @@ with one line, and the next call starts a new pool.
 
 from __future__ import annotations
 
+import gc
 import multiprocessing
 import os
 import signal
@@ -51,6 +52,11 @@ STOP_GRACE_S = 5.0
 _POLL_S = 0.05
 # the signals the forkserver and the workers ignore (geldp.pipeline.worker_env)
 SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
+# a worker's young-generation collection threshold (Python's default: 700 allocations). Figures
+# allocate and drop containers by the hundred thousand: with the default a worker spent ~0.8 s
+# of a from-empty run in the cyclic collector, with this and the forkserver's modules frozen
+# (gc.freeze) ~0.2 s
+WORKER_GC_THRESHOLD = 10_000
 _STATE: dict = {"workers": 0, "executor": None, "stop": None}
 _LOCK = threading.Lock()
 _IN_WORKER = {"stop": None}
@@ -82,6 +88,26 @@ def start() -> None:
         signal.pthread_sigmask(signal.SIG_SETMASK, previous)
 
 
+def freeze_workflow_heap() -> None:
+    """In the workflow's process once the DAG is built (``onstart``): the objects that exist then
+    (the parsed workflow, the DAG, the imported modules) live until the process exits. Frozen
+    (:func:`gc.freeze`), the cyclic collector skips them in every later full collection and at
+    the interpreter's exit, where walking them took ~0.7 s of one core after the last job
+    (a from-empty run; ~0.2 s frozen). Nothing else changes: frozen objects are freed by their
+    reference counts as before."""
+    gc.freeze()
+
+
+def cancel_pending_timers() -> None:
+    """At the end of a run (``onsuccess``, ``onerror``): cancel the :class:`threading.Timer`
+    threads still waiting. Snakemake's job-rate limiter starts one per scheduling round (a
+    re-evaluation one second later); they are not daemon threads, so the interpreter waited up
+    to a second for the last ones before the process could exit, after the work was done."""
+    for thread in threading.enumerate():
+        if isinstance(thread, threading.Timer):
+            thread.cancel()
+
+
 def _watch(stop) -> None:
     """In a worker: request the stop once the pool's flag is set or the workflow's process is
     gone; exit once the work has had :data:`STOP_GRACE_S` to stop."""
@@ -98,6 +124,10 @@ def _watch(stop) -> None:
 
 
 def _init_worker(stop) -> None:
+    # what the forkserver imported (numba, scipy, matplotlib, pandas) lives as long as the worker:
+    # frozen, the cyclic collector no longer walks it at every full collection
+    gc.freeze()
+    gc.set_threshold(WORKER_GC_THRESHOLD, *gc.get_threshold()[1:])
     _IN_WORKER["stop"] = stop
     threading.Thread(target=_watch, args=(stop,), name="stop-watch", daemon=True).start()
 
