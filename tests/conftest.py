@@ -11,6 +11,7 @@ fixture only needs an entry here.
 
 from __future__ import annotations
 
+import gc
 import os
 from pathlib import Path
 
@@ -43,6 +44,16 @@ def resumed_run(tmp_path_factory):
 def faults_run(tmp_path_factory):
     """(dir, the run's CompletedProcess)."""
     return wfutil.faults_run(tmp_path_factory)
+
+
+def pytest_configure(config):
+    """A test process holds Snakemake, the engine and matplotlib, and every full collection of
+    Python's cyclic collector walks them: its young objects are collected every 10 000
+    allocations instead of 700 (as in the pool's workers: geldp.pipeline.pool.WORKER_GC_THRESHOLD),
+    so full collections are rare (collector time per xdist worker over the suite 4.3 -> 1.2 s)."""
+    from geldp.pipeline.pool import WORKER_GC_THRESHOLD
+
+    gc.set_threshold(WORKER_GC_THRESHOLD, *gc.get_threshold()[1:])
 
 
 def usable_cores(cgroup: Path = Path("/sys/fs/cgroup")) -> int:
