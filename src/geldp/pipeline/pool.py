@@ -93,8 +93,9 @@ def freeze_workflow_heap() -> None:
     (the parsed workflow, the DAG, the imported modules) live until the process exits. Frozen
     (:func:`gc.freeze`), the cyclic collector skips them in every later full collection and at
     the interpreter's exit, where walking them took ~0.7 s of one core after the last job
-    (a from-empty run; ~0.2 s frozen). Nothing else changes: frozen objects are freed by their
-    reference counts as before."""
+    (a from-empty run; ~0.2 s frozen). Frozen objects are still freed by their reference counts;
+    only a cycle among them is never collected (the process keeps them to its exit anyway; a
+    process that runs the workflow more than once unfreezes after each run: tests/wfutil.py)."""
     gc.freeze()
 
 
