@@ -89,13 +89,11 @@ class Chromium:
             time.sleep(0.05)
         raise TimeoutError(expr)
 
-    def frame_js(self, expr, name=None):
-        """Evaluate in a child frame (the report shows HTML results in an iframe): the one whose
-        source is the file `name` where given, else the last one."""
+    def frame_js(self, expr, name):
+        """Evaluate in the child frame that shows the file ``name`` (the report shows HTML
+        results in an iframe)."""
         tree = self.call("Page.getFrameTree")["frameTree"]
-        frames = [f["frame"] for f in tree.get("childFrames", [])]
-        if name is not None:
-            frames = [f for f in frames if f"filename={name};" in f.get("url", "")]
+        frames = [f["frame"] for f in tree.get("childFrames", []) if f"filename={name};" in f["frame"].get("url", "")]
         assert frames, f"no iframe shown for {name}"
         world = self.call("Page.createIsolatedWorld", frameId=frames[-1]["id"])
         return self.js(expr, context=world["executionContextId"])

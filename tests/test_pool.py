@@ -9,6 +9,7 @@ import threading
 import time
 
 import pytest
+import wfutil
 
 from geldp.engine import control
 from geldp.pipeline import pool
@@ -139,8 +140,6 @@ def test_a_run_leaves_no_timer_for_the_process_to_wait_for(tmp_path):
     leaves behind (each would hold the process's exit for up to a second after the work). The
     target ends with a job shorter than a second (a read-back check after its simulation), so
     without the hook the timer of the round that started it is still waiting."""
-    import wfutil
-
     if not wfutil.HAVE_GELDP:
         pytest.skip("geldp CLI not installed")
     d = wfutil.copy_workflow(tmp_path / "wf", wfutil.small_config())
