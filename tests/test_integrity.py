@@ -3,7 +3,11 @@ with other options -- detected before planning, set aside (results/quarantine/),
 everything that reads them, never plotted; the loaders (geldp.engine.io.load) refuse the
 corrupt ones too (geldp.pipeline.integrity)."""
 
+import os
 import shutil
+import subprocess
+import sys
+import time
 
 import pytest
 import wfutil
@@ -224,3 +228,37 @@ def test_a_broken_calibration_part_is_named_while_planning_and_moved_by_its_job(
     set_aside(item, tmp_path / "record.json")
     assert not (parts / "fits" / "b.json").exists() and len(list((tmp_path / "quarantine" / "fits").iterdir())) == 1
     assert json.loads((tmp_path / "record.json").read_text())["item"] == item
+
+
+def _zombie() -> subprocess.Popen:
+    """A child that has exited and is not reaped (held until the caller waits for it)."""
+    child = subprocess.Popen([sys.executable, "-c", "pass"])
+    deadline = time.monotonic() + 30
+    while open(f"/proc/{child.pid}/stat").read().rsplit(")", 1)[1].split()[0] != "Z":
+        assert time.monotonic() < deadline, "the child did not exit"
+        time.sleep(0.01)
+    return child
+
+
+@pytest.mark.skipif(not os.path.isdir("/proc/self"), reason="needs Linux's /proc")
+def test_a_stale_part_of_a_killed_writer_is_removed_while_it_is_a_zombie(tmp_path):
+    """A worker killed with SIGKILL stays a zombie until init reaps it (about 2 s on the machine
+    the tests run on) and a signal to it still succeeds: its temporary file is removed all the
+    same. A live writer's file is kept; a gone writer's file is removed."""
+    from geldp.engine.control import process_alive
+    from geldp.engine.io import HOST
+    from geldp.pipeline.integrity import remove_stale_parts
+
+    zombie = _zombie()
+    gone = subprocess.Popen([sys.executable, "-c", "pass"])
+    gone.wait()
+    try:
+        assert process_alive(os.getpid()) and not process_alive(zombie.pid) and not process_alive(gone.pid)
+        parts = {who: tmp_path / f".geldp-{HOST}-{pid}-abcd1234.part"
+                 for who, pid in (("live", os.getpid()), ("zombie", zombie.pid), ("gone", gone.pid))}
+        for part in parts.values():
+            part.write_bytes(b"partial")
+        assert sorted(p.name for p in remove_stale_parts(tmp_path)) == sorted(parts[w].name for w in ("zombie", "gone"))
+        assert [p.name for p in tmp_path.iterdir()] == [parts["live"].name]
+    finally:
+        zombie.wait()

@@ -22,6 +22,7 @@ when the exception passes through them.
 
 from __future__ import annotations
 
+import os
 import signal
 import threading
 import time
@@ -67,6 +68,26 @@ def raise_if_stopped(t: float | None = None) -> None:
 
 def stop_reason() -> str:
     return _STOP_REASON["why"]
+
+
+def process_alive(pid: int) -> bool:
+    """Whether process ``pid`` runs: it exists and is not a zombie. A zombie has ended but is not
+    yet reaped, and a signal to it still succeeds; an init that reaps orphans late keeps one for
+    a while (about 2 s on the machine the tests run on: the workers of a run killed with
+    SIGKILL). Where ``/proc`` cannot be read, a process that exists runs."""
+    if pid <= 0:
+        return False
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # another user's process: it exists
+        pass
+    try:
+        with open(f"/proc/{pid}/stat") as f:
+            return f.read().rsplit(")", 1)[1].split()[0] not in ("Z", "X")  # the state after the name
+    except (OSError, IndexError):
+        return True
 
 
 class RunGuard:

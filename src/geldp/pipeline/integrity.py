@@ -34,7 +34,8 @@ import time
 from pathlib import Path
 from typing import Any
 
-from ..engine.io import CorruptResultError, attributes, kind, verify_result, write_bytes_atomic
+from ..engine.control import process_alive
+from ..engine.io import HOST, CorruptResultError, attributes, kind, part_writer, verify_result, write_bytes_atomic
 
 
 class PlanMismatch(CorruptResultError):
@@ -234,19 +235,9 @@ STALE_PART_AGE_S = 600.0  # a .part file lives for one write and fsync: seconds 
 
 def _writer_gone(tmp: Path) -> bool:
     """Whether the process that wrote ``tmp`` (:func:`geldp.engine.io.part_writer`) ran on this
-    host and is gone."""
-    from ..engine.io import HOST, part_writer
-
+    host and is gone: no process has its id, or it is a zombie (killed, not yet reaped)."""
     writer = part_writer(tmp.name)
-    if writer is None or writer[0] != HOST:
-        return False
-    try:
-        os.kill(writer[1], 0)
-    except ProcessLookupError:
-        return True
-    except PermissionError:  # alive, another user's
-        return False
-    return False
+    return writer is not None and writer[0] == HOST and not process_alive(writer[1])
 
 
 def remove_stale_parts(folder, min_age_s: float = STALE_PART_AGE_S) -> list[Path]:

@@ -274,23 +274,6 @@ def _descendants(pid: int) -> list[int]:
 JOB_PARENT_ENV = "GELDP_JOB_PARENT"
 
 
-def _alive(pid: int) -> bool:
-    """Whether process ``pid`` runs (a zombie does not)."""
-    import os
-
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:
-        return True
-    try:
-        with open(f"/proc/{pid}/stat") as f:
-            return f.read().rsplit(")", 1)[1].split()[0] != "Z"
-    except (OSError, IndexError):
-        return True
-
-
 def watch_job_process(poll_s: float = 0.5) -> None:
     """In a job process of its own (a cluster job's Snakemake processes: the workflow calls this
     while the Snakefile is parsed, in the main thread, when it is not the main process), stop
@@ -375,7 +358,7 @@ def watch_job_process(poll_s: float = 0.5) -> None:
                     stop(signum)
 
     def orphaned():
-        while _alive(parent):
+        while control.process_alive(parent):
             time.sleep(poll_s)
         control.request_stop(f"the job's parent process {parent} is gone (the cluster ended the job)")
 
