@@ -41,7 +41,10 @@ from concurrent.futures.process import BrokenProcessPool
 from ..engine import control
 
 # the modules of the jobs the workers run (simulations, figures, tables), imported once in the
-# forkserver while Snakemake plans the run: every worker is forked with them
+# forkserver (started in onstart, once the DAG is built): every worker is forked with them.
+# A worker still runs the `snakemake` script as multiprocessing's __mp_main__ (its import of
+# snakemake.cli, ~0.45 s of CPU): Python 3.11 ignores "__main__" in this list (CPython issue
+# 126631, fixed in 3.13)
 PRELOAD = ["geldp.pipeline.worker_env", "geldp.plotting.paper", "geldp.pipeline.jobs", "matplotlib.backends.backend_pdf",
            "geldp.pipeline.runner", "geldp.engine.simulation", "geldp.engine.io"]
 _DROPPED = "geldp.pipeline.pool: dropped on a stop request"
