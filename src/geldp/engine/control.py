@@ -15,6 +15,9 @@ not only between steps, so a single step that never ends is still caught.
 * :func:`install_signal_handlers` -- SIGINT, SIGTERM and SIGHUP request a stop and
   then call the handler that was installed before (so Snakemake's own graceful exit
   still happens, but after the engine's runs have already stopped).
+* :func:`process_alive` -- whether a process runs (a zombie does not): a cluster job's
+  watch on the process that started it, and the removal of a killed writer's temporary file
+  (:func:`geldp.pipeline.integrity.remove_stale_parts`).
 
 Nothing here writes files: the writers (:mod:`geldp.engine.io`) remove their temporary file
 when the exception passes through them.
@@ -72,9 +75,9 @@ def stop_reason() -> str:
 
 def process_alive(pid: int) -> bool:
     """Whether process ``pid`` runs: it exists and is not a zombie. A zombie has ended but is not
-    yet reaped, and a signal to it still succeeds; an init that reaps orphans late keeps one for
-    a while (about 2 s on the machine the tests run on: the workers of a run killed with
-    SIGKILL). Where ``/proc`` cannot be read, a process that exists runs."""
+    yet reaped, and a signal to it still succeeds; an init that reaps orphans late (some container
+    inits do so every few seconds) keeps the workers of a run killed with SIGKILL as zombies for
+    that long. Where ``/proc`` cannot be read, a process that exists runs."""
     if pid <= 0:
         return False
     try:
