@@ -232,9 +232,11 @@ def test_a_broken_calibration_part_is_named_while_planning_and_moved_by_its_job(
 
 def _zombie() -> subprocess.Popen:
     """A child that has exited and is not reaped (held until the caller waits for it)."""
+    from geldp.engine.control import process_stat
+
     child = subprocess.Popen([sys.executable, "-c", "pass"])
     deadline = time.monotonic() + 30
-    while open(f"/proc/{child.pid}/stat").read().rsplit(")", 1)[1].split()[0] != "Z":
+    while (process_stat(child.pid) or ["?"])[0] != "Z":
         assert time.monotonic() < deadline, "the child did not exit"
         time.sleep(0.01)
     return child

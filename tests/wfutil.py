@@ -484,13 +484,15 @@ class Stopped:
 def group_members(pgid: int) -> dict[int, tuple[int, str]]:
     """The live processes of process group ``pgid`` (zombies are not: the machine's init may
     reap them a second later): pid -> (parent pid, command line). Linux's /proc."""
+    from geldp.engine.control import process_stat
+
     out = {}
     for entry in os.listdir("/proc"):
         if not entry.isdigit():
             continue
         try:
-            fields = Path(f"/proc/{entry}/stat").read_text().rsplit(")", 1)[1].split()
-            if int(fields[2]) == pgid and fields[0] != "Z":
+            fields = process_stat(int(entry))
+            if fields is not None and int(fields[2]) == pgid and fields[0] != "Z":
                 cmdline = Path(f"/proc/{entry}/cmdline").read_bytes().replace(b"\0", b" ").decode(errors="replace")
                 out[int(entry)] = (int(fields[1]), cmdline)
         except (OSError, ValueError, IndexError):

@@ -73,6 +73,16 @@ def stop_reason() -> str:
     return _STOP_REASON["why"]
 
 
+def process_stat(pid: int) -> list[str] | None:
+    """The fields of Linux's ``/proc/<pid>/stat`` after the command name (which may hold spaces and
+    parentheses): state, parent pid, process group, ...; None where it cannot be read."""
+    try:
+        with open(f"/proc/{pid}/stat") as f:
+            return f.read().rsplit(")", 1)[1].split() or None
+    except (OSError, IndexError):
+        return None
+
+
 def process_alive(pid: int) -> bool:
     """Whether process ``pid`` runs: it exists and is not a zombie. A zombie has ended but is not
     yet reaped, and a signal to it still succeeds; an init that reaps orphans late (some container
@@ -86,11 +96,8 @@ def process_alive(pid: int) -> bool:
         return False
     except PermissionError:  # another user's process: it exists
         pass
-    try:
-        with open(f"/proc/{pid}/stat") as f:
-            return f.read().rsplit(")", 1)[1].split()[0] not in ("Z", "X")  # the state after the name
-    except (OSError, IndexError):
-        return True
+    fields = process_stat(pid)
+    return fields is None or fields[0] not in ("Z", "X")
 
 
 class RunGuard:
