@@ -7,7 +7,7 @@ channels:
 dependencies:
   - python=3.11
   - numpy=2.4
-  - scipy=1.17
+  - scipy=1.15                                   # envs/requirements.txt says why not 1.16+
   - numba=0.68
   - h5py=3.16
   - pandas=3.1
