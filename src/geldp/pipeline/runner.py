@@ -29,6 +29,7 @@ import contextlib
 import json
 import os
 import shlex
+import signal
 import sys
 import tempfile
 import threading
@@ -38,6 +39,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from ..engine import control
 from ..engine.cases import CASES
 from ..engine.parameters import OPTIONS, PROFILE_NAMES
 from ..report import FIGURES
@@ -251,13 +253,9 @@ _JOB_SIGNALS = {2: "SIGINT (Ctrl-C)", 15: "SIGTERM", 1: "SIGHUP"}
 
 def _descendants(pid: int) -> list[int]:
     """The processes under ``pid`` (Linux's /proc; none where it cannot be read)."""
-    import os
-
-    from ..engine.control import process_stat
-
     children: dict[int, list[int]] = {}
     for entry in os.listdir("/proc") if os.path.isdir("/proc") else []:
-        fields = process_stat(int(entry)) if entry.isdigit() else None
+        fields = control.process_stat(int(entry)) if entry.isdigit() else None
         if fields is not None:
             children.setdefault(int(fields[1]), []).append(int(entry))
     out, todo = [], [pid]
@@ -294,11 +292,6 @@ def watch_job_process(poll_s: float = 0.5) -> None:
       shell between them started this process)."""
     if _JOB_WATCH["started"]:
         return
-    import os
-    import signal
-
-    from ..engine import control
-
     control.install_signal_handlers(chain=True)
     forwarding = threading.Event()
 
@@ -367,7 +360,6 @@ def watch_job_process(poll_s: float = 0.5) -> None:
 def _run_case(case, out, sets, log, *, write, provenance) -> dict:
     t_start = time.perf_counter()
     t_import = _import_engine()
-    from ..engine import control
     from ..engine.io import save_marker, save_result
     from ..engine.parameters import parse_assignments
     from ..study.runs import run
